@@ -1,0 +1,382 @@
+"""Hydrodynamic drag curves F_id(v): tables, interpolation, extension, transforms.
+
+Spec section 7. A drag curve is a table of F_id [N] against hull velocity v [m/s] that
+passes through F(0) = 0, has the sign of v and increases strictly. It is interpolated by a
+monotone C1 cubic (PCHIP, Fritsch & Carlson 1980, the end-point rule of scipy's
+``PchipInterpolator``) and extended beyond the table as F proportional to v|v|, matched at
+the end point. A ``DragCurve`` holds one curve or a batch of N curves on a shared grid
+(force of shape (N, K)): the vectorised simulator evaluates N designs at once and the
+reference integrator one row of the same object, so both see the same numbers.
+
+The transforms are the paper's recipes of section 3.1 (F_id2 ... F_id7).
+"""
+from __future__ import annotations
+
+import csv
+import os
+import re
+from bisect import bisect_right
+from pathlib import Path
+
+import numpy as np
+
+from ._xp import NUMPY
+
+COLUMNS = ("velocity_m_s", "force_N")
+
+
+class DragTableError(ValueError):
+    """A drag table that is not a valid drag curve; the message is one line."""
+
+
+def _pchip_slopes(x, y):
+    """Node slopes of the monotone PCHIP interpolant, for y of shape (N, K)."""
+    h = np.diff(x)
+    delta = np.diff(y, axis=-1) / h
+    d = np.zeros_like(y)
+    if x.size == 2:
+        d[:] = delta[..., :1]
+        return d
+    h0, h1 = h[:-1], h[1:]
+    w1 = 2.0 * h1 + h0
+    w2 = h1 + 2.0 * h0
+    d0, d1 = delta[..., :-1], delta[..., 1:]
+    same = (np.sign(d0) * np.sign(d1)) > 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        harm = (w1 + w2) / (w1 / d0 + w2 / d1)
+    d[..., 1:-1] = np.where(same, harm, 0.0)
+    d[..., 0] = _pchip_edge(h[0], h[1], delta[..., 0], delta[..., 1])
+    d[..., -1] = _pchip_edge(h[-1], h[-2], delta[..., -1], delta[..., -2])
+    return d
+
+
+def _pchip_edge(h0, h1, m0, m1):
+    d = ((2.0 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
+    d = np.where(np.sign(d) != np.sign(m0), 0.0, d)
+    d = np.where((np.sign(m0) != np.sign(m1)) & (np.abs(d) > 3.0 * np.abs(m0)), 3.0 * m0, d)
+    return d
+
+
+def _hermite(s, h, y0, y1, d0, d1):
+    """Cubic Hermite on one interval at local coordinate s in [0, 1] (arrays or floats)."""
+    s2 = s * s
+    s3 = s2 * s
+    return ((2.0 * s3 - 3.0 * s2 + 1.0) * y0 + (s3 - 2.0 * s2 + s) * h * d0
+            + (-2.0 * s3 + 3.0 * s2) * y1 + (s3 - s2) * h * d1)
+
+
+def _hermite_slope(s, h, y0, y1, d0, d1):
+    s2 = s * s
+    return ((6.0 * s2 - 6.0 * s) * (y0 - y1) / h + (3.0 * s2 - 4.0 * s + 1.0) * d0
+            + (3.0 * s2 - 2.0 * s) * d1)
+
+
+def validate_drag_table(velocity, force, where="drag table"):
+    """Check that a table is a drag curve; raise ``DragTableError`` naming the row.
+
+    Rows are numbered from 1 in the order given. Rules: finite numbers, at least 3 rows,
+    velocities strictly increasing, v = 0 present with F = 0, F of the sign of v,
+    F strictly increasing, and both branches (v < 0 and v > 0) present.
+    """
+    v = np.asarray(velocity, dtype=float)
+    f = np.asarray(force, dtype=float)
+    if v.ndim != 1 or f.shape != v.shape:
+        raise DragTableError(f"{where}: velocity and force must be two columns of equal length")
+    if v.size < 3:
+        raise DragTableError(f"{where}: needs at least 3 rows (a backward point, 0 and a forward point), got {v.size}")
+    for name, arr in (("velocity_m_s", v), ("force_N", f)):
+        bad = np.flatnonzero(~np.isfinite(arr))
+        if bad.size:
+            raise DragTableError(f"{where}: row {bad[0] + 1}: {name} is not a finite number")
+    step = np.flatnonzero(np.diff(v) <= 0)
+    if step.size:
+        i = step[0] + 1
+        raise DragTableError(f"{where}: row {i + 1}: velocity_m_s {v[i]:g} does not increase (previous {v[i - 1]:g})")
+    zero = np.flatnonzero(v == 0.0)
+    if zero.size == 0:
+        raise DragTableError(f"{where}: no row with velocity_m_s = 0 (the curve must pass through F(0) = 0)")
+    if f[zero[0]] != 0.0:
+        raise DragTableError(f"{where}: row {zero[0] + 1}: force_N at velocity 0 must be 0, got {f[zero[0]]:g}")
+    if v[0] >= 0.0 or v[-1] <= 0.0:
+        raise DragTableError(f"{where}: needs both a backward (v < 0) and a forward (v > 0) branch")
+    sign = np.flatnonzero((np.sign(f) != np.sign(v)))
+    if sign.size:
+        i = sign[0]
+        raise DragTableError(f"{where}: row {i + 1}: force_N {f[i]:g} at velocity {v[i]:g} must have the sign of the velocity (drag opposes motion)")
+    mono = np.flatnonzero(np.diff(f) <= 0)
+    if mono.size:
+        i = mono[0] + 1
+        raise DragTableError(f"{where}: row {i + 1}: force_N {f[i]:g} does not increase with velocity (previous {f[i - 1]:g})")
+    return v, f
+
+
+class DragCurve:
+    """One drag curve, or N curves on a shared velocity grid.
+
+    Parameters
+    ----------
+    velocity : array_like, shape (K,)
+        Grid [m/s], strictly increasing, containing 0.
+    force : array_like, shape (K,) or (N, K)
+        F_id at the grid points [N].
+    source : str
+        Where the numbers come from (carried into results).
+    validate : bool
+        Check every row with ``validate_drag_table`` (default). Code that builds curves
+        from already-valid ones may skip it.
+    """
+
+    def __init__(self, velocity, force, source="", validate=True):
+        v = np.asarray(velocity, dtype=float)
+        f = np.atleast_2d(np.asarray(force, dtype=float))
+        if f.shape[-1] != v.size:
+            raise DragTableError(f"{source or 'drag table'}: force has {f.shape[-1]} columns for {v.size} velocities")
+        if validate:
+            for i, row in enumerate(f):
+                where = source or "drag table"
+                if f.shape[0] > 1:
+                    where = f"{where} (curve {i})"
+                validate_drag_table(v, row, where)
+        self.velocity = v
+        self.force = f
+        self.source = source
+        self._slope = _pchip_slopes(v, f)
+        self._h = np.diff(v)
+
+    # construction -------------------------------------------------------------------
+    @classmethod
+    def from_points(cls, velocity, force, source="inline points"):
+        return cls(velocity, force, source=source)
+
+    @classmethod
+    def from_csv(cls, path, source=None):
+        """Read a CSV with columns ``velocity_m_s,force_N``; lines starting with # are comments.
+
+        Errors name the file and the line.
+        """
+        path = Path(path)
+        name = str(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise DragTableError(f"drag table {name}: cannot be read ({exc.strerror or exc})") from None
+        rows = [(n, line) for n, line in enumerate(text.splitlines(), start=1)
+                if line.strip() and not line.lstrip().startswith("#")]
+        if not rows:
+            raise DragTableError(f"drag table {name}: no header and no data")
+        header_line, header = rows[0]
+        cols = [c.strip() for c in next(csv.reader([header]))]
+        missing = [c for c in COLUMNS if c not in cols]
+        if missing:
+            raise DragTableError(f"drag table {name}: line {header_line}: header must have columns {','.join(COLUMNS)}, missing {','.join(missing)}")
+        iv, jf = cols.index(COLUMNS[0]), cols.index(COLUMNS[1])
+        v, f, lines = [], [], []
+        for n, line in rows[1:]:
+            cells = next(csv.reader([line]))
+            if len(cells) != len(cols):
+                raise DragTableError(f"drag table {name}: line {n}: expected {len(cols)} fields, got {len(cells)}")
+            try:
+                v.append(float(cells[iv]))
+                f.append(float(cells[jf]))
+            except ValueError:
+                raise DragTableError(f"drag table {name}: line {n}: not a number in {line.strip()!r}") from None
+            lines.append(n)
+        try:
+            validate_drag_table(v, f, where=f"drag table {name}")
+        except DragTableError as exc:
+            # translate "row i" into the file's line number
+            msg = str(exc)
+            m = re.search(r": row (\d+):", msg)
+            if m:
+                i = int(m.group(1)) - 1
+                msg = msg.replace(f": row {i + 1}:", f": line {lines[i]}:")
+            raise DragTableError(msg) from None
+        return cls(v, f, source=source or name, validate=False)
+
+    @classmethod
+    def stack(cls, curves):
+        """Batch single curves that share a grid into one (N, K) curve."""
+        grid = curves[0].velocity
+        for c in curves[1:]:
+            if c.velocity.shape != grid.shape or not np.array_equal(c.velocity, grid):
+                raise DragTableError("curves on different velocity grids cannot be stacked; resample them first")
+        return cls(grid, np.vstack([c.force for c in curves]),
+                   source="; ".join(dict.fromkeys(c.source for c in curves)), validate=False)
+
+    def to_csv(self, path, header=""):
+        """Write one curve as CSV, with the header text as # comment lines, atomically."""
+        if self.n_curves != 1:
+            raise ValueError("to_csv writes one curve; select a row first")
+        path = Path(path)
+        lines = [f"# {line}".rstrip() for line in header.splitlines()]
+        lines.append(",".join(COLUMNS))
+        lines += [f"{v:.6g},{f:.10g}" for v, f in zip(self.velocity, self.force[0])]
+        tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+        tmp.write_text("\n".join(lines) + "\n", encoding="utf-8")
+        os.replace(tmp, path)
+
+    # access --------------------------------------------------------------------------
+    @property
+    def n_curves(self):
+        return self.force.shape[0]
+
+    @property
+    def velocity_range(self):
+        return float(self.velocity[0]), float(self.velocity[-1])
+
+    def row(self, i):
+        """Curve i of a batch, as a single curve."""
+        return DragCurve(self.velocity, self.force[i], source=self.source, validate=False)
+
+    def take(self, index):
+        """Rows ``index`` (an integer array) of the batch, as a batch."""
+        return DragCurve(self.velocity, self.force[np.asarray(index)], source=self.source, validate=False)
+
+    # evaluation ----------------------------------------------------------------------
+    def _locate(self, v):
+        x = self.velocity
+        idx = np.clip(np.searchsorted(x, v, side="right") - 1, 0, x.size - 2)
+        s = (v - x[idx]) / self._h[idx]
+        return idx, s
+
+    def _rows(self, v):
+        """Broadcast v against the batch: v of shape (N, ...) or any shape for one curve."""
+        v = np.asarray(v, dtype=float)
+        n = self.n_curves
+        if n == 1:
+            return v, np.zeros(v.shape, dtype=np.intp)
+        if v.ndim == 0 or v.shape[0] != n:
+            raise ValueError(f"velocity array must have the batch size {n} as its first axis, got shape {v.shape}")
+        rows = np.arange(n).reshape((n,) + (1,) * (v.ndim - 1))
+        return v, np.broadcast_to(rows, v.shape)
+
+    def __call__(self, v):
+        """F_id(v) [N]. For a batch, v has shape (N, ...): row i of v uses curve i."""
+        v, rows = self._rows(v)
+        idx, s = self._locate(v)
+        f, d, h = self.force, self._slope, self._h[idx]
+        out = _hermite(s, h, f[rows, idx], f[rows, idx + 1], d[rows, idx], d[rows, idx + 1])
+        lo, hi = self.velocity[0], self.velocity[-1]
+        below, above = v < lo, v > hi
+        if below.any() or above.any():
+            out = np.where(below, f[rows, 0] * (v / lo) ** 2, out)
+            out = np.where(above, f[rows, -1] * (v / hi) ** 2, out)
+        return out
+
+    def slope(self, v):
+        """dF_id/dv [N s/m], same broadcasting as the call."""
+        v, rows = self._rows(v)
+        idx, s = self._locate(v)
+        f, d, h = self.force, self._slope, self._h[idx]
+        out = _hermite_slope(s, h, f[rows, idx], f[rows, idx + 1], d[rows, idx], d[rows, idx + 1])
+        lo, hi = self.velocity[0], self.velocity[-1]
+        out = np.where(v < lo, 2.0 * f[rows, 0] * v / lo**2, out)
+        out = np.where(v > hi, 2.0 * f[rows, -1] * v / hi**2, out)
+        return out
+
+    def scalar_function(self, i=0):
+        """F_id of curve i as a function of one float: the reference integrator's drag.
+
+        Same interpolant (same nodes, slopes and Hermite formula), evaluated with bisect
+        and float arithmetic for speed.
+        """
+        x = self.velocity.tolist()
+        y = self.force[i].tolist()
+        dd = self._slope[i].tolist()
+        h = self._h.tolist()
+        lo, hi, flo, fhi = x[0], x[-1], y[0], y[-1]
+        last = len(x) - 2
+
+        def drag(v):
+            if v < lo:
+                return flo * (v / lo) ** 2
+            if v > hi:
+                return fhi * (v / hi) ** 2
+            j = min(bisect_right(x, v) - 1, last)
+            return _hermite((v - x[j]) / h[j], h[j], y[j], y[j + 1], dd[j], dd[j + 1])
+
+        return drag
+
+    def outside(self, v):
+        """True where v lies outside the tabulated velocity range."""
+        return (np.asarray(v) < self.velocity[0]) | (np.asarray(v) > self.velocity[-1])
+
+    def __repr__(self):
+        lo, hi = self.velocity_range
+        return f"DragCurve({self.n_curves} curve(s), {self.velocity.size} points, {lo:g}..{hi:g} m/s, source={self.source!r})"
+
+
+# transforms (paper section 3.1) -------------------------------------------------------
+
+def resample(curve, velocity):
+    """The same curve(s) tabulated on another grid (which must contain 0)."""
+    v = np.asarray(velocity, dtype=float)
+    f = curve(np.broadcast_to(v, (curve.n_curves, v.size)) if curve.n_curves > 1 else v)
+    f = np.where(v == 0.0, 0.0, f)
+    return DragCurve(v, f, source=curve.source, validate=False)
+
+
+def scale_backward(curve, factor, source=None):
+    """Backward branch (v < 0) multiplied by a constant factor > 0 (the paper's F_id2)."""
+    f = np.where(curve.velocity < 0, curve.force * factor, curve.force)
+    return DragCurve(curve.velocity, f, source=source or f"{curve.source} x{factor:g} backward")
+
+
+def scale_backward_by(curve, multiplier, source=None):
+    """Backward branch multiplied at each grid point by multiplier(|v|) > 0 (the paper's F_id3).
+
+    ``multiplier`` is a function of speed |v| [m/s]; the result is tabulated on the
+    curve's own grid and interpolated like any table.
+    """
+    v = curve.velocity
+    m = np.where(v < 0, np.asarray(multiplier(np.abs(v)), dtype=float), 1.0)
+    return DragCurve(v, curve.force * m, source=source or f"{curve.source} x m(|v|) backward")
+
+
+def mix(forward, backward, source=None):
+    """Forward branch (v >= 0) of one curve with the backward branch (v < 0) of another.
+
+    The paper's "mixed" curves F_id4, F_id6, F_id7. The grid is the union of the two
+    branches' own points.
+    """
+    if forward.n_curves != 1 or backward.n_curves != 1:
+        raise ValueError("mix takes single curves")
+    vb = backward.velocity[backward.velocity < 0]
+    vf = forward.velocity[forward.velocity >= 0]
+    v = np.concatenate([vb, vf])
+    f = np.concatenate([backward.force[0, backward.velocity < 0], forward.force[0, forward.velocity >= 0]])
+    return DragCurve(v, f, source=source or f"forward {forward.source}; backward {backward.source}")
+
+
+def correct_backward(curve, numerator, denominator, source=None):
+    """Backward branch multiplied, at each |v|, by numerator(|v|)/denominator(|v|).
+
+    The paper's F_id5: the CFD backward branch corrected by the ratio of two forward
+    curves (semi-empirical over CFD). ``numerator`` and ``denominator`` are curves whose
+    forward branches are used.
+    """
+    v = curve.velocity
+    speed = np.abs(v[v < 0])
+    ratio = numerator(speed) / denominator(speed)
+    f = curve.force.copy()
+    f[:, v < 0] *= ratio
+    return DragCurve(v, f, source=source or f"{curve.source} backward x ({numerator.source})/({denominator.source})")
+
+
+def bluff_body_drag(velocity, area, drag_coefficient, density=1025.0, xp=NUMPY):
+    """Quadratic drag 1/2 rho C_D A v|v| [N] of a bluff body (e.g. an immersed transom).
+
+    Parameters
+    ----------
+    velocity : array_like [m/s]
+    area : float, frontal area [m^2]
+    drag_coefficient : float, C_D [-]
+    density : float, water density [kg/m^3], sea water by default
+    """
+    return 0.5 * density * drag_coefficient * area * velocity * xp.abs(velocity)
+
+
+__all__ = [
+    "COLUMNS", "DragCurve", "DragTableError", "validate_drag_table", "resample",
+    "scale_backward", "scale_backward_by", "mix", "correct_backward", "bluff_body_drag",
+]

@@ -1,0 +1,71 @@
+"""Kinematics of two identical unilobe elliptical gears, each turning about a focus.
+
+Spec section 2 (model.md); the gear law is that of Kowalczyk & Urbanek (2003), cited by
+Muscia (2016, section 3.2). The driving gear turns at theta_m, the driven gear (the crank
+shaft) at theta_v. One driving turn is one crank turn; e = 0 is a circular drive.
+"""
+from __future__ import annotations
+
+from ._xp import NUMPY
+
+
+def gear_k(eccentricity):
+    """Ratio k = (1 - e)/(1 + e): the slowest crank-speed ratio (the fastest is 1/k)."""
+    return (1.0 - eccentricity) / (1.0 + eccentricity)
+
+
+def crank_angle(theta_m, eccentricity, xp=NUMPY):
+    """Driven-gear angle theta_v(theta_m) [rad], continuous, theta_v(0) = 0.
+
+    Parameters
+    ----------
+    theta_m : array_like
+        Driving-gear angle [rad].
+    eccentricity : array_like
+        Gear eccentricity e, 0 <= e < 1 [-].
+    """
+    k = (1.0 - eccentricity) / (1.0 + eccentricity)
+    half = 0.5 * theta_m
+    s = xp.sin(half)
+    c = xp.cos(half)
+    return theta_m + 2.0 * xp.arctan2((k - 1.0) * s * c, c * c + k * s * s)
+
+
+def gear_ratio(theta_m, eccentricity, xp=NUMPY):
+    """Speed ratio rho = d theta_v / d theta_m [-], between k and 1/k.
+
+    rho = (1 - e^2) / (1 + e^2 + 2 e cos theta_m); slowest at theta_m = 0, fastest at pi.
+    """
+    e = eccentricity
+    return (1.0 - e * e) / (1.0 + e * e + 2.0 * e * xp.cos(theta_m))
+
+
+def gear_ratio_derivative(theta_m, eccentricity, xp=NUMPY):
+    """d rho / d theta_m [1/rad] = 2 e (1 - e^2) sin theta_m / (1 + e^2 + 2 e cos theta_m)^2."""
+    e = eccentricity
+    den = 1.0 + e * e + 2.0 * e * xp.cos(theta_m)
+    return 2.0 * e * (1.0 - e * e) * xp.sin(theta_m) / (den * den)
+
+
+def crank_kinematics(theta_m, omega_m, alpha_m, eccentricity, gear_phase, xp=NUMPY):
+    """Crank angle, speed and acceleration from the driving-gear motion.
+
+    Parameters
+    ----------
+    theta_m, omega_m, alpha_m : array_like
+        Driving-gear angle [rad], speed [rad/s] and acceleration [rad/s^2].
+    eccentricity : array_like
+        Gear eccentricity e [-].
+    gear_phase : array_like
+        psi [rad]: the crank angle at theta_m = 0.
+
+    Returns
+    -------
+    theta, theta_dot, theta_ddot : crank angle [rad], speed [rad/s], acceleration [rad/s^2],
+        with theta = theta_v + psi, theta_dot = rho omega_m,
+        theta_ddot = rho alpha_m + rho' omega_m^2.
+    """
+    rho = gear_ratio(theta_m, eccentricity, xp)
+    drho = gear_ratio_derivative(theta_m, eccentricity, xp)
+    theta = crank_angle(theta_m, eccentricity, xp) + gear_phase
+    return theta, rho * omega_m, rho * alpha_m + drho * omega_m * omega_m

@@ -1,0 +1,95 @@
+"""Performance metrics of spec sections 5 and 9 (paper Eqs. 5-9), and their names.
+
+The simulators integrate; these functions turn their integrals into the named figures,
+so that both simulators report the same formulas under the same names.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+STEADY = "steady_"
+
+#: metrics of one state (the window, or with the ``steady_`` prefix the periodic state)
+STATE_METRICS = (
+    "speed_mean_m_s",
+    "power_mean_kW",
+    "power_input_mean_kW",
+    "power_forward_kW",
+    "eta_paper",
+    "eta_effective",
+)
+
+#: metrics of the steady periodic state only (machine loads and ranges)
+STEADY_ONLY_METRICS = (
+    "hull_accel_peak_m_s2",
+    "hull_speed_min_m_s",
+    "hull_speed_max_m_s",
+    "time_outside_data_frac",
+    "crank_speed_peak_rpm",
+    "motor_torque_peak_Nm",
+    "bearing_load_peak_N",
+    "bearing_load_mean_N",
+    "bearing_load_equivalent_N",
+    "bearing_static_safety",
+    "bearing_life_L10h",
+)
+
+#: every metric, in the order tables carry them
+METRIC_NAMES = (
+    ("distance_m",)
+    + STATE_METRICS
+    + tuple(STEADY + name for name in STATE_METRICS)
+    + STEADY_ONLY_METRICS
+)
+
+RPM = 60.0 / (2.0 * np.pi)  # (rad/s) -> rpm
+
+
+def forward_pieces(roots, start_positive, t_a, t_b, periodic=False):
+    """The sub-intervals of [t_a, t_b] where y' > 0 (paper Eq. 7's [t_ai, t_bi]).
+
+    Parameters
+    ----------
+    roots : sequence of float
+        Sorted times in (t_a, t_b) where y' changes sign.
+    start_positive : bool
+        Whether y' > 0 just after t_a.
+    periodic : bool
+        [t_a, t_b] is one period: a forward interval that crosses the period boundary is
+        one interval (spec section 5); otherwise pieces are cut at the window's ends and
+        each cut piece counts as one interval (Eq. 7 applied literally).
+
+    Returns
+    -------
+    list of pieces, each a list of (start, end) spans (two spans for a wrapped piece).
+    """
+    edges = [t_a, *roots, t_b]
+    spans = [(edges[i], edges[i + 1]) for i in range(len(edges) - 1)]
+    forward = spans[0::2] if start_positive else spans[1::2]
+    pieces = [[s] for s in forward]
+    if periodic and len(pieces) > 1 and start_positive and forward[-1][1] == t_b:
+        pieces = [pieces[-1] + pieces[0]] + pieces[1:-1]
+    return pieces
+
+
+def power_forward(piece_energy, piece_duration):
+    """P_md [W] (paper Eq. 7): the plain mean over the forward pieces of their mean power.
+
+    ``piece_energy`` [J] is the integral of P_d = F_id y' over each piece, ``piece_duration``
+    [s] its length. With no forward piece the hull never moves ahead and P_md = 0.
+    """
+    e = np.asarray(piece_energy, dtype=float)
+    d = np.asarray(piece_duration, dtype=float)
+    if e.size == 0:
+        return 0.0
+    return float(np.mean(e / d))
+
+
+def eta_paper(power_forward_w, power_mean_w):
+    """eta = P_md / P_mav [-] (paper Eq. 5). Not an efficiency: it can exceed 1."""
+    return power_forward_w / power_mean_w
+
+
+def eta_effective(drag_at_mean_speed, speed_mean, power_mean_w):
+    """eta_E = F_id(y'_m) y'_m / P_mav [-]: towing power at the mean speed over power in."""
+    return drag_at_mean_speed * speed_mean / power_mean_w

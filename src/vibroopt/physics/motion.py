@@ -1,0 +1,57 @@
+"""Equation of motion of the hull (paper Eq. 1) in momentum form.
+
+Spec section 4. With q the momentum of the rotating masses relative to the hull and p the
+total momentum, Eq. 1 becomes dp/dt = -F_id(y'), y' = (p - q)/M_h, which needs no crank
+acceleration and is far better conditioned than Eq. 1 itself. M_h = (1 + a_m) m_tot: an
+added mass a_m augments the hull's own momentum only, not that of the rotating masses.
+"""
+from __future__ import annotations
+
+from ._xp import NUMPY
+
+
+def total_mass(rotor_mass, vessel_mass):
+    """m_tot = 2 m + m_A [kg] (paper Eq. 4); m is ONE of the two rotating masses."""
+    return 2.0 * rotor_mass + vessel_mass
+
+
+def hull_inertia(rotor_mass, vessel_mass, added_mass_coeff=0.0):
+    """M_h = (1 + a_m) m_tot [kg]: the inertia multiplying y' in the total momentum."""
+    return (1.0 + added_mass_coeff) * total_mass(rotor_mass, vessel_mass)
+
+
+def relative_momentum(theta, theta_dot, rotor_mass, radius, phase_delta, xp=NUMPY):
+    """q = m r theta' [cos theta + cos(theta + Delta)] [kg m/s]."""
+    return rotor_mass * radius * theta_dot * (xp.cos(theta) + xp.cos(theta + phase_delta))
+
+
+def relative_momentum_rate(theta, theta_dot, theta_ddot, rotor_mass, radius, phase_delta, xp=NUMPY):
+    """dq/dt [N]: the bracket of paper Eq. 1 times m r."""
+    c = xp.cos(theta) + xp.cos(theta + phase_delta)
+    s = xp.sin(theta) + xp.sin(theta + phase_delta)
+    return rotor_mass * radius * (theta_ddot * c - theta_dot * theta_dot * s)
+
+
+def slider_offset(theta, rotor_mass, radius, phase_delta, xp=NUMPY):
+    """m r [sin theta + sin(theta + Delta)] [kg m]: the integral of q over time."""
+    return rotor_mass * radius * (xp.sin(theta) + xp.sin(theta + phase_delta))
+
+
+def hull_velocity(momentum, relative, inertia):
+    """y' = (p - q)/M_h [m/s]."""
+    return (momentum - relative) / inertia
+
+
+def hull_acceleration(drag_force, relative_rate, inertia):
+    """y'' = -(F_id + dq/dt)/M_h [m/s^2]: paper Eq. 1 solved for y''."""
+    return -(drag_force + relative_rate) / inertia
+
+
+def hull_displacement(momentum_integral, theta, theta0, rotor_mass, radius, phase_delta, inertia, xp=NUMPY):
+    """Exact distance identity: y(t) = [int_0^t p dt - (s(t) - s(0))]/M_h [m], y(0) = 0.
+
+    s is ``slider_offset``; ``momentum_integral`` is int_0^t p dt [kg m].
+    """
+    s = slider_offset(theta, rotor_mass, radius, phase_delta, xp)
+    s0 = slider_offset(theta0, rotor_mass, radius, phase_delta, xp)
+    return (momentum_integral - (s - s0)) / inertia

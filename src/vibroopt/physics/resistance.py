@@ -1,0 +1,403 @@
+"""Standard resistance estimates for the paper's 13 m hull, forward and astern.
+
+Muscia (2016) publishes its drag curves F_id(v) only as figures (Fig. 13, 15). This module
+holds the standard methods used to rebuild them (``scripts/build_drag_tables.py``); the
+tables it produces are reconstructions, not the paper's data.
+
+Forward resistance follows the ITTC-1957 / form-factor decomposition
+
+    R_T(v) = 1/2 rho S v^2 (1 + k) C_F(Re) + R_R(Fn) [+ R_TR, immersed transom]
+
+with R_R = eps(Fn) rho g V a stated residuary estimate (see ``residuary_fraction``; it is
+NOT Compton's 1986 regression, whose coefficients are not reproduced here). Astern, the
+flat transom leads and is treated as a bluff face: 1/2 rho C_D A_X v^2 plus the plain
+friction and the same residuary term.
+
+All functions are pure and work on numpy arrays in SI units. Speeds are magnitudes
+(>= 0) unless a function says it returns a signed drag curve.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .drag import bluff_body_drag
+
+# Sea water at 15 deg C, salinity 35 g/kg: ITTC Recommended Procedure 7.5-02-01-03
+# "Fresh water and seawater properties" (2011).
+RHO_SEAWATER_15C = 1025.9  # kg/m^3
+NU_SEAWATER_15C = 1.1883e-6  # m^2/s
+GRAVITY = 9.80665  # m/s^2, standard gravity
+
+# Form factor (1 + k): an assumption, not a regression. Fine transom-stern small craft are
+# usually analysed with 1 + k between 1.0 and 1.2; the hull-form regressions for it
+# (Holtrop-Mennen and the like) are fitted to displacement ships with C_B > 0.5 and are
+# out of range for C_B ~ 0.24.
+FORM_FACTOR_SMALL_CRAFT = 1.10
+
+# Residuary estimate eps(Fn) = R_R / (rho g V) (see ``residuary_fraction``).
+RESIDUARY_MAX = 0.12
+RESIDUARY_FROUDE_REF = 0.50
+RESIDUARY_EXPONENT = 3.0
+
+# Bluff-face drag coefficients astern (Hoerner 1965, "Fluid-Dynamic Drag", ch. 3):
+# a flat-faced cylinder in axial flow with length/diameter > 2 has C_D ~ 0.8; a hollow
+# hemisphere open to the flow has C_D ~ 1.42 against 1.17 for a flat disk.
+CD_FLAT_TRANSOM_ASTERN = 0.80
+CD_HELICAL_STERN_ASTERN = CD_FLAT_TRANSOM_ASTERN * 1.42 / 1.17
+
+# Share of the Holtrop-Mennen transom term kept by the helical stern going ahead. The
+# cavities are assumed to relieve half the base-pressure deficit behind the immersed
+# transom: the paper reports a slightly LOWER forward drag than the flat stern.
+HELICAL_TRANSOM_FACTOR = 0.5
+
+
+def reynolds_number(speed, length, kinematic_viscosity=NU_SEAWATER_15C):
+    """Reynolds number Re = v L / nu [-].
+
+    Parameters
+    ----------
+    speed : array_like, [m/s]
+    length : float, reference (waterline) length [m]
+    kinematic_viscosity : float, [m^2/s], sea water at 15 deg C by default
+    """
+    return np.asarray(speed, dtype=float) * length / kinematic_viscosity
+
+
+def froude_number(speed, length, gravity=GRAVITY):
+    """Length Froude number Fn = v / sqrt(g L) [-].
+
+    Parameters
+    ----------
+    speed : array_like, [m/s]
+    length : float, waterline length [m]
+    gravity : float, [m/s^2]
+    """
+    return np.asarray(speed, dtype=float) / np.sqrt(gravity * length)
+
+
+def ittc1957_friction_coefficient(reynolds):
+    """ITTC-1957 model-ship correlation line C_F = 0.075 / (log10 Re - 2)^2 [-].
+
+    Reference: ITTC (1957), 8th International Towing Tank Conference, Madrid; ITTC
+    Recommended Procedure 7.5-02-02-02. Defined for Re > 100; typical use 1e5 ... 1e10.
+
+    Parameters
+    ----------
+    reynolds : array_like, Reynolds number based on waterline length [-], > 100
+    """
+    re = np.asarray(reynolds, dtype=float)
+    return 0.075 / (np.log10(re) - 2.0) ** 2
+
+
+def wetted_surface_mumford(length, draught, volume):
+    """Wetted surface S = 1.7 L T + V / T [m^2] (Denny-Mumford formula).
+
+    Reference: the Denny-Mumford formula (Denny 1895, Mumford), as quoted in ship-design
+    texts (e.g. Rawson & Tupper, "Basic Ship Theory"). It needs no form coefficients, so
+    it is usable for small craft outside the range of ship regressions.
+
+    Parameters
+    ----------
+    length : float, waterline length L [m]
+    draught : float, draught T [m]
+    volume : float, displaced volume V [m^3]
+    """
+    return 1.7 * length * draught + volume / draught
+
+
+def wetted_surface_holtrop_mennen(length, beam, draught, block_coefficient,
+                                  midship_coefficient, waterplane_coefficient,
+                                  bulb_area=0.0):
+    """Wetted surface of the bare hull, Holtrop & Mennen (1982) [m^2].
+
+    S = L (2T + B) sqrt(C_M) (0.453 + 0.4425 C_B - 0.2862 C_M - 0.003467 B/T
+        + 0.3696 C_WP) + 2.38 A_BT / C_B
+
+    Reference: Holtrop, J. and Mennen, G.G.J. (1982), "An approximate power prediction
+    method", International Shipbuilding Progress 29(335), 166-170 (kept unchanged in
+    Holtrop 1984). Fitted to displacement ships; used here only as a cross-check.
+
+    Parameters
+    ----------
+    length, beam, draught : float, waterline L, B and mean draught T [m]
+    block_coefficient : float, C_B = V / (L B T) [-]
+    midship_coefficient : float, C_M [-]
+    waterplane_coefficient : float, C_WP [-]
+    bulb_area : float, transverse bulb area A_BT [m^2], 0 for no bulb
+    """
+    cb, cm = block_coefficient, midship_coefficient
+    return (length * (2.0 * draught + beam) * np.sqrt(cm)
+            * (0.453 + 0.4425 * cb - 0.2862 * cm - 0.003467 * beam / draught
+               + 0.3696 * waterplane_coefficient)
+            + 2.38 * bulb_area / cb)
+
+
+def frictional_resistance(speed, wetted_surface, length, density=RHO_SEAWATER_15C,
+                          kinematic_viscosity=NU_SEAWATER_15C):
+    """Flat-plate friction R_F = 1/2 rho S v^2 C_F(Re), ITTC-1957 line [N].
+
+    Parameters
+    ----------
+    speed : array_like, speed through water |v| [m/s], >= 0
+    wetted_surface : float, S [m^2]
+    length : float, waterline length for Re [m]
+    density : float, [kg/m^3]
+    kinematic_viscosity : float, [m^2/s]
+    """
+    u = np.abs(np.asarray(speed, dtype=float))
+    moving = u > 0.0
+    re = reynolds_number(np.where(moving, u, 1.0), length, kinematic_viscosity)
+    cf = np.where(moving, ittc1957_friction_coefficient(re), 0.0)
+    return 0.5 * density * wetted_surface * u * u * cf
+
+
+def residuary_fraction(froude, maximum=RESIDUARY_MAX, froude_ref=RESIDUARY_FROUDE_REF,
+                       exponent=RESIDUARY_EXPONENT):
+    """Residuary resistance per unit displacement weight eps = R_R / (rho g V) [-].
+
+    eps(Fn) = maximum * exp(-(froude_ref / Fn)^exponent), eps(0) = 0.
+
+    A stated estimate, not a published regression. It has the two features of round-bilge
+    semi-displacement resistance that matter here: wave resistance is negligible below
+    Fn ~ 0.25 (the exp(-c Fn^-p) decay mirrors the exp(m1 Fn^-0.9) factor of Holtrop-Mennen
+    1982), and R_R / W levels off past the main hump (Fn ~ 0.5). The defaults give
+    eps ~ 0.08 at Fn = 0.7, so that R_T / W ~ 0.1 there, the order of magnitude of
+    round-bilge series data (e.g. NPL, Bailey 1976) at a slenderness L / V^(1/3) ~ 6.
+    eps increases with Fn, so R_R increases with speed.
+
+    Parameters
+    ----------
+    froude : array_like, length Froude number Fn >= 0 [-]
+    maximum : float, plateau value of eps [-]
+    froude_ref : float, Froude number of the rise [-]
+    exponent : float, steepness of the rise [-]
+    """
+    fn = np.asarray(froude, dtype=float)
+    pos = fn > 0.0
+    x = froude_ref / np.where(pos, fn, 1.0)
+    return np.where(pos, maximum * np.exp(-(x ** exponent)), 0.0)
+
+
+def residuary_coefficient(speed, residuary, wetted_surface, density=RHO_SEAWATER_15C):
+    """C_R = R_R / (1/2 rho S v^2) [-], the residuary term in coefficient form (0 at rest).
+
+    Parameters
+    ----------
+    speed : array_like, [m/s]
+    residuary : array_like, R_R [N]
+    wetted_surface : float, S [m^2]
+    density : float, [kg/m^3]
+    """
+    u = np.abs(np.asarray(speed, dtype=float))
+    q = 0.5 * density * wetted_surface * u * u
+    return np.where(u > 0.0, np.asarray(residuary, dtype=float) / np.where(u > 0.0, q, 1.0), 0.0)
+
+
+def transom_resistance(speed, transom_area, beam, waterplane_coefficient,
+                       density=RHO_SEAWATER_15C, gravity=GRAVITY):
+    """Extra resistance of an immersed transom going ahead, Holtrop & Mennen (1982) [N].
+
+    R_TR = 1/2 rho v^2 A_T c6,  c6 = 0.2 (1 - 0.2 F_nT) for F_nT < 5, else 0,
+    F_nT = v / sqrt(2 g A_T / (B + B C_WP)).
+
+    Reference: Holtrop & Mennen (1982), International Shipbuilding Progress 29(335).
+    The transom runs dry (no extra drag) above F_nT = 5.
+
+    Parameters
+    ----------
+    speed : array_like, [m/s], >= 0
+    transom_area : float, immersed transom area A_T [m^2]
+    beam : float, waterline beam B [m]
+    waterplane_coefficient : float, C_WP [-]
+    density, gravity : float, [kg/m^3], [m/s^2]
+    """
+    u = np.abs(np.asarray(speed, dtype=float))
+    fnt = u / np.sqrt(2.0 * gravity * transom_area / (beam * (1.0 + waterplane_coefficient)))
+    c6 = np.where(fnt < 5.0, 0.2 * (1.0 - 0.2 * fnt), 0.0)
+    return 0.5 * density * u * u * transom_area * c6
+
+
+@dataclass(frozen=True)
+class Hull:
+    """Particulars of the hull and the inputs of the estimates (SI units).
+
+    Defaults: the paper's Table 1 vessel at the draught of its CFD runs (section 3:
+    "a vessel draught equal to 1000 mm, in a displacement hull condition").
+
+    length : waterline length L [m] (Table 1: 13.10)
+    beam : waterline beam B [m] (Table 1: 3.45)
+    draught : T [m] (CFD draught 1.0; Table 1 gives 1.2 overall)
+    mass : displacement [kg] (Table 1: 11,000)
+    prismatic_coefficient : C_P [-], assumed 0.60 (semi-displacement round bilge); with
+        C_B it fixes the section fill coefficient C_X = C_B / C_P
+    waterplane_coefficient : C_WP [-], assumed 0.75
+    transom_fraction : immersed transom area over midship section area A_T / A_X [-],
+        assumed 0.75 (the keel/skeg part of the section does not reach the transom)
+    form_factor : 1 + k [-]
+    density, kinematic_viscosity : sea water at 15 deg C (ITTC 2011)
+    """
+
+    length: float = 13.10
+    beam: float = 3.45
+    draught: float = 1.0
+    mass: float = 11000.0
+    prismatic_coefficient: float = 0.60
+    waterplane_coefficient: float = 0.75
+    transom_fraction: float = 0.75
+    form_factor: float = FORM_FACTOR_SMALL_CRAFT
+    density: float = RHO_SEAWATER_15C
+    kinematic_viscosity: float = NU_SEAWATER_15C
+    gravity: float = GRAVITY
+
+    @property
+    def volume(self):
+        """Displaced volume V = mass / rho [m^3]."""
+        return self.mass / self.density
+
+    @property
+    def weight(self):
+        """Displacement weight rho g V [N]."""
+        return self.mass * self.gravity
+
+    @property
+    def block_coefficient(self):
+        """C_B = V / (L B T) [-]."""
+        return self.volume / (self.length * self.beam * self.draught)
+
+    @property
+    def section_coefficient(self):
+        """Section fill coefficient C_X = C_B / C_P [-] (midship area over B T)."""
+        return self.block_coefficient / self.prismatic_coefficient
+
+    @property
+    def section_area(self):
+        """Immersed midship section A_X = C_X B T [m^2]: the bluff face astern."""
+        return self.section_coefficient * self.beam * self.draught
+
+    @property
+    def transom_area(self):
+        """Immersed transom A_T = transom_fraction A_X [m^2]."""
+        return self.transom_fraction * self.section_area
+
+    @property
+    def wetted_surface(self):
+        """Wetted surface S, Denny-Mumford formula [m^2]."""
+        return wetted_surface_mumford(self.length, self.draught, self.volume)
+
+
+def _friction(u, hull):
+    return frictional_resistance(u, hull.wetted_surface, hull.length, hull.density,
+                                 hull.kinematic_viscosity)
+
+
+def _residuary(u, hull):
+    return residuary_fraction(froude_number(u, hull.length, hull.gravity)) * hull.weight
+
+
+def _transom(u, hull):
+    return transom_resistance(u, hull.transom_area, hull.beam, hull.waterplane_coefficient,
+                              hull.density, hull.gravity)
+
+
+def semi_empirical_resistance(speed, hull=Hull()):
+    """Forward resistance by the standard method [N], speed >= 0.
+
+    R_T = (1 + k) R_F + R_R: ITTC-1957 friction with form factor plus the residuary
+    estimate. Equivalently 1/2 rho S v^2 [(1 + k) C_F + C_R] with C_R from
+    ``residuary_coefficient``. The residuary estimate is meant for a transom-stern hull,
+    so no separate transom term is added.
+    """
+    u = np.abs(np.asarray(speed, dtype=float))
+    return hull.form_factor * _friction(u, hull) + _residuary(u, hull)
+
+
+def flat_stern_ahead(speed, hull=Hull()):
+    """Forward resistance of the flat-stern hull as a fixed-attitude CFD would see it [N].
+
+    The semi-empirical resistance plus the Holtrop-Mennen immersed-transom term: at the
+    fixed displacement-condition draught of the paper's CFD, the flat transom stays
+    immersed and adds base drag. This makes the CFD-like forward curve higher than the
+    semi-empirical one, as the paper's Table 3 implies (F_id4, with the semi-empirical
+    forward branch, is faster than F_id1 at the same m_A).
+    """
+    u = np.abs(np.asarray(speed, dtype=float))
+    return semi_empirical_resistance(u, hull) + _transom(u, hull)
+
+
+def helical_stern_ahead(speed, hull=Hull(), transom_factor=HELICAL_TRANSOM_FACTOR):
+    """Forward resistance of the helical-cavity stern [N]: the transom term scaled down.
+
+    Parameters
+    ----------
+    transom_factor : float, share of the immersed-transom term kept (0.5 by default)
+    """
+    u = np.abs(np.asarray(speed, dtype=float))
+    return semi_empirical_resistance(u, hull) + transom_factor * _transom(u, hull)
+
+
+def stern_first_resistance(speed, drag_coefficient, hull=Hull()):
+    """Resistance going astern, stern first [N], speed >= 0.
+
+    R = R_F + R_R + 1/2 rho C_D A_X v^2: the leading stern is a bluff face of the
+    immersed midship area A_X; its pressure drag replaces the form-factor part of the
+    viscous resistance (so friction is the plain ITTC-1957 value); wave making is taken
+    as the same residuary estimate as ahead.
+
+    Parameters
+    ----------
+    drag_coefficient : float, C_D of the leading stern face [-]
+        (``CD_FLAT_TRANSOM_ASTERN`` or ``CD_HELICAL_STERN_ASTERN``)
+    """
+    u = np.abs(np.asarray(speed, dtype=float))
+    bluff = bluff_body_drag(u, hull.section_area, drag_coefficient, density=hull.density)
+    return _friction(u, hull) + _residuary(u, hull) + bluff
+
+
+def signed_drag(velocity, ahead, astern):
+    """F_id(v) [N] of the sign of v from two magnitude functions of speed: ahead(v) for
+    v > 0, astern(|v|) for v < 0, exactly 0 at v = 0."""
+    v = np.asarray(velocity, dtype=float)
+    u = np.abs(v)
+    return np.where(v > 0.0, ahead(u), np.where(v < 0.0, -astern(u), 0.0))
+
+
+def flat_stern_drag(velocity, hull=Hull(), drag_coefficient=CD_FLAT_TRANSOM_ASTERN):
+    """Flat-stern drag curve F_id0(v) [N], both branches (reconstruction)."""
+    return signed_drag(velocity, lambda u: flat_stern_ahead(u, hull),
+                       lambda u: stern_first_resistance(u, drag_coefficient, hull))
+
+
+def helical_stern_drag(velocity, hull=Hull(), drag_coefficient=CD_HELICAL_STERN_ASTERN,
+                       transom_factor=HELICAL_TRANSOM_FACTOR):
+    """Helical-cavity stern drag curve F_id1(v) [N], both branches (reconstruction).
+
+    Astern the cavities shed vortices: a higher C_D than the flat face (the hollow-cup to
+    flat-disk ratio of Hoerner 1965). Ahead, a smaller transom term.
+    """
+    return signed_drag(velocity, lambda u: helical_stern_ahead(u, hull, transom_factor),
+                       lambda u: stern_first_resistance(u, drag_coefficient, hull))
+
+
+def semi_empirical_drag(velocity, hull=Hull()):
+    """Semi-empirical drag curve [N]: the forward branch mirrored (F(-v) = -F(v)).
+
+    Only its forward branch is meant to be used (the paper's F_id4..F_id7); the mirror is
+    there so that the table is a valid drag curve.
+    """
+    f = lambda u: semi_empirical_resistance(u, hull)  # noqa: E731
+    return signed_drag(velocity, f, f)
+
+
+__all__ = [
+    "RHO_SEAWATER_15C", "NU_SEAWATER_15C", "GRAVITY", "FORM_FACTOR_SMALL_CRAFT",
+    "RESIDUARY_MAX", "RESIDUARY_FROUDE_REF", "RESIDUARY_EXPONENT",
+    "CD_FLAT_TRANSOM_ASTERN", "CD_HELICAL_STERN_ASTERN", "HELICAL_TRANSOM_FACTOR",
+    "reynolds_number", "froude_number", "ittc1957_friction_coefficient",
+    "wetted_surface_mumford", "wetted_surface_holtrop_mennen", "frictional_resistance",
+    "residuary_fraction", "residuary_coefficient", "transom_resistance", "Hull",
+    "semi_empirical_resistance", "flat_stern_ahead", "helical_stern_ahead",
+    "stern_first_resistance", "signed_drag", "flat_stern_drag", "helical_stern_drag",
+    "semi_empirical_drag",
+]

@@ -1,0 +1,1 @@
+"""Simulators: a design in, metrics (and for the reference, time series) out."""

@@ -1,0 +1,143 @@
+"""The Design: every parameter of one or of N designs, as arrays, in SI units.
+
+The reference simulator takes one row, the vectorised simulator N rows of the same type,
+so that their outputs compare with a one-liner. Built from a validated config by
+``vibroopt.config``; inside the package the values are trusted.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..physics.drag import DragCurve
+from ..physics.motion import hull_inertia, total_mass
+
+#: Design field -> dotted config name and the factor from config units to SI
+CONFIG_NAMES = {
+    "vessel_mass": ("vessel.mass", 1.0),
+    "added_mass_coeff": ("vessel.added_mass_coeff", 1.0),
+    "rotor_mass": ("rotor.mass", 1.0),
+    "radius": ("rotor.radius", 1.0),
+    "phase_delta": ("rotor.phase_delta", np.pi / 180.0),
+    "n_split": ("rotor.n_split", 1.0),
+    "eccentricity": ("gear.eccentricity", 1.0),
+    "gear_phase": ("gear.phase", np.pi / 180.0),
+    "speed": ("drive.speed_rpm", 2.0 * np.pi / 60.0),
+    "ramp_up": ("drive.ramp_up_s", 1.0),
+    "steady": ("drive.steady_s", 1.0),
+    "ramp_down": ("drive.ramp_down_s", 1.0),
+    "window_start": ("window.start_s", 1.0),
+    "window_end": ("window.end_s", 1.0),
+    "dynamic_load_rating": ("bearing.dynamic_load_rating_N", 1.0),
+    "static_load_rating": ("bearing.static_load_rating_N", 1.0),
+    "limiting_speed": ("bearing.limiting_speed_rpm", 2.0 * np.pi / 60.0),
+}
+NUMERIC_FIELDS = tuple(CONFIG_NAMES)
+
+
+@dataclass(frozen=True)
+class Design:
+    """N designs. Numeric fields are float arrays of shape (N,), angles in rad, speeds in rad/s.
+
+    ``ramp_shape`` is an array of "linear"/"cosine" of shape (N,); ``drag`` holds one curve
+    shared by all designs or N curves on a shared grid.
+    """
+
+    vessel_mass: np.ndarray
+    rotor_mass: np.ndarray
+    radius: np.ndarray
+    eccentricity: np.ndarray
+    gear_phase: np.ndarray
+    speed: np.ndarray
+    drag: DragCurve
+    added_mass_coeff: np.ndarray = field(default=0.0)
+    phase_delta: np.ndarray = field(default=0.0)
+    n_split: np.ndarray = field(default=20.0)
+    ramp_up: np.ndarray = field(default=10.0)
+    steady: np.ndarray = field(default=20.0)
+    ramp_down: np.ndarray = field(default=10.0)
+    ramp_shape: np.ndarray = field(default="linear")
+    window_start: np.ndarray = field(default=np.nan)
+    window_end: np.ndarray = field(default=np.nan)
+    dynamic_load_rating: np.ndarray = field(default=540e3)
+    static_load_rating: np.ndarray = field(default=600e3)
+    limiting_speed: np.ndarray = field(default=3200.0 * 2.0 * np.pi / 60.0)
+
+    def __post_init__(self):
+        n = max(np.size(getattr(self, f)) for f in NUMERIC_FIELDS + ("ramp_shape",))
+        if self.drag.n_curves not in (1, n):
+            if n == 1:
+                n = self.drag.n_curves
+            else:
+                raise ValueError(f"drag has {self.drag.n_curves} curves for {n} designs")
+        for f in NUMERIC_FIELDS:
+            a = np.broadcast_to(np.asarray(getattr(self, f), dtype=float), (n,)).copy()
+            object.__setattr__(self, f, a)
+        shape = np.broadcast_to(np.asarray(self.ramp_shape, dtype=object), (n,)).copy()
+        object.__setattr__(self, "ramp_shape", shape)
+        # default window: five whole periods from the middle of the hold (paper: 20.0-20.1 s)
+        period = 2.0 * np.pi / self.speed
+        mid = self.ramp_up + 0.5 * self.steady
+        start = np.where(np.isnan(self.window_start), mid, self.window_start)
+        end = np.where(np.isnan(self.window_end), start + 5.0 * period, self.window_end)
+        object.__setattr__(self, "window_start", start)
+        object.__setattr__(self, "window_end", end)
+
+    # derived quantities ------------------------------------------------------------------
+    @property
+    def n(self):
+        return self.vessel_mass.size
+
+    def __len__(self):
+        return self.n
+
+    @property
+    def total_mass(self):
+        return total_mass(self.rotor_mass, self.vessel_mass)
+
+    @property
+    def hull_inertia(self):
+        return hull_inertia(self.rotor_mass, self.vessel_mass, self.added_mass_coeff)
+
+    @property
+    def mass_ratio(self):
+        """m_A / m [-]."""
+        return self.vessel_mass / self.rotor_mass
+
+    @property
+    def period(self):
+        """Steady crank period T = 2 pi / omega_m [s]."""
+        return 2.0 * np.pi / self.speed
+
+    @property
+    def duration(self):
+        return self.ramp_up + self.steady + self.ramp_down
+
+    # selection ---------------------------------------------------------------------------
+    def take(self, index):
+        """Designs ``index`` (integer array or slice) as a new Design."""
+        idx = np.arange(self.n)[index]
+        kw = {f: getattr(self, f)[idx] for f in NUMERIC_FIELDS}
+        kw["ramp_shape"] = self.ramp_shape[idx]
+        kw["drag"] = self.drag if self.drag.n_curves == 1 else self.drag.take(idx)
+        return Design(**kw)
+
+    def row(self, i):
+        """Design i alone (N = 1)."""
+        return self.take([i])
+
+    def replace(self, **changes):
+        """A copy with some fields replaced (arrays broadcast to N)."""
+        return dataclasses.replace(self, **changes)
+
+    def scalars(self):
+        """Design 0's numeric fields as Python floats (for the reference integrator)."""
+        out = {f: float(getattr(self, f)[0]) for f in NUMERIC_FIELDS}
+        out["ramp_shape"] = str(self.ramp_shape[0])
+        return out
+
+    def to_config_columns(self):
+        """Numeric fields under their dotted config names and config units (dict of arrays)."""
+        return {name: getattr(self, f) / factor for f, (name, factor) in CONFIG_NAMES.items()}

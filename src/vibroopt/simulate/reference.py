@@ -1,0 +1,372 @@
+"""Time-domain reference simulator: the whole drive profile, integrated adaptively.
+
+Integrates paper Eq. 1 in momentum form (spec section 4) with Hairer's DOP853 (8th order,
+adaptive, via scipy), the step capped at a fraction of the crank period so that every
+spike of the crank speed is resolved. This is the yardstick the fast simulator is tested
+against, so it favours exactness over speed:
+
+- the whole run (start-up, hold, stop) gives the time series and ``distance_m``;
+- the window [t_a, t_b] is integrated again from the run's state at t_a with dense output
+  and extra quadrature states (drag work, exact input work), the zero crossings of y'
+  found by root finding on the dense output (Eq. 7's sub-intervals);
+- the converged periodic (``steady_``) state at constant omega_m is found by shooting:
+  the total momentum p0 at the start of a period with p(T) = p0 (one scalar root).
+
+The right-hand side calls the same physics functions as everything else, with
+``xp=SCALAR`` (float arithmetic), because numpy's per-call overhead would dominate the
+two million right-hand-side calls of a 40 s run.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+from scipy.integrate import ode, solve_ivp
+from scipy.optimize import brentq
+
+from ..physics import loads, metrics
+from ..physics._xp import SCALAR
+from ..physics.drive import drive_duration, drive_motion
+from ..physics.gears import crank_kinematics, gear_k, gear_ratio
+from ..physics.motion import (hull_acceleration, hull_displacement, hull_velocity,
+                              relative_momentum, relative_momentum_rate)
+from .design import Design
+
+RTOL = 1e-10
+
+
+@dataclass
+class ReferenceResult:
+    """Output of ``simulate_reference`` for one design.
+
+    metrics : every name of ``metrics.METRIC_NAMES`` (NaN where the design failed)
+    series  : the whole run, uniformly sampled
+    window  : dense samples over [t_a, t_b] with torques, powers and bearing load
+    steady  : one period of the converged periodic state (time_s from 0 to T)
+    info    : window bounds, period, right-hand-side calls, wall time, status
+    """
+
+    metrics: dict
+    series: pd.DataFrame
+    window: pd.DataFrame
+    steady: pd.DataFrame
+    info: dict = field(default_factory=dict)
+
+    @property
+    def status(self):
+        return self.info.get("status", "ok")
+
+
+class _Model:
+    """One design's right-hand sides and its vectorised post-processing."""
+
+    def __init__(self, design: Design):
+        d = design.scalars()
+        self.d = d
+        self.curve = design.drag.row(0) if design.drag.n_curves > 1 else design.drag
+        self.drag = self.curve.scalar_function(0)
+        self.m, self.r, self.delta = d["rotor_mass"], d["radius"], d["phase_delta"]
+        self.e, self.psi, self.omega = d["eccentricity"], d["gear_phase"], d["speed"]
+        self.inertia = float(design.hull_inertia[0])
+        self.period = 2.0 * math.pi / self.omega
+        self.profile = (d["ramp_up"], d["steady"], d["ramp_down"], d["ramp_shape"])
+        self.duration = drive_duration(d["ramp_up"], d["steady"], d["ramp_down"])
+        self.nfev = 0
+
+    # driving-gear motion: the ramped profile, or constant speed for the periodic state
+    def drive(self, t, steady, xp):
+        if steady:
+            return self.omega * t, self.omega + 0.0 * t, 0.0 * t
+        up, hold, down, shape = self.profile
+        return drive_motion(t, self.omega, up, hold, down, shape, xp)
+
+    def crank(self, t, steady, xp):
+        th_m, w_m, a_m = self.drive(t, steady, xp)
+        th, w, a = crank_kinematics(th_m, w_m, a_m, self.e, self.psi, xp)
+        return th_m, w_m, th, w, a
+
+    # States are scaled by M_h so that one absolute tolerance fits all of them:
+    # u = p/M_h [m/s], y [m], int u dt [m], and in the work variant the drag work and the
+    # exact input work over M_h [m^2/s^2].
+    def rhs(self, steady):
+        """du/dt, dy/dt, d(int u)/dt: the run's states."""
+        m, r, delta, inertia, drag, crank = self.m, self.r, self.delta, self.inertia, self.drag, self.crank
+
+        def f(t, s):
+            _, _, th, w, _ = crank(t, steady, SCALAR)
+            v = hull_velocity(s[0] * inertia, relative_momentum(th, w, m, r, delta, SCALAR), inertia)
+            return [-drag(v) / inertia, v, s[0]]
+
+        return f
+
+    def rhs_work(self, steady):
+        """The run's states plus drag work int F y' dt and exact input work int M_v theta' dt."""
+        m, r, delta, inertia, drag, crank = self.m, self.r, self.delta, self.inertia, self.drag, self.crank
+
+        def f(t, s):
+            _, _, th, w, a = crank(t, steady, SCALAR)
+            v = hull_velocity(s[0] * inertia, relative_momentum(th, w, m, r, delta, SCALAR), inertia)
+            force = drag(v)
+            acc = hull_acceleration(force, relative_momentum_rate(th, w, a, m, r, delta, SCALAR), inertia)
+            torque = loads.crank_torque(th, a, acc, m, r, delta, SCALAR)
+            return [-force / inertia, v, s[0], force * v / inertia,
+                    loads.input_power(torque, w) / inertia]
+
+        return f
+
+    def counted(self, f):
+        def g(t, s):
+            self.nfev += 1
+            return f(t, s)
+        return g
+
+    def max_step(self):
+        return self.period / (200.0 if self.e >= 0.85 else 100.0)
+
+    def atol(self):
+        return RTOL
+
+    # vectorised post-processing of sampled states ---------------------------------------
+    def frame(self, t, u, y, steady, full=False):
+        """Every quantity at times t from the scaled momentum u = p/M_h and y."""
+        t = np.asarray(t, dtype=float)
+        p = np.asarray(u) * self.inertia
+        th_m, w_m, a_m = self.drive(t, steady, np)
+        th, w, a = crank_kinematics(th_m, w_m, a_m, self.e, self.psi)
+        q = relative_momentum(th, w, self.m, self.r, self.delta)
+        v = hull_velocity(p, q, self.inertia)
+        force = self.curve(v)
+        acc = hull_acceleration(force, relative_momentum_rate(th, w, a, self.m, self.r, self.delta), self.inertia)
+        cols = {
+            "time_s": t, "drive_angle_rad": th_m, "drive_speed_rad_s": w_m, "drive_accel_rad_s2": a_m,
+            "crank_angle_rad": th, "crank_speed_rad_s": w, "crank_accel_rad_s2": a,
+            "hull_displacement_m": y, "hull_speed_m_s": v, "hull_accel_m_s2": acc, "drag_force_N": force,
+        }
+        if full:
+            torque = loads.crank_torque(th, a, acc, self.m, self.r, self.delta)
+            p_av = loads.paper_power(v, acc, force, self.inertia)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                paper_torque = np.where(w_m > 0, p_av / w_m, np.nan)
+            cols.update({
+                "crank_torque_Nm": torque,
+                "motor_torque_Nm": loads.motor_torque(torque, gear_ratio(th_m, self.e)),
+                "motor_torque_paper_Nm": paper_torque,
+                "power_paper_W": p_av,
+                "power_input_W": loads.input_power(torque, w),
+                "power_drag_W": force * v,
+                "bearing_load_N": loads.bearing_load(w, a, loads.part_mass(self.m, self.d["n_split"]), self.r),
+            })
+        return pd.DataFrame(cols)
+
+
+def _integrate_run(model, progress, samples_per_period):
+    """The whole profile with DOP853; states sampled on a uniform grid."""
+    f = model.counted(model.rhs(steady=False))
+    solver = ode(f).set_integrator("dop853", rtol=RTOL, atol=model.atol(), nsteps=10**9,
+                                   max_step=model.max_step())
+    solver.set_initial_value([0.0, 0.0, 0.0], 0.0)
+    n = int(round(model.duration / model.period * samples_per_period))
+    t_grid = np.linspace(0.0, model.duration, n + 1)
+    states = np.zeros((n + 1, 3))
+    report = max(1, n // 200)
+    for k in range(1, n + 1):
+        states[k] = solver.integrate(t_grid[k])
+        if not solver.successful() or not np.all(np.isfinite(states[k])):
+            raise FloatingPointError(f"integration failed at t = {t_grid[k]:.4f} s")
+        if progress is not None and k % report == 0:
+            progress(k / n)
+    return t_grid, states
+
+
+def _state_at(model, t_grid, states, t):
+    """Exact state at time t, integrated on from the nearest earlier sample."""
+    k = max(int(np.searchsorted(t_grid, t, side="right")) - 1, 0)
+    if t_grid[k] == t:
+        return states[k]
+    f = model.counted(model.rhs(steady=False))
+    solver = ode(f).set_integrator("dop853", rtol=RTOL, atol=model.atol(), nsteps=10**9,
+                                   max_step=model.max_step())
+    solver.set_initial_value(states[k], t_grid[k])
+    return solver.integrate(t)
+
+
+def _dense(model, t0, t1, s0, steady):
+    """Integrate with work states and dense output on [t0, t1]."""
+    f = model.counted(model.rhs_work(steady))
+    sol = solve_ivp(f, (t0, t1), list(s0) + [0.0, 0.0], method="DOP853", rtol=RTOL,
+                    atol=model.atol(), max_step=model.max_step(), dense_output=True)
+    if not sol.success:
+        raise FloatingPointError(f"integration failed on [{t0:.4f}, {t1:.4f}] s: {sol.message}")
+    return sol.sol
+
+
+def _speed_roots(model, sol, t0, t1, steady, per_period=4000):
+    """Times in (t0, t1) where y' changes sign, refined by root finding."""
+    def speed(t):
+        s = sol(t)
+        return model.frame(np.atleast_1d(t), s[0], s[1], steady)["hull_speed_m_s"].to_numpy()
+
+    n = max(int(math.ceil((t1 - t0) / model.period * per_period)), 64)
+    t = np.linspace(t0, t1, n + 1)
+    v = speed(t)
+    roots = []
+    for i in np.flatnonzero(np.sign(v[:-1]) * np.sign(v[1:]) < 0):
+        roots.append(brentq(lambda x: speed(x)[0], t[i], t[i + 1], xtol=1e-14, rtol=4 * np.finfo(float).eps))
+    start_positive = bool(v[0] > 0 or (v[0] == 0 and v[1] > 0))
+    return roots, start_positive, t, v
+
+
+def _state_metrics(model, sol, t0, t1, steady):
+    """Mean speed, P_mav, exact input power, P_md and both etas on [t0, t1]."""
+    s0, s1 = sol(t0), sol(t1)
+    span = t1 - t0
+    speed_mean = (s1[1] - s0[1]) / span
+    v0 = model.frame([t0], s0[0], s0[1], steady)["hull_speed_m_s"].iloc[0]
+    v1 = model.frame([t1], s1[0], s1[1], steady)["hull_speed_m_s"].iloc[0]
+    # Eq. 3/6: mean of M_h y' y'' + F y' = kinetic-energy change plus drag work, exactly
+    power_mean = model.inertia * (0.5 * (v1 * v1 - v0 * v0) + s1[3] - s0[3]) / span
+    power_input = model.inertia * (s1[4] - s0[4]) / span
+    roots, start_positive, _, _ = _speed_roots(model, sol, t0, t1, steady)
+    pieces = metrics.forward_pieces(roots, start_positive, t0, t1, periodic=steady)
+    energy = [model.inertia * sum(sol(b)[3] - sol(a)[3] for a, b in piece) for piece in pieces]
+    duration = [sum(b - a for a, b in piece) for piece in pieces]
+    p_fwd = metrics.power_forward(energy, duration)
+    drag_mean = float(model.curve(np.array(speed_mean)))
+    out = {
+        "speed_mean_m_s": speed_mean,
+        "power_mean_kW": power_mean / 1e3,
+        "power_input_mean_kW": power_input / 1e3,
+        "power_forward_kW": p_fwd / 1e3,
+        "eta_paper": metrics.eta_paper(p_fwd, power_mean),
+        "eta_effective": metrics.eta_effective(drag_mean, speed_mean, power_mean),
+    }
+    return out, len(pieces)
+
+
+def _periodic_momentum(model, p_guess):
+    """u0 = p0/M_h with p(T) = p0 at constant omega_m: the converged periodic orbit."""
+    f = model.counted(model.rhs(steady=True))
+
+    # p(T) - p0 is a small difference of two O(1) numbers and the orbit's speed is that gap
+    # amplified by the hull's time constant over T (hundreds): integrate it 100x tighter
+    def gap(p0):
+        solver = ode(f).set_integrator("dop853", rtol=RTOL * 1e-2, atol=model.atol() * 1e-2, nsteps=10**9,
+                                       max_step=model.max_step())
+        solver.set_initial_value([p0, 0.0, 0.0], 0.0)
+        s = solver.integrate(model.period)
+        if not solver.successful() or not np.isfinite(s[0]):
+            raise FloatingPointError("periodic-orbit integration failed")
+        return s[0] - p0  # = -int F dt over the period: decreasing in p0
+
+    step = 0.5 + abs(p_guess) * 0.1
+    lo, hi = p_guess - step, p_guess + step
+    g_lo, g_hi = gap(lo), gap(hi)
+    for _ in range(60):
+        if g_lo > 0 > g_hi:
+            break
+        if g_lo <= 0:
+            lo, g_lo = lo - 2 * step, gap(lo - 2 * step)
+        if g_hi >= 0:
+            hi, g_hi = hi + 2 * step, gap(hi + 2 * step)
+        step *= 2
+    else:
+        raise FloatingPointError("no bracket for the periodic orbit")
+    return brentq(gap, lo, hi, xtol=1e-13, rtol=1e-14)
+
+
+def _load_metrics(model, sol, design_scalars, per_period=20000):
+    """Machine loads and ranges over the steady period."""
+    t = np.linspace(0.0, model.period, per_period, endpoint=False)
+    s = sol(t)
+    fr = model.frame(t, s[0], s[1], steady=True, full=True)
+    v = fr["hull_speed_m_s"].to_numpy()
+    bearing = fr["bearing_load_N"].to_numpy()
+    peak = float(bearing.max())
+    equivalent = float(loads.equivalent_load(np.mean(bearing**3)))
+    rpm = model.omega * metrics.RPM
+    d = design_scalars
+    return {
+        "hull_accel_peak_m_s2": float(np.abs(fr["hull_accel_m_s2"]).max()),
+        "hull_speed_min_m_s": float(v.min()),
+        "hull_speed_max_m_s": float(v.max()),
+        "time_outside_data_frac": float(np.mean(model.curve.outside(v))),
+        "crank_speed_peak_rpm": float(model.omega / gear_k(model.e) * metrics.RPM),
+        "motor_torque_peak_Nm": float(np.abs(fr["motor_torque_Nm"]).max()),
+        "bearing_load_peak_N": peak,
+        "bearing_load_mean_N": float(bearing.mean()),
+        "bearing_load_equivalent_N": equivalent,
+        "bearing_static_safety": float(loads.static_safety(d["static_load_rating"], peak)),
+        "bearing_life_L10h": float(loads.rating_life_hours(d["dynamic_load_rating"], equivalent, rpm)),
+    }
+
+
+def simulate_reference(design: Design, progress=None, samples_per_period=40, window_samples_per_period=2000):
+    """Simulate one design over its whole drive profile; window and steady metrics.
+
+    Parameters
+    ----------
+    design : Design
+        One design (row 0 is used).
+    progress : callable(float), optional
+        Called with the fraction of the run integrated so far (0..1).
+    samples_per_period : int
+        Output samples per steady crank period in ``series``.
+    window_samples_per_period : int
+        Samples per period in the ``window`` and ``steady`` tables.
+
+    Returns
+    -------
+    ReferenceResult. A design the integrator cannot follow (NaN, blow-up, no periodic
+    orbit) gets NaN metrics and ``info["status"]`` naming the failure; it does not raise.
+    """
+    start = time.perf_counter()
+    model = _Model(design)
+    d = model.d
+    t_a, t_b = d["window_start"], d["window_end"]
+    info = {"window_start_s": t_a, "window_end_s": t_b, "period_s": model.period, "status": "ok"}
+    empty = pd.DataFrame()
+    try:
+        t_grid, states = _integrate_run(model, progress, samples_per_period)
+        series = model.frame(t_grid, states[:, 0], states[:, 1], steady=False)
+        th_end = series["crank_angle_rad"].iloc[-1]
+        th_0 = series["crank_angle_rad"].iloc[0]
+        out = {"distance_m": float(states[-1, 1])}
+        info["distance_identity_m"] = float(hull_displacement(
+            states[-1, 2] * model.inertia, th_end, th_0, model.m, model.r, model.delta, model.inertia))
+
+        # window state: dense re-integration from the run's exact state at t_a
+        sol_w = _dense(model, t_a, t_b, _state_at(model, t_grid, states, t_a), steady=False)
+        window_metrics, k = _state_metrics(model, sol_w, t_a, t_b, steady=False)
+        out.update(window_metrics)
+        info["window_forward_intervals"] = k
+        n_w = max(int(round((t_b - t_a) / model.period * window_samples_per_period)), 100)
+        tw = np.linspace(t_a, t_b, n_w + 1)
+        sw = sol_w(tw)
+        window = model.frame(tw, sw[0], sw[1], steady=False, full=True)
+
+        # converged periodic state at constant omega_m
+        i_a = int(np.searchsorted(t_grid, t_a))
+        p_guess = float(states[min(i_a, len(t_grid) - 1), 0])
+        p0 = _periodic_momentum(model, p_guess)
+        sol_s = _dense(model, 0.0, model.period, [p0, 0.0, 0.0], steady=True)
+        steady_metrics, k = _state_metrics(model, sol_s, 0.0, model.period, steady=True)
+        out.update({metrics.STEADY + name: value for name, value in steady_metrics.items()})
+        info["steady_forward_intervals"] = k
+        info["steady_mean_drag_N"] = float(-(sol_s(model.period)[0] - p0) * model.inertia / model.period)
+        out.update(_load_metrics(model, sol_s, d))
+        ts = np.linspace(0.0, model.period, window_samples_per_period + 1)
+        ss = sol_s(ts)
+        steady = model.frame(ts, ss[0], ss[1], steady=True, full=True)
+    except (FloatingPointError, ValueError, RuntimeError) as exc:
+        info["status"] = f"failed: {exc}"
+        out = {name: math.nan for name in metrics.METRIC_NAMES}
+        series = window = steady = empty
+    if progress is not None:
+        progress(1.0)
+    info["n_rhs_calls"] = model.nfev
+    info["wall_time_s"] = time.perf_counter() - start
+    return ReferenceResult(metrics={name: float(out[name]) for name in metrics.METRIC_NAMES},
+                           series=series, window=window, steady=steady, info=info)
