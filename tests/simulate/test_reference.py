@@ -121,3 +121,20 @@ def test_failure_is_a_value():
     r = simulate_reference(design(vessel_mass=np.nan))
     assert r.status.startswith("failed")
     assert all(np.isnan(v) for v in r.metrics.values())
+
+
+def test_paper_trend_heavier_hull_is_slower():
+    """Paper section 3.2/Table 3 (F_id1, m_A 5000 -> 8000 kg): speed and distance fall.
+
+    The paper also reports eta falling; the model need not agree, and this test does not
+    ask it to (docs/validation.md reports what it gives).
+    """
+    from vibroopt.data import data_path
+
+    fid1 = DragCurve.from_csv(data_path("fid1.csv"))
+    # a 12 s profile (3 s ramps) keeps the test quick; the window is mid-hold as in the paper
+    runs = [simulate_reference(design(vessel_mass=m, drag=fid1, eccentricity=0.5, ramp_up=3.0,
+                                      steady=6.0, ramp_down=3.0)).metrics for m in (5000.0, 8000.0)]
+    light, heavy = runs
+    assert heavy["speed_mean_m_s"] < light["speed_mean_m_s"]
+    assert heavy["distance_m"] < light["distance_m"]

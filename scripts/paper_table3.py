@@ -1,0 +1,34 @@
+"""Run the paper's 14 Table 3 cases with the reference integrator and write docs/table3.md.
+
+Usage: python scripts/paper_table3.py [--workers 2] [--method reference|fast]
+The table is computed from the shipped (reconstructed) drag curves and data/paper_base.yaml.
+"""
+import argparse
+import time
+from pathlib import Path
+
+from tqdm import tqdm
+
+from vibroopt import __version__
+from vibroopt.workflows.paper import compare_table3, markdown_table
+
+ROOT = Path(__file__).resolve().parents[1]
+
+parser = argparse.ArgumentParser(description=__doc__)
+parser.add_argument("--workers", type=int, default=2)
+parser.add_argument("--method", default="reference")
+args = parser.parse_args()
+
+start = time.perf_counter()
+with tqdm(total=14, desc="Table 3 cases") as bar:
+    table = compare_table3(method=args.method, workers=args.workers, progress=bar.update)
+wall = time.perf_counter() - start
+md = markdown_table(table)
+text = (f"<!-- written by scripts/paper_table3.py --method {args.method} (vibroopt {__version__}, "
+        f"{wall:.0f} s); do not edit by hand -->\n{md}\n")
+out = ROOT / "docs" / "table3.md"
+out.parent.mkdir(exist_ok=True)
+out.write_text(text, encoding="utf-8")
+table.to_csv(ROOT / "docs" / "table3.csv", index=False, float_format="%.6g")
+print(md)
+print(f"\nwritten {out} in {wall:.0f} s")
