@@ -136,3 +136,14 @@ def test_csv_round_trip_and_errors(tmp_path):
     bad.write_text("velocity_m_s,force_N\n-1,-5,3\n")
     with pytest.raises(DragTableError, match="line 2: expected 2 fields"):
         DragCurve.from_csv(bad)
+
+
+def test_scale_branches_batched():
+    from vibroopt.physics.drag import scale_branches
+
+    c = quad_curve()
+    s = scale_branches(c, forward=[1.0, 2.0], backward=[3.0, 0.5])
+    out = s(np.array([[-2.0, 3.0], [-2.0, 3.0]]))
+    assert out[0].tolist() == pytest.approx([3 * c(-2.0), c(3.0)])
+    assert out[1].tolist() == pytest.approx([0.5 * c(-2.0), 2 * c(3.0)])
+    assert scale_branches(c).source == c.source

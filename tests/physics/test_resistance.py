@@ -129,8 +129,10 @@ def test_signed_drag_curves_are_odd_in_sign_and_zero_at_rest():
 
 # shipped tables ---------------------------------------------------------------------------
 
+NOT_DRAG_TABLES = {"paper_table3.csv"}  # the paper's reported results, not a drag curve
+
 def test_every_shipped_csv_is_a_valid_drag_curve_on_the_paper_grid():
-    files = sorted(DATA_DIR.glob("*.csv"))
+    files = sorted(p for p in DATA_DIR.glob("*.csv") if p.name not in NOT_DRAG_TABLES)
     expected = {*BASE_CURVES.values(), *PAPER_CURVES.values()}
     assert {p.name for p in files} == expected
     for path in files:
@@ -216,7 +218,7 @@ def test_fid6_and_fid7_mix_fid4_forward_with_fid2_and_fid3_backward(curves):
 
 def test_build_script_regenerates_the_shipped_files(script, tmp_path):
     paths = script.write_tables(tmp_path)
-    assert {p.name for p in paths.values()} == {p.name for p in DATA_DIR.glob("*.csv")}
+    assert {p.name for p in paths.values()} == {p.name for p in DATA_DIR.glob("*.csv")} - NOT_DRAG_TABLES
     for path in paths.values():
         shipped = DATA_DIR / path.name
         assert path.read_bytes() == shipped.read_bytes(), f"{path.name} differs: rerun scripts/build_drag_tables.py"
