@@ -316,10 +316,25 @@ def resample(curve, velocity):
     return DragCurve(v, f, source=curve.source, validate=False)
 
 
+def scale_branches(curve, forward=1.0, backward=1.0, source=None):
+    """Forward (v > 0) and backward (v < 0) branches multiplied by factors > 0.
+
+    ``forward`` and ``backward`` are scalars or arrays of shape (N,), one factor per curve
+    of a batch (a single curve is broadcast to N curves).
+    """
+    fw = np.asarray(forward, dtype=float).reshape(-1, 1)
+    bw = np.asarray(backward, dtype=float).reshape(-1, 1)
+    f = np.where(curve.velocity < 0, curve.force * bw, curve.force * fw)
+    if source is None:
+        source = curve.source if fw.size == bw.size == 1 and fw[0, 0] == bw[0, 0] == 1.0 else (
+            f"{curve.source} scaled" if fw.size > 1 or bw.size > 1
+            else f"{curve.source} x{fw[0, 0]:g} forward x{bw[0, 0]:g} backward")
+    return DragCurve(curve.velocity, f, source=source, validate=False)
+
+
 def scale_backward(curve, factor, source=None):
     """Backward branch (v < 0) multiplied by a constant factor > 0 (the paper's F_id2)."""
-    f = np.where(curve.velocity < 0, curve.force * factor, curve.force)
-    return DragCurve(curve.velocity, f, source=source or f"{curve.source} x{factor:g} backward")
+    return scale_branches(curve, backward=factor, source=source or f"{curve.source} x{factor:g} backward")
 
 
 def scale_backward_by(curve, multiplier, source=None):
@@ -378,5 +393,147 @@ def bluff_body_drag(velocity, area, drag_coefficient, density=1025.0, xp=NUMPY):
 
 __all__ = [
     "COLUMNS", "DragCurve", "DragTableError", "validate_drag_table", "resample",
-    "scale_backward", "scale_backward_by", "mix", "correct_backward", "bluff_body_drag",
+    "scale_branches", "scale_backward", "scale_backward_by", "mix", "correct_backward", "bluff_body_drag",
+]
+
+
+# parametric backward branches for the design search (issue 4) -------------------------
+#
+# The search varies the backward (stern-first) branch of the drag curve while keeping a
+# forward branch from a table. Every function below is vectorised over N designs and
+# returns arrays (or a DragCurve) of N rows on ONE shared velocity grid, so that the
+# vectorised simulator sees a single (N, K) table. The physical cap keeps the optimiser
+# from asking for more drag than a bluff body of the hull's immersed section can make.
+
+
+def backward_grid(curve, step=0.25, extra_speeds=()):
+    """A shared velocity grid for parametric backward branches [m/s].
+
+    The forward points of ``curve`` (v >= 0) as they are, and on the backward side the
+    curve's own backward range refined to ``step`` plus ``-extra_speeds`` (e.g. the
+    multiplier knots), so that the knots are grid points.
+    """
+    v = curve.velocity
+    lo = float(v[0])
+    n = max(int(np.ceil(-lo / step - 1e-9)), 1)
+    back = np.concatenate([np.linspace(lo, 0.0, n + 1), v[v < 0],
+                           -np.asarray(extra_speeds, dtype=float)])
+    back = back[(back < 0) & (back >= lo)]
+    grid = np.unique(np.concatenate([np.round(back, 12), v[v >= 0], [0.0]]))
+    return grid
+
+
+def mirrored_forward(curve, velocity):
+    """Forces [N] of the forward branch of ``curve`` mirrored onto v < 0: F(v) = -F(|v|).
+
+    ``velocity`` is a grid containing 0; the result has shape (curve.n_curves, K), the
+    forward branch (v >= 0) evaluated as it is.
+    """
+    v = np.asarray(velocity, dtype=float)
+    speed = np.abs(v)
+    batch = np.broadcast_to(speed, (curve.n_curves, v.size)) if curve.n_curves > 1 else speed
+    f = np.atleast_2d(curve(batch))
+    return np.where(v < 0, -f, np.where(v == 0, 0.0, f))
+
+
+def knot_multiplier(speed, knot_speeds, multipliers):
+    """Multiplier m(|v|) through knots: linear between them, constant beyond the ends.
+
+    Parameters
+    ----------
+    speed : array (K,), |v| [m/s]
+    knot_speeds : array (J,), strictly increasing [m/s]
+    multipliers : array (N, J) (or (J,)), the multiplier at each knot [-]
+
+    Returns an (N, K) array.
+    """
+    s = np.asarray(speed, dtype=float)
+    xk = np.asarray(knot_speeds, dtype=float)
+    m = np.atleast_2d(np.asarray(multipliers, dtype=float))
+    if m.shape[-1] != xk.size:
+        raise ValueError(f"{m.shape[-1]} multipliers for {xk.size} knot speeds")
+    if xk.size == 1:
+        return np.broadcast_to(m, (m.shape[0], s.size)).copy()
+    j = np.clip(np.searchsorted(xk, s, side="right") - 1, 0, xk.size - 2)
+    w = np.clip((s - xk[j]) / (xk[j + 1] - xk[j]), 0.0, 1.0)
+    return m[:, j] * (1.0 - w) + m[:, j + 1] * w
+
+
+def cap_backward(force, velocity, cap_force):
+    """Backward forces limited in magnitude by ``cap_force`` (>= 0) [N].
+
+    ``force`` (N, K) on ``velocity`` (K,); ``cap_force`` broadcasts against ``force``
+    (e.g. ``bluff_body_drag`` magnitudes on the grid, (K,)). Returns (capped force,
+    boolean (N, K) mask of the points where the cap was active). The forward branch is
+    left as it is.
+    """
+    f = np.atleast_2d(np.asarray(force, dtype=float))
+    v = np.asarray(velocity, dtype=float)
+    cap = np.broadcast_to(np.abs(np.asarray(cap_force, dtype=float)), f.shape)
+    active = (v < 0) & (-f > cap)
+    return np.where(active, -cap, f), active
+
+
+def strictly_increasing_backward(force, velocity, rel_step=1e-9):
+    """The smallest strictly increasing backward branch above the given one in magnitude.
+
+    A multiplier that falls with |v| can make |F| fall with |v| too (more drag at low
+    backward speed than at a higher one), which is no drag curve. Walking from v = 0
+    outwards, each |F| is raised to at least the previous one times (1 + rel_step): a
+    running maximum, so a valid branch is returned unchanged. ``force`` (N, K).
+    """
+    f = np.atleast_2d(np.asarray(force, dtype=float)).copy()
+    v = np.asarray(velocity, dtype=float)
+    back = np.flatnonzero(v < 0)[::-1]  # from the point nearest 0 outwards
+    prev = np.zeros(f.shape[0])
+    for k in back:
+        mag = np.maximum(-f[:, k], prev * (1.0 + rel_step) + (prev == 0) * 1e-12)
+        f[:, k] = -mag
+        prev = mag
+    return f
+
+
+def backward_multiplier_branch(forward_curve, velocity, multipliers, knot_speeds=None,
+                               cap_force=None, mirror=True, source=None):
+    """N drag curves: the forward branch of a table, a parametric backward branch.
+
+    backward F(v) = m(|v|) B(v), v < 0, with B the mirrored forward branch
+    (``mirror=True``, B(v) = -F_fwd(|v|)) or the table's own backward branch, and m
+
+    - a constant per design (``knot_speeds=None``, ``multipliers`` of shape (N,)), the
+      paper's F_id2 idea, or
+    - piecewise linear in |v| through knots (``multipliers`` (N, J) at ``knot_speeds``
+      (J,)), the paper's F_id3/F_id7 idea when m falls with |v|.
+
+    Then, if ``cap_force`` is given (magnitudes on the grid, (K,) or (N, K)), |F| is
+    limited to it (``cap_backward``), and finally made strictly increasing
+    (``strictly_increasing_backward``), so every row is a valid drag curve through 0.
+
+    Returns (DragCurve of N rows on ``velocity``, (N, K) mask where the cap was active).
+    """
+    v = np.asarray(velocity, dtype=float)
+    if mirror:
+        base = mirrored_forward(forward_curve, v)
+    else:
+        base = np.atleast_2d(resample(forward_curve, v).force)
+    m = np.asarray(multipliers, dtype=float)
+    if knot_speeds is None:
+        mult = np.broadcast_to(m.reshape(-1, 1), (m.size, v.size))
+    else:
+        mult = knot_multiplier(np.abs(v), knot_speeds, m)
+    f = np.where(v < 0, mult * base, base)
+    if cap_force is not None:
+        f, active = cap_backward(f, v, cap_force)
+    else:
+        active = np.zeros(f.shape, dtype=bool)
+    f = strictly_increasing_backward(f, v)
+    f[:, v == 0] = 0.0
+    what = "mirrored forward" if mirror else "table backward"
+    src = source or f"forward {forward_curve.source}; backward: parametric multiplier x {what}"
+    return DragCurve(v, f, source=src, validate=False), active
+
+
+__all__ += [
+    "backward_grid", "mirrored_forward", "knot_multiplier", "cap_backward",
+    "strictly_increasing_backward", "backward_multiplier_branch",
 ]

@@ -12,6 +12,7 @@ from concurrent.futures import ProcessPoolExecutor
 import pandas as pd
 import yaml
 
+from ..config import validate_config
 from ..data import DATA_DIR
 from ..physics.metrics import STEADY
 from ..simulate.reference import simulate_reference
@@ -41,8 +42,6 @@ def case_config_dict(case: pd.Series, base: dict | None = None) -> dict:
 
 def case_configs(base: dict | None = None):
     """Validated ``Config`` of every Table 3 case, in table order."""
-    from ..config import validate_config  # config sits below workflows in the layers
-
     return [validate_config(case_config_dict(row, base), base_dir=DATA_DIR, source=f"paper case {row['case']}")
             for _, row in paper_table3().iterrows()]
 

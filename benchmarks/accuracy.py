@@ -1,0 +1,151 @@
+"""Accuracy of the vectorised steady-state simulator against the time-domain reference.
+
+    python benchmarks/accuracy.py [--n 50] [--seed 2016] [--processes 2] [--no-cache]
+
+Draws random designs over the default search space (``random_designs``, the one place
+that defines the set), runs ``simulate_reference`` on each (2 processes, a few minutes for
+50 designs of the default 40 s profile; results cached under benchmarks/.cache keyed by
+the design set) and ``steady.evaluate`` on all, and prints the worst error per metric.
+
+Errors: relative, except for speeds, where the error is |a - b| / max(|b|, 1 m/s) (an
+absolute 1e-3 m/s near zero speed), and for eta_effective, whose scale is set the same
+way through the speed (|a - b| / max(|b|, b / v_m)); time_outside_data_frac is absolute.
+The bar (issue 3) is 1e-3 on speed_mean_m_s, distance_m, power_mean_kW, eta_paper,
+eta_effective and their steady_ twins.
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import multiprocessing as mp
+import pickle
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from vibroopt.data import data_path
+from vibroopt.physics import metrics
+from vibroopt.physics.drag import DragCurve, scale_backward
+from vibroopt.simulate.design import Design
+from vibroopt.simulate.reference import simulate_reference
+from vibroopt.simulate.steady import evaluate
+
+BAR = 1e-3
+BAR_METRICS = ("speed_mean_m_s", "distance_m", "power_mean_kW", "eta_paper", "eta_effective")
+CACHE = Path(__file__).resolve().parent / ".cache"
+
+
+def random_designs(n, seed=2016, **overrides):
+    """n random designs over the default search space; the benchmark's only generator.
+
+    e in [0, 0.8], gear phase psi a full turn, Delta in [0, 180] deg, m_A/m in [8, 30] with
+    m = 500 kg, the backward branch of the helical-stern table (fid1) scaled by [1, 4]
+    (``scale_backward``; to be swapped for the search's own parametrisation), radius
+    0.08-0.12 m, 2700-3300 rpm, added mass a_m in [0, 0.1], both ramp shapes, the
+    default 40 s profile and window.
+    """
+    rng = np.random.default_rng(seed)
+    base = DragCurve.from_csv(data_path("fid1"))
+    factor = rng.uniform(1.0, 4.0, n)
+    m = 500.0
+    kw = dict(
+        rotor_mass=m,
+        vessel_mass=m * rng.uniform(8.0, 30.0, n),
+        radius=rng.uniform(0.08, 0.12, n),
+        eccentricity=rng.uniform(0.0, 0.8, n),
+        gear_phase=rng.uniform(0.0, 2.0 * np.pi, n),
+        phase_delta=rng.uniform(0.0, np.pi, n),
+        speed=rng.uniform(2700.0, 3300.0, n) * np.pi / 30.0,
+        added_mass_coeff=rng.uniform(0.0, 0.1, n),
+        ramp_shape=rng.choice(np.array(["linear", "cosine"], dtype=object), n),
+        drag=DragCurve.stack([scale_backward(base, f) for f in factor]),
+    )
+    kw.update(overrides)
+    return Design(**kw)
+
+
+def _one(args):
+    design, i = args
+    r = simulate_reference(design.row(i))
+    return i, r.metrics, r.status, r.info.get("wall_time_s", np.nan)
+
+
+def reference_table(design, processes=2, use_cache=True, label=""):
+    """simulate_reference on every design (a DataFrame like evaluate's), cached on disk."""
+    key = hashlib.sha1(pickle.dumps(design.to_config_columns()) + pickle.dumps(design.drag.force)
+                       + pickle.dumps(list(design.ramp_shape))).hexdigest()[:16]
+    path = CACHE / f"reference_{label}{key}.pkl"
+    if use_cache and path.is_file():
+        return pickle.loads(path.read_bytes())
+    start = time.perf_counter()
+    rows, status, wall = {}, {}, {}
+    with mp.get_context("fork").Pool(processes) as pool:
+        for i, m, s, w in pool.imap_unordered(_one, [(design, i) for i in range(design.n)]):
+            rows[i], status[i], wall[i] = m, s, w
+            print(f"  reference {len(rows)}/{design.n} ({time.perf_counter() - start:.0f} s)", file=sys.stderr, flush=True)
+    table = pd.DataFrame([rows[i] for i in range(design.n)])
+    table["status"] = [status[i] for i in range(design.n)]
+    table["wall_time_s"] = [wall[i] for i in range(design.n)]
+    CACHE.mkdir(exist_ok=True)
+    path.write_bytes(pickle.dumps(table))
+    return table
+
+
+def errors(fast, ref):
+    """Per-design error of every metric (see the module docstring for the scales)."""
+    out = {}
+    for name in metrics.METRIC_NAMES:
+        a = fast[name].to_numpy(dtype=float)
+        b = ref[name].to_numpy(dtype=float)
+        if name.endswith("_m_s"):
+            scale = np.maximum(np.abs(b), 1.0)
+        elif name == "time_outside_data_frac":
+            scale = np.ones_like(b)
+        elif name.endswith("eta_effective"):
+            speed = ref[name.replace("eta_effective", "speed_mean_m_s")].to_numpy(dtype=float)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                scale = np.maximum(np.abs(b), np.abs(b / speed))
+        else:
+            scale = np.abs(b)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out[name] = np.where(scale > 0, np.abs(a - b) / scale, np.abs(a - b))
+    return pd.DataFrame(out)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=50)
+    ap.add_argument("--seed", type=int, default=2016)
+    ap.add_argument("--processes", type=int, default=2)
+    ap.add_argument("--no-cache", action="store_true")
+    args = ap.parse_args(argv)
+
+    design = random_designs(args.n, args.seed)
+    ref = reference_table(design, args.processes, not args.no_cache)
+    t = time.perf_counter()
+    fast = evaluate(design)
+    t_fast = time.perf_counter() - t
+    ok = (ref["status"] == "ok") & (fast["status"] == "ok")
+    err = errors(fast, ref)[ok.to_numpy()]
+    print(f"{args.n} designs (seed {args.seed}); reference ok {int((ref['status'] == 'ok').sum())}, "
+          f"fast ok {int((fast['status'] == 'ok').sum())}; reference {ref['wall_time_s'].sum():.0f} s CPU, "
+          f"fast {t_fast:.3f} s")
+    print(f"{'metric':34s} {'worst':>9s} {'median':>9s} {'design':>6s}  bar")
+    worst_bar = 0.0
+    for name in metrics.METRIC_NAMES:
+        e = err[name]
+        i = int(e.idxmax()) if e.notna().any() else -1
+        in_bar = name.removeprefix(metrics.STEADY) in BAR_METRICS
+        flag = ("ok" if e.max() <= BAR else "FAIL") if in_bar else ""
+        if in_bar:
+            worst_bar = max(worst_bar, float(e.max()))
+        print(f"{name:34s} {e.max():9.1e} {e.median():9.1e} {i:6d}  {flag}")
+    print(f"worst error over the bar metrics: {worst_bar:.2e} (bar {BAR:g})")
+    return 0 if worst_bar <= BAR else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,74 @@
+# NSGA-II design search on the paper's 13 m boat (Muscia 2016), the paper's own problem:
+# "a multiobjective ... optimization problem where the two main objective functions could be
+# the propulsive efficiency and the distance covered by the vessel, both to be maximized"
+# (section 3.2), i.e. eta (Eq. 5, vibroopt's eta_paper, on the 20.0-20.1 s window) and y_40s
+# (distance_m after the 40 s profile of Fig. 16). No machine limits: the paper set none.
+#
+# Fixed, as the paper: m = 500 kg, r = 0.1 m, 3000 rpm, the 10/20/10 s profile, n_p = 20.
+# Free: the mass ratio m_A/m over the paper's range (m_A 5000-11000 kg), the gear
+# eccentricity e and phase psi (not published by the paper), the crank phase Delta, and the
+# backward branch of the drag curve: the paper's F_id3/F_id7 idea, a multiplier of the
+# mirrored forward branch that falls with |v| through five knots, capped by the drag a bluff
+# body of the hull's immersed section can make (search.backward_drag.cap; docs/optimisation.md).
+# The forward branch is the semi-empirical one of F_id4-F_id7 (fid4.csv, a reconstruction:
+# src/vibroopt/data/README.md), so the front and the paper's F_id4-F_id7 designs share their
+# forward drag.
+vessel:
+  mass: 7000              # kg, m_A (free: search.variables.mass_ratio)
+  added_mass_coeff: 0.0   # -, the paper ignores added mass
+rotor:
+  mass: 500               # kg, each of the two masses (m)
+  radius: 0.1             # m
+  phase_delta: 0          # deg (free)
+  n_split: 20             # -, 1000 kg split into 20 x 50 kg (paper Fig. 18)
+gear:
+  eccentricity: 0.5       # - (free)
+  phase: 180              # deg (free)
+drive:
+  speed_rpm: 3000
+  ramp_up_s: 10
+  steady_s: 20
+  ramp_down_s: 10
+  ramp_shape: linear
+window:
+  start_s: 20.0           # the paper's window, 5 periods at 50 Hz
+  end_s: 20.1
+drag:
+  table: fid4.csv         # forward branch: semi-empirical (its backward branch is replaced)
+bearing:                  # SKF C 2137 CARB toroidal roller bearing (paper Fig. 19)
+  dynamic_load_rating_N: 540000
+  static_load_rating_N: 600000
+  limiting_speed_rpm: 3200
+
+search:
+  variables:
+    mass_ratio: {low: 10, high: 22}           # m_A/m: m_A = 5000 ... 11000 kg (paper Table 2)
+    gear.eccentricity: {low: 0.0, high: 0.7}  # -
+    gear.phase: {low: 90, high: 270}          # deg; (90, 270) moves the boat forward (spec 2)
+    rotor.phase_delta: {low: 0, high: 180}    # deg; the model says Delta only weakens the forcing
+    drag.backward_knots:                      # backward multiplier of the mirrored forward branch
+      speeds_m_s: [0.5, 1, 2, 4, 8]           # knots; m(|v|) linear between, constant beyond
+      low: 1                                  # at least the mirrored forward drag
+      high: 25                                # above what the cap allows anywhere: the cap decides
+  backward_drag:
+    base: mirrored_forward
+    grid_step_m_s: 0.25
+    cap:                                      # |F(v)| <= 1/2 rho C_D A v^2 + hull resistance
+      drag_coefficient: 1.42                  # hollow hemisphere facing the flow (Hoerner 1965)
+      area_m2: 1.364                          # immersed midship section A_X (data/README.md)
+      density_kg_m3: 1025.9                   # sea water, 15 degC (ITTC 2011)
+      add_forward_resistance: true            # + friction and waves: the forward branch at |v|
+  objectives:
+    - {metric: eta_paper, sense: max}         # the paper's eta on the 20.0-20.1 s window
+    - {metric: distance_m, sense: max}        # the paper's y_40s
+  constraints: {}                             # the paper's problem has none (see the engineering config)
+  decision:
+    pseudo_weights: [0.5, 0.5]
+    verify_extremes: true
+  compare_paper_table3: true                  # overlay and compare the paper's 14 designs
+
+algorithm:
+  name: nsga2
+  population: 80
+  generations: 50
+  seed: 1

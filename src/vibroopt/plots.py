@@ -1,0 +1,557 @@
+"""Every figure of a run, drawn from the tables of its run folder, never from live objects.
+
+The figures mirror the paper's (Muscia 2016): kinematics of the driving gear and of the
+crank (Figs. 16, 17), the hull's motion over the run (Fig. 20), the driving torque (Fig. 8),
+hull speed and drag over the window (Fig. 9), the bearing load (Fig. 18), and the drag
+curve used (Figs. 13-15). ``plot_run(run_dir)`` redraws them all from the folder.
+
+Figures are built on matplotlib's Agg canvas directly (no pyplot, no global backend
+state), written as PNG through ``results.atomic_path``.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from . import results
+from .physics.drag import DragCurve
+from .physics.metrics import RPM
+
+PAPER = "Muscia 2016"
+DPI = 130
+
+#: file name of each figure in the run's plots/ folder
+FIGURES = {
+    "kinematics": "kinematics.png",
+    "hull_motion": "hull_motion.png",
+    "torque": "torque_window.png",
+    "speed_drag": "speed_drag_window.png",
+    "bearing_load": "bearing_load.png",
+    "drag_curve": "drag_curve.png",
+}
+
+
+def _figure(nrows, ncols, size, **kw):
+    fig = Figure(figsize=size, dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(nrows, ncols, squeeze=False, **kw)
+    return fig, axes
+
+
+def _save(fig, path):
+    path = Path(path)
+    with results.atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png")
+    return path
+
+
+def _title(fig, name, what, figures):
+    head = f"{name}: " if name else ""
+    fig.suptitle(f"{head}{what} (cf. {PAPER}, {figures})", fontsize=11)
+
+
+def _shade_window(ax, window):
+    """Mark the window [t_a, t_b] on a whole-run axis."""
+    t = window["time_s"]
+    ax.axvspan(t.iloc[0], t.iloc[-1], color="tab:orange", alpha=0.25, lw=0)
+
+
+def _headroom(ax, frac=0.3):
+    """Extend the y range upward so that a legend in the top corner covers no curve."""
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, hi + frac * (hi - lo))
+
+
+def _thin(ax, t, y, **kw):
+    # the whole run holds ~10^5 samples of a 50 Hz oscillation: thin lines, rasterised
+    ax.plot(t, y, lw=0.4, rasterized=True, **kw)
+
+
+# ---------------------------------------------------------------------------------------
+# (a) kinematics, Figs. 16 and 17
+
+
+def plot_kinematics(series, window, path, name="", limiting_speed_rpm=None):
+    """Driving gear (left) and crank (middle) over the run, crank over the window (right).
+
+    Over the whole run the crank's 50 Hz speed pulse only shows as a band; the right
+    column zooms on the window, where the impulsive speed of the elliptical gears shows.
+    """
+    fig, ax = _figure(3, 3, (14, 8.5))
+    t = series["time_s"]
+    rows = [("angle", "rad", "drive_angle_rad", "crank_angle_rad"),
+            ("speed", "rad/s", "drive_speed_rad_s", "crank_speed_rad_s"),
+            ("acceleration", "rad/s²", "drive_accel_rad_s2", "crank_accel_rad_s2")]
+    symbols = [("θ_m", "θ"), ("θ̇_m", "θ̇"), ("θ̈_m", "θ̈")]
+    tw = window["time_s"]
+    for i, ((what, unit, drive, crank), (sm, sc)) in enumerate(zip(rows, symbols)):
+        ax[i, 0].plot(t, series[drive], lw=1.0, color="tab:blue")
+        _thin(ax[i, 1], t, series[crank], color="tab:red")
+        ax[i, 2].plot(tw, window[crank], lw=1.0, color="tab:red")
+        ax[i, 0].set_ylabel(f"driving gear {what} {sm} [{unit}]")
+        ax[i, 1].set_ylabel(f"crank {what} {sc} [{unit}]")
+        ax[i, 2].set_ylabel(f"crank {what} {sc} [{unit}]")
+        _shade_window(ax[i, 1], window)
+    if limiting_speed_rpm:
+        a = ax[1, 2]
+        a.axhline(limiting_speed_rpm / RPM, color="k", ls="--", lw=0.8)
+        a.text(0.99, limiting_speed_rpm / RPM, f"bearing limiting speed {limiting_speed_rpm:g} rpm",
+               transform=a.get_yaxis_transform(), ha="right", va="bottom", fontsize=8,
+               bbox=dict(facecolor="white", alpha=0.8, lw=0, pad=1))
+    ax[0, 0].set_title("driving gear, whole run (Fig. 16)", fontsize=10)
+    ax[0, 1].set_title("crank = driven gear, whole run (Fig. 17); window marked", fontsize=10)
+    ax[0, 2].set_title(f"crank over the window {tw.iloc[0]:g}–{tw.iloc[-1]:g} s", fontsize=10)
+    for a in ax[-1]:
+        a.set_xlabel("time t [s]")
+    for a in ax.flat:
+        a.grid(alpha=0.3)
+    _title(fig, name, "driving-gear and crank kinematics", "Figs. 16 and 17")
+    return _save(fig, path)
+
+
+# ---------------------------------------------------------------------------------------
+# (b) hull motion, Fig. 20
+
+
+def revolution_mean_speed(series):
+    """Mean hull velocity over each crank revolution: (times [s], speeds [m/s]).
+
+    Delta y / Delta t between the instants the crank angle passes whole turns (linear
+    interpolation of the samples); each value is placed at the middle of its turn. On the
+    ramps a turn lasts longer than the steady period, so a fixed moving average would not do.
+    """
+    theta = series["crank_angle_rad"].to_numpy()
+    turns = 2.0 * np.pi * np.arange(np.ceil(theta[0] / (2.0 * np.pi)), np.floor(theta[-1] / (2.0 * np.pi)) + 1)
+    t = np.interp(turns, theta, series["time_s"].to_numpy())
+    y = np.interp(turns, theta, series["hull_displacement_m"].to_numpy())
+    dt = np.diff(t)
+    keep = dt > 0
+    return (0.5 * (t[1:] + t[:-1]))[keep], (np.diff(y)[keep] / dt[keep])
+
+
+def plot_hull_motion(series, window, path, name=""):
+    """Hull displacement, velocity and acceleration over the whole run.
+
+    The velocity carries its mean over each crank revolution, which the 50 Hz oscillation
+    otherwise hides.
+    """
+    fig, ax = _figure(3, 1, (11, 8.5), sharex=True)
+    t = series["time_s"]
+    ax[0, 0].plot(t, series["hull_displacement_m"], lw=1.0, color="tab:blue")
+    ax[0, 0].set_ylabel("displacement y [m]")
+    _thin(ax[1, 0], t, series["hull_speed_m_s"], color="tab:blue", label="ẏ")
+    ax[1, 0].plot(*revolution_mean_speed(series), lw=1.2, color="k", label="mean over each crank revolution")
+    ax[1, 0].legend(loc="upper left", fontsize=8)
+    ax[1, 0].set_ylabel("velocity ẏ [m/s]")
+    _thin(ax[2, 0], t, series["hull_accel_m_s2"], color="tab:blue")
+    ax[2, 0].set_ylabel("acceleration ÿ [m/s²]")
+    ax[2, 0].set_xlabel("time t [s]")
+    for a in ax.flat:
+        _shade_window(a, window)
+        a.grid(alpha=0.3)
+    ax[0, 0].set_title(f"distance at the end of the run {series['hull_displacement_m'].iloc[-1]:.1f} m; "
+                       "window marked", fontsize=10)
+    _title(fig, name, "hull displacement, velocity and acceleration", "Fig. 20")
+    return _save(fig, path)
+
+
+# ---------------------------------------------------------------------------------------
+# (c) torque, Fig. 8
+
+
+def plot_torque(window, path, name=""):
+    """Torque on the driving gear over the window: paper Eq. 3 and the exact rho M_v."""
+    fig, ax = _figure(1, 1, (10, 4.5))
+    a = ax[0, 0]
+    t = window["time_s"]
+    a.plot(t, window["motor_torque_paper_Nm"] / 1e3, lw=1.2, color="tab:blue",
+           label="M_m, paper Eq. 3: (m_tot ẏ ÿ + F_id ẏ)/θ̇_m")
+    a.plot(t, window["motor_torque_Nm"] / 1e3, lw=1.0, color="tab:red", alpha=0.8,
+           label="M_m, exact: ρ M_v (lossless gears)")
+    a.axhline(0.0, color="k", lw=0.6)
+    a.set_xlabel("time t [s]")
+    a.set_ylabel("torque on the driving gear M_m [kN·m]")
+    _headroom(a)
+    a.legend(loc="upper right", fontsize=8, ncol=2)
+    a.grid(alpha=0.3)
+    _title(fig, name, "driving torque over the window", "Fig. 8")
+    return _save(fig, path)
+
+
+# ---------------------------------------------------------------------------------------
+# (d) speed and drag, Fig. 9
+
+
+def plot_speed_drag(window, path, name="", speed_mean_m_s=None, forward_intervals=None, table_range=None):
+    """Hull velocity and drag over the window, the forward intervals (ẏ > 0) shaded.
+
+    ``forward_intervals`` is Eq. 7's k (from the run's info); ``table_range`` (v_min, v_max)
+    of the drag table draws its edges wherever the velocity leaves it.
+    """
+    fig, ax = _figure(2, 1, (10, 6.5), sharex=True)
+    t = window["time_s"]
+    v = window["hull_speed_m_s"]
+    forward = (v > 0).to_numpy()
+    ax[0, 0].plot(t, v, lw=1.2, color="tab:blue", label="ẏ")
+    if speed_mean_m_s is not None:
+        ax[0, 0].axhline(speed_mean_m_s, color="k", ls="--", lw=0.8,
+                         label=f"mean ẏ_m = {speed_mean_m_s:.3g} m/s")
+    if table_range is not None:
+        edges = [e for e in table_range if (e < 0 and v.min() < e) or (e > 0 and v.max() > e)]
+        for i, edge in enumerate(edges):
+            ax[0, 0].axhline(edge, color="tab:purple", ls=":", lw=1.0,
+                             label="edge of the drag table" if i == 0 else None)
+    ax[1, 0].plot(t, window["drag_force_N"] / 1e3, lw=1.2, color="tab:red")
+    shade = "forward, ẏ > 0" + (f" (k = {forward_intervals}, Eq. 7)" if forward_intervals is not None else "")
+    for a in ax.flat:
+        a.fill_between(t, 0, 1, where=forward, transform=a.get_xaxis_transform(),
+                       color="tab:green", alpha=0.15, lw=0, label=shade)
+        a.axhline(0.0, color="k", lw=0.6)
+        a.grid(alpha=0.3)
+    _headroom(ax[0, 0])
+    ax[0, 0].legend(loc="upper right", fontsize=8, ncol=2)
+    ax[0, 0].set_ylabel("hull velocity ẏ [m/s]")
+    ax[1, 0].set_ylabel("drag force F_id [kN]")
+    ax[1, 0].set_xlabel("time t [s]")
+    _title(fig, name, "hull velocity and drag over the window, forward intervals shaded", "Fig. 9")
+    return _save(fig, path)
+
+
+# ---------------------------------------------------------------------------------------
+# (e) bearing load, Fig. 18
+
+
+def plot_bearing_load(window, metrics, path, name=""):
+    """F_r on one reduced mass over the window, with its mean and equivalent load.
+
+    The mean and the equivalent load F_m = (mean F_r³)^(1/3) are the run's metrics over a
+    steady period; the window lies in the hold, where the crank motion is that period's.
+    """
+    fig, ax = _figure(1, 1, (10, 4.5))
+    a = ax[0, 0]
+    t = window["time_s"]
+    a.plot(t, window["bearing_load_N"] / 1e3, lw=1.2, color="tab:blue", label="F_r")
+    lines = [("bearing_load_mean_N", "mean F_rm", "tab:green"),
+             ("bearing_load_equivalent_N", "equivalent load F_m", "tab:red")]
+    for key, label, color in lines:
+        value = metrics.get(key)
+        if value is not None:
+            a.axhline(value / 1e3, color=color, ls="--", lw=1.0, label=f"{label} = {value / 1e3:.0f} kN")
+    facts = [f"{label} = {metrics[key]:.3g}" for key, label in
+             (("bearing_static_safety", "static safety s₀"), ("bearing_life_L10h", "life L10h [h]"))
+             if metrics.get(key) is not None]
+    if facts:
+        a.set_title("; ".join(facts), fontsize=9)
+    a.set_ylim(bottom=0)
+    _headroom(a)
+    a.set_xlabel("time t [s]")
+    a.set_ylabel("bearing load F_r on one reduced mass [kN]")
+    a.legend(loc="upper right", fontsize=8, ncol=3)
+    a.grid(alpha=0.3)
+    _title(fig, name, "resultant force on a reduced rotating mass", "Fig. 18")
+    return _save(fig, path)
+
+
+# ---------------------------------------------------------------------------------------
+# (f) drag curve, Figs. 13-15
+
+
+def plot_drag_curve(curve, steady, path, name="", source="", speed_mean_m_s=None):
+    """The drag curve F_id(v) (a ``DragCurve``) as the simulators evaluate it, with its points.
+
+    Beyond the table the curve is the v|v| extension (dashed). The band is the range of
+    hull velocity over the steady period: the part of the curve the design uses; the
+    diamond is the towing point F_id(ẏ_m) at the steady mean speed, which η_E compares with.
+    """
+    lo, hi = curve.velocity_range
+    v_steady = steady["hull_speed_m_s"] if len(steady) else pd.Series([lo, hi])
+    v_min = min(lo, float(v_steady.min())) * 1.15
+    v_max = max(hi, float(v_steady.max())) * 1.15
+    fig, ax = _figure(1, 1, (9, 5.5))
+    a = ax[0, 0]
+    inside = np.linspace(lo, hi, 801)
+    a.plot(inside, curve(inside) / 1e3, color="tab:blue", lw=1.5, label="interpolated (PCHIP)")
+    for ext in (np.linspace(v_min, lo, 50), np.linspace(hi, v_max, 50)):
+        if ext[0] < ext[-1]:
+            a.plot(ext, curve(ext) / 1e3, color="tab:blue", lw=1.2, ls="--")
+    a.plot([], [], color="tab:blue", ls="--", label="v|v| extension beyond the table")
+    a.plot(curve.velocity, curve.force[0] / 1e3, "o", color="k", ms=4, label="table points")
+    a.axvspan(float(v_steady.min()), float(v_steady.max()), color="tab:orange", alpha=0.2, lw=0,
+              label="hull velocity range over a steady period")
+    if speed_mean_m_s is not None and math.isfinite(speed_mean_m_s):
+        a.plot([speed_mean_m_s], [float(curve(np.array(speed_mean_m_s))) / 1e3], "D", color="tab:red", ms=6,
+               label=f"towing point at the steady mean speed {speed_mean_m_s:.3g} m/s")
+    a.axhline(0.0, color="k", lw=0.6)
+    a.axvline(0.0, color="k", lw=0.6)
+    a.set_xlabel("hull velocity ẏ [m/s]")
+    a.set_ylabel("drag force F_id [kN]")
+    if source:
+        a.set_title(f"source: {source}", fontsize=8)
+    a.legend(loc="upper left", fontsize=8)
+    a.grid(alpha=0.3)
+    _title(fig, name, "drag curve used", "Figs. 13–15")
+    return _save(fig, path)
+
+
+# ---------------------------------------------------------------------------------------
+
+
+def plot_run(run_dir, name=None) -> list[Path]:
+    """Draw every figure of a run folder into ``run_dir/plots/``; returns the PNG paths.
+
+    Reads only the folder's files (metrics.json, series.parquet, window.csv, steady.csv,
+    drag.csv), so a finished run can be redrawn without simulating again.
+    """
+    run_dir = Path(run_dir)
+    name = run_dir.name if name is None else name
+    out = run_dir / results.PLOTS_DIR
+    out.mkdir(exist_ok=True)
+    record = results.read_json(run_dir / results.METRICS_FILE)
+    metrics, info = record["metrics"], record.get("info", {})
+    config = record.get("metadata", {}).get("config") or {}
+    series = results.read_table(run_dir / results.SERIES_FILE)
+    window = results.read_table(run_dir / results.WINDOW_FILE)
+    steady = results.read_table(run_dir / results.STEADY_FILE)
+    drag = DragCurve.from_csv(run_dir / results.DRAG_FILE)
+    drag_source = (config.get("drag") or {}).get("table") or "drag.points of the config"
+    path = {key: out / file for key, file in FIGURES.items()}
+    return [
+        plot_kinematics(series, window, path["kinematics"], name,
+                        limiting_speed_rpm=(config.get("bearing") or {}).get("limiting_speed_rpm")),
+        plot_hull_motion(series, window, path["hull_motion"], name),
+        plot_torque(window, path["torque"], name),
+        plot_speed_drag(window, path["speed_drag"], name, speed_mean_m_s=metrics.get("speed_mean_m_s"),
+                        forward_intervals=info.get("window_forward_intervals"), table_range=drag.velocity_range),
+        plot_bearing_load(window, metrics, path["bearing_load"], name),
+        plot_drag_curve(drag, steady, path["drag_curve"], name, source=drag_source,
+                        speed_mean_m_s=metrics.get("steady_speed_mean_m_s")),
+    ]
+
+
+__all__ = ["FIGURES", "revolution_mean_speed", "plot_kinematics", "plot_hull_motion", "plot_torque", "plot_speed_drag",
+           "plot_bearing_load", "plot_drag_curve", "plot_run"]
+
+
+# ---------------------------------------------------------------------------------------
+# design search (vibroopt optimise): Pareto front, convergence, backward drag of the picks
+
+#: files of a search run folder (written by workflows.optimise, read back here)
+SEARCH_FILES = {
+    "pareto": "pareto.csv",
+    "history": "history.parquet",
+    "convergence": "convergence.csv",
+    "decisions": "decisions.csv",
+    "verified": "verified.csv",
+    "paper_points": "paper_points.csv",
+    "picked_drag": "picked_drag.csv",
+    "run": "run.json",
+}
+#: figures of a search run folder (at its top level)
+SEARCH_FIGURES = {
+    "pareto_png": "pareto.png",
+    "pareto_svg": "pareto.svg",
+    "convergence": "convergence.png",
+    "picked_drag": "picked_drag.png",
+}
+
+_LABELS = {
+    "eta_paper": "η = P_md / P_mav (paper Eq. 5) [-]",
+    "steady_eta_paper": "steady η = P_md / P_mav [-]",
+    "eta_effective": "η_E = F_id(ẏ_m) ẏ_m / P_mav [-]",
+    "steady_eta_effective": "steady η_E = F_id(ẏ_m) ẏ_m / P_mav [-]",
+    "distance_m": "distance after the drive profile y(t_end) [m]",
+    "power_mean_kW": "P_mav on the window [kW]",
+    "steady_power_mean_kW": "steady P_mav [kW]",
+    "speed_mean_m_s": "ẏ_m on the window [m/s]",
+    "steady_speed_mean_m_s": "steady ẏ_m [m/s]",
+}
+
+
+def _label(metric, sense=None):
+    text = _LABELS.get(metric, metric)
+    return f"{text}, {'maximised' if sense == 'max' else 'minimised'}" if sense else text
+
+
+def _save_as(fig, path, fmt):
+    path = Path(path)
+    with results.atomic_path(path) as tmp:
+        fig.savefig(tmp, format=fmt)
+    return path
+
+
+def _limits(values, pad=0.06):
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return None
+    lo, hi = float(v.min()), float(v.max())
+    span = hi - lo if hi > lo else max(abs(hi), 1.0) * 0.1
+    return lo - pad * span, hi + pad * span
+
+
+def plot_pareto(run_dir, paths=None, name=None):
+    """The front of a search run: objective 1 (y) against objective 2 (x), coloured by a
+    third quantity, with every feasible design evaluated behind it, the picked designs
+    marked, and the paper's Table 3 designs when the run compared them (paper_points.csv):
+    the published values as open circles, this model's figures for the same designs as
+    filled triangles. Reads the run folder only; writes pareto.png and pareto.svg."""
+    run_dir = Path(run_dir)
+    name = run_dir.name if name is None else name
+    summary = results.read_json(run_dir / SEARCH_FILES["run"])["summary"]
+    objectives = [(o["metric"], o["sense"]) for o in summary["objectives"]]
+    (ym, ys), (xm, xs) = objectives[0], objectives[1]
+    color = summary.get("plot_color") or (objectives[2][0] if len(objectives) > 2 else "power_mean_kW")
+    front = results.read_table(run_dir / SEARCH_FILES["pareto"])
+    history = results.read_table(run_dir / SEARCH_FILES["history"])
+    picks_path = run_dir / SEARCH_FILES["decisions"]
+    picks = results.read_table(picks_path) if picks_path.is_file() else pd.DataFrame()
+    paper_path = run_dir / SEARCH_FILES["paper_points"]
+    paper = results.read_table(paper_path) if paper_path.is_file() else None
+
+    fig, axes = _figure(1, 1, (8.4, 5.8))
+    ax = axes[0, 0]
+    feas = history[history["feasible"].astype(bool)]
+    infeas = history[~history["feasible"].astype(bool)]
+    n_eval = len(history)
+    ax.scatter(feas[xm], feas[ym], s=6, color="0.75", lw=0, zorder=1,
+               label=f"feasible designs evaluated ({len(feas)} of {n_eval})")
+    xs_all, ys_all = [front[xm], feas[xm]], [front[ym], feas[ym]]
+    if len(infeas) and infeas[[xm, ym]].notna().all(axis=1).any():
+        ok = infeas[[xm, ym]].notna().all(axis=1)
+        lim_x, lim_y = _limits(pd.concat(xs_all)), _limits(pd.concat(ys_all))
+        sub = infeas[ok]
+        if lim_x and lim_y:
+            sub = sub[sub[xm].between(*lim_x) & sub[ym].between(*lim_y)]
+        ax.scatter(sub[xm], sub[ym], s=6, marker="x", color="tab:red", alpha=0.25, lw=0.6, zorder=1,
+                   label=f"infeasible designs ({len(infeas)} of {n_eval}; in view: {len(sub)})")
+    if len(front):
+        order = front.sort_values(xm)
+        ax.plot(order[xm], order[ym], color="k", lw=0.7, zorder=2)
+        cvals = front[color] if color in front else None
+        sc = ax.scatter(front[xm], front[ym], c=cvals, cmap="viridis", s=30, edgecolor="k", lw=0.4, zorder=3,
+                        label=f"Pareto front ({len(front)} designs)")
+        if cvals is not None:
+            bar = fig.colorbar(sc, ax=ax, pad=0.01)
+            bar.set_label(_label(color))
+    markers = {"knee": ("*", 260, "tab:red"), "pseudo": ("D", 90, "tab:orange"), "best": ("s", 70, "tab:blue")}
+    for _, p in picks.iterrows():
+        role = str(p["role"])
+        key = "knee" if role.startswith("knee") else "pseudo" if role.startswith("pseudo") else "best"
+        mk, size, col = markers[key]
+        ax.scatter([p[xm]], [p[ym]], marker=mk, s=size, facecolor="none" if key != "knee" else col,
+                   edgecolor=col, lw=1.6, zorder=5, label=role)
+    if paper is not None and len(paper):
+        xs_all.append(paper[xm])
+        ys_all.append(paper[ym])
+        ax.scatter(paper[xm], paper[ym], marker="^", s=34, color="k", zorder=4,
+                   label="paper's Table 3 designs, this model (e = 0.5, ψ = 180°)")
+        published = f"paper:{xm}" in paper and f"paper:{ym}" in paper
+        if published:
+            ax.scatter(paper[f"paper:{xm}"], paper[f"paper:{ym}"], marker="o", s=40, facecolor="none",
+                       edgecolor="k", lw=1.0, zorder=4, label=f"paper's Table 3, published ({PAPER})")
+            xs_all.append(paper[f"paper:{xm}"])
+            ys_all.append(paper[f"paper:{ym}"])
+            for _, r in paper.iterrows():
+                ax.plot([r[xm], r[f"paper:{xm}"]], [r[ym], r[f"paper:{ym}"]], color="0.5", lw=0.5, ls=":", zorder=2)
+        for _, r in paper.iterrows():
+            ax.annotate(str(r["case"]).replace("-mA", " "), (r[xm], r[ym]), fontsize=6, xytext=(3, 2),
+                        textcoords="offset points", color="0.25")
+    lim_x, lim_y = _limits(pd.concat(xs_all)), _limits(pd.concat(ys_all))
+    if lim_x:
+        ax.set_xlim(*lim_x)
+    if lim_y:
+        ax.set_ylim(*lim_y)
+    ax.set_xlabel(_label(xm, xs))
+    ax.set_ylabel(_label(ym, ys))
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="best", framealpha=0.85)
+    cons = summary.get("constraints") or {}
+    con_text = "; ".join(f"{k} = {v}" for k, v in cons.items()) or "none"
+    fig.suptitle(f"{name}: Pareto front ({summary['algorithm'].upper()}, {summary['n_eval']} designs, "
+                 f"seed {results.read_json(run_dir / SEARCH_FILES['run']).get('seed')})", fontsize=11)
+    ax.set_title(f"constraints: {con_text}", fontsize=7)
+    paths = paths or {"png": run_dir / SEARCH_FIGURES["pareto_png"], "svg": run_dir / SEARCH_FIGURES["pareto_svg"]}
+    return [_save_as(fig, paths["png"], "png"), _save_as(fig, paths["svg"], "svg")]
+
+
+def plot_convergence(run_dir, path=None, name=None):
+    """Normalised hypervolume per generation (of all feasible designs evaluated so far),
+    the feasible share beside it, and the reference point stated. Writes convergence.png."""
+    run_dir = Path(run_dir)
+    name = run_dir.name if name is None else name
+    summary = results.read_json(run_dir / SEARCH_FILES["run"])["summary"]
+    conv = results.read_table(run_dir / SEARCH_FILES["convergence"])
+    fig, axes = _figure(1, 1, (7.6, 4.6))
+    ax = axes[0, 0]
+    ax.plot(conv["generation"], conv["hypervolume"], "o-", ms=3, color="tab:blue", label="normalised hypervolume")
+    ax.set_xlabel("generation")
+    ax.set_ylabel("hypervolume / volume of the reference box [-]", color="tab:blue")
+    ax.set_ylim(0, max(1.0, float(conv["hypervolume"].max()) * 1.05) if len(conv) else 1.0)
+    ax.grid(alpha=0.3)
+    ax2 = ax.twinx()
+    ax2.plot(conv["generation"], 100 * conv["feasible_share"], "--", color="tab:green", label="feasible share (cumulative)")
+    ax2.set_ylabel("feasible share of designs evaluated [%]", color="tab:green")
+    ax2.set_ylim(0, 105)
+    ref = summary.get("hypervolume_reference_point") or {}
+    norm = summary.get("hypervolume_normalisation") or {}
+    objectives = [o["metric"] for o in summary["objectives"]]
+
+    def point(values):
+        return ", ".join(f"{m} = {v:.4g}" for m, v in zip(objectives, values)) if values else "-"
+
+    text = (f"reference point: {', '.join(f'{k} = {v:.4g}' for k, v in ref.items()) or '-'}\n"
+            f"(10 % beyond the final front's nadir; objectives normalised by its ideal {point(norm.get('ideal'))}\n"
+            f"and nadir {point(norm.get('nadir'))}; 1 = the whole box from the ideal to the reference point)")
+    ax.text(0.02, 0.03, text, transform=ax.transAxes, fontsize=7, va="bottom",
+            bbox=dict(facecolor="white", alpha=0.85, lw=0))
+    lines = ax.get_legend_handles_labels()
+    lines2 = ax2.get_legend_handles_labels()
+    ax.legend(lines[0] + lines2[0], lines[1] + lines2[1], fontsize=8, loc="center right")
+    fig.suptitle(f"{name}: convergence ({summary['algorithm'].upper()}, population {summary['population']})", fontsize=11)
+    return _save_as(fig, path or run_dir / SEARCH_FIGURES["convergence"], "png")
+
+
+def plot_picked_drag(run_dir, path=None, name=None):
+    """Drag curves of the picked designs beside the base branch and the physical cap
+    (picked_drag.csv; only for searches with a free backward branch)."""
+    run_dir = Path(run_dir)
+    name = run_dir.name if name is None else name
+    table = results.read_table(run_dir / SEARCH_FILES["picked_drag"])
+    v = table["velocity_m_s"].to_numpy()
+    fig, axes = _figure(1, 2, (11, 4.4))
+    for k, ax in enumerate(axes[0]):
+        sel = v <= 0 if k == 0 else np.ones_like(v, dtype=bool)
+        ax.plot(v[sel], -table["cap_N"][sel] / 1e3, color="tab:red", lw=2.0, label="physical cap −(½ρC_DAv² + hull resistance)")
+        ax.plot(v[sel], table["base_N"][sel] / 1e3, color="k", ls="--", lw=1.0, label="base branch (multiplier 1)")
+        for col in [c for c in table.columns if c.startswith("design:")]:
+            ax.plot(v[sel], table[col][sel] / 1e3, lw=1.2, label=col.removeprefix("design:"))
+        ax.axhline(0, color="k", lw=0.5)
+        ax.axvline(0, color="k", lw=0.5)
+        ax.set_xlabel("hull velocity ẏ [m/s]")
+        ax.set_ylabel("drag force F_id [kN]")
+        ax.grid(alpha=0.3)
+        if k == 0:
+            ax.set_title("backward branch (stern first)", fontsize=9)
+            ax.legend(fontsize=7, loc="upper left")
+        else:
+            ax.set_title("whole curve", fontsize=9)
+    fig.suptitle(f"{name}: drag curves of the picked designs (cf. {PAPER}, Figs. 14–15)", fontsize=11)
+    return _save_as(fig, path or run_dir / SEARCH_FIGURES["picked_drag"], "png")
+
+
+def plot_search(run_dir, name=None) -> list[Path]:
+    """Every figure of a search run folder, from its files; returns the paths."""
+    run_dir = Path(run_dir)
+    out = plot_pareto(run_dir, name=name)
+    out.append(plot_convergence(run_dir, name=name))
+    if (run_dir / SEARCH_FILES["picked_drag"]).is_file():
+        out.append(plot_picked_drag(run_dir, name=name))
+    return out
+
+
+__all__ += ["SEARCH_FILES", "SEARCH_FIGURES", "plot_pareto", "plot_convergence", "plot_picked_drag", "plot_search"]

@@ -1,0 +1,83 @@
+"""Evaluation on many processes: local worker processes or a Dask distributed cluster.
+
+A population is split into chunks of ``chunk_size`` designs, one task each, so that every
+task is still a vectorised call of the fast simulator (a task per design would spend its
+time on overheads). The chunks are the same ones the in-process evaluation uses
+(``DesignProblem.chunk_size``), so a design's numbers do not depend on where it ran: a
+search gives the same front on one process, on local workers or on a cluster.
+
+Executors are anything with ``submit(fn, *args)`` returning a future with ``result()``:
+a ``concurrent.futures.ProcessPoolExecutor`` (spawned, not forked, because the batch
+drives its searches from threads) or a ``dask.distributed.Client``.
+"""
+from __future__ import annotations
+
+import os
+from contextlib import contextmanager
+from typing import Iterator
+
+import pandas as pd
+
+
+
+def spawn_pool(n_workers: int):
+    """A process pool that is safe to start from a threaded program (spawn, not fork)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    return ProcessPoolExecutor(max_workers=max(1, n_workers), mp_context=multiprocessing.get_context("spawn"))
+
+
+def evaluate_chunk(design, transient: bool, chunk_size: int) -> pd.DataFrame:
+    """The fast simulator on one chunk (a module-level function: sent to workers)."""
+    from ..simulate.steady import evaluate
+
+    return evaluate(design, transient=transient, chunk_size=chunk_size)
+
+
+def submit(executor, fn, *args):
+    """``executor.submit``; Dask tasks are marked impure (no hashing of Design objects)."""
+    if _is_dask(executor):
+        return executor.submit(fn, *args, pure=False)
+    return executor.submit(fn, *args)
+
+
+def _is_dask(executor) -> bool:
+    return type(executor).__module__.startswith("distributed")
+
+
+class ChunkedEvaluator:
+    """``evaluate(design, transient) -> DataFrame`` on an executor, a chunk per task."""
+
+    def __init__(self, executor, chunk_size: int = 64):
+        self.executor = executor
+        self.chunk_size = int(chunk_size)
+
+    def __call__(self, design, transient):
+        cs = self.chunk_size
+        futures = [submit(self.executor, evaluate_chunk, design.take(slice(i, min(i + cs, design.n))), transient, cs)
+                   for i in range(0, design.n, cs)]
+        return pd.concat([f.result() for f in futures], ignore_index=True)
+
+
+@contextmanager
+def executor(workers: int | None = None, scheduler: str | None = None) -> Iterator[object]:
+    """Local worker processes (``workers``, default the CPU count) or, with a scheduler
+    address, a ``dask.distributed.Client`` connected to that cluster."""
+    if scheduler:
+        from dask.distributed import Client
+
+        client = Client(scheduler)
+        try:
+            yield client
+        finally:
+            client.close()
+    else:
+        pool = spawn_pool(workers or os.cpu_count() or 1)
+        try:
+            yield pool
+        finally:
+            pool.shutdown()
+
+
+__all__ = ["spawn_pool", "evaluate_chunk", "submit", "ChunkedEvaluator", "executor"]

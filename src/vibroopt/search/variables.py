@@ -1,0 +1,209 @@
+"""The decision vector of the search and its mapping to a ``Design`` of N rows.
+
+A ``DesignSpace`` is built once from the template design (the config's one design), the
+``search.variables`` bounds and the ``search.backward_drag`` options. ``decode(X)`` turns
+a population X (N, n_var) into the N designs and a table of what each design is, in
+config units with the unit in every column name.
+
+Variable encoding
+-----------------
+- scalar variables: the config value itself, between its bounds; ``rotor.n_split`` is
+  rounded to the nearest integer (ties to even) when decoded;
+- ``mass_ratio``: vessel.mass = ratio x rotor.mass;
+- ``drag.backward_multiplier``: one constant c; backward F(v) = c B(v), B the mirrored
+  forward branch (or the table's backward branch), then the physical cap;
+- ``drag.backward_knots``: J multipliers m_1 >= ... >= m_J at increasing knot speeds,
+  encoded so that every point of the box is monotone: x_0 = m_J in [low, high] (the
+  multiplier at the highest knot speed), and for the knots below, from high to low speed,
+  u_k in [0, 1] with m_k = m_(k+1) + u_k (high - m_(k+1)). u = 0 is "no more than at the
+  next higher speed", u = 1 "as much as allowed".
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from ..physics.drag import backward_grid, backward_multiplier_branch, bluff_body_drag, mirrored_forward
+from ..simulate.design import CONFIG_NAMES, NUMERIC_FIELDS, Design
+from .schema import VARIABLES, SearchConfig
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One decision variable: its column name, bounds and role."""
+
+    name: str         # column label (config key with unit)
+    low: float
+    high: float
+    field: str        # Design field, "mass_ratio", "backward_multiplier" or "backward_knot"
+    integer: bool = False
+    knot: int = -1    # index of the knot speed for knot variables
+
+
+def _fmt(speed):
+    return f"{speed:g}"
+
+
+class DesignSpace:
+    """Decision vectors <-> Designs for one search config.
+
+    Parameters
+    ----------
+    template : Design
+        The config's design (N = 1); every parameter that is not free keeps its value.
+    search : SearchConfig
+    window_given : (float or None, float or None)
+        The config's own window.start_s / end_s (None where the config left it to the
+        Design's default): a default window follows each design's speed.
+    """
+
+    def __init__(self, template: Design, search: SearchConfig, window_given=(None, None)):
+        if template.n != 1:
+            raise ValueError("the template is one design")
+        self.template = template
+        self.search = search
+        self.window_given = window_given
+        var = search.variables
+        self.variables: list[Variable] = []
+        for field, bounds in var.free().items():
+            if field == "backward_multiplier":
+                continue
+            label = VARIABLES[field][1]
+            self.variables.append(Variable(label, bounds.low, bounds.high, field, VARIABLES[field][2]))
+        self.backward = var.backward
+        self.knot_speeds = None
+        if self.backward == "constant":
+            b = var.backward_multiplier
+            self.variables.append(Variable("drag.backward_multiplier", b.low, b.high, "backward_multiplier"))
+        elif self.backward == "knots":
+            k = var.backward_knots
+            self.knot_speeds = np.asarray(k.speeds_m_s, dtype=float)
+            j = self.knot_speeds.size
+            self.variables.append(Variable(f"drag.backward_knots.m_{_fmt(self.knot_speeds[-1])}_m_s",
+                                           k.low, k.high, "backward_knot", knot=j - 1))
+            for i in range(j - 2, -1, -1):
+                self.variables.append(Variable(f"drag.backward_knots.rise_{_fmt(self.knot_speeds[i])}_m_s",
+                                               0.0, 1.0, "backward_knot", knot=i))
+        self.xl = np.array([v.low for v in self.variables], dtype=float)
+        self.xu = np.array([v.high for v in self.variables], dtype=float)
+        self._prepare_drag()
+
+    # ------------------------------------------------------------------------------------
+    @property
+    def n_var(self):
+        return len(self.variables)
+
+    @property
+    def names(self):
+        return [v.name for v in self.variables]
+
+    def _prepare_drag(self):
+        """The shared grid, the base branch and the cap of the parametric backward branch."""
+        if self.backward is None:
+            self.grid = self.cap = None
+            return
+        opts = self.search.backward_config
+        curve = self.template.drag
+        extra = self.knot_speeds if self.knot_speeds is not None else ()
+        self.grid = backward_grid(curve, opts.grid_step_m_s, extra)
+        c = opts.cap
+        cap = np.abs(bluff_body_drag(self.grid, c.area_m2, c.drag_coefficient, c.density_kg_m3))
+        if c.add_forward_resistance:
+            cap = cap + np.abs(mirrored_forward(curve, self.grid)[0])
+        self.cap = np.where(self.grid < 0, cap, np.inf)
+        self.mirror = opts.base == "mirrored_forward"
+
+    def knot_multipliers(self, X) -> np.ndarray:
+        """(N, J) multipliers at the knot speeds, from the monotone encoding."""
+        X = np.atleast_2d(X)
+        cols = {v.knot: i for i, v in enumerate(self.variables) if v.field == "backward_knot"}
+        j = self.knot_speeds.size
+        k = self.search.variables.backward_knots
+        m = np.empty((X.shape[0], j))
+        m[:, j - 1] = X[:, cols[j - 1]]
+        for i in range(j - 2, -1, -1):
+            m[:, i] = m[:, i + 1] + X[:, cols[i]] * (k.high - m[:, i + 1])
+        return m
+
+    def drag(self, X):
+        """(DragCurve of N rows or the template's curve, (N,) share of backward grid points
+        where the cap is active, multipliers (N,) or (N, J) or None)."""
+        n = X.shape[0]
+        if self.backward is None:
+            return self.template.drag, np.zeros(n), None
+        if self.backward == "constant":
+            col = self.names.index("drag.backward_multiplier")
+            mult, knots = X[:, col], None
+        else:
+            mult, knots = self.knot_multipliers(X), self.knot_speeds
+        curve, active = backward_multiplier_branch(self.template.drag, self.grid, mult, knots,
+                                                   cap_force=self.cap, mirror=self.mirror)
+        back = self.grid < 0
+        return curve, active[:, back].mean(axis=1), mult
+
+    # ------------------------------------------------------------------------------------
+    def decode(self, X):
+        """(Design of N rows, DataFrame of the decoded parameters) of a population X (N, n_var)."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        n = X.shape[0]
+        t = self.template
+        values = {f: np.repeat(getattr(t, f), n).astype(float) for f in NUMERIC_FIELDS}
+        table = {}
+        ratio = None
+        for i, v in enumerate(self.variables):
+            if v.field in ("backward_multiplier", "backward_knot"):
+                continue
+            x = X[:, i]
+            if v.integer:
+                x = np.maximum(np.rint(x), 1.0)
+            if v.field == "mass_ratio":
+                ratio = x
+                continue
+            values[v.field] = x * CONFIG_NAMES[v.field][1]
+        if ratio is not None:
+            values["vessel_mass"] = ratio * values["rotor_mass"]
+        start, end = self.window_given
+        values["window_start"] = np.full(n, np.nan if start is None else float(start))
+        values["window_end"] = np.full(n, np.nan if end is None else float(end))
+        curve, cap_share, mult = self.drag(X)
+        design = Design(drag=curve, ramp_shape=np.repeat(t.ramp_shape, n), **values)
+
+        # what each design is, in config units (unit in the column name)
+        table["mass_ratio"] = design.mass_ratio
+        table["vessel.mass_kg"] = design.vessel_mass
+        for v in self.variables:
+            if v.field in VARIABLES and v.field not in ("mass_ratio", "vessel_mass", "backward_multiplier"):
+                table[v.name] = getattr(design, v.field) / CONFIG_NAMES[v.field][1]
+        if self.backward == "constant":
+            table["drag.backward_multiplier"] = mult
+        elif self.backward == "knots":
+            for i, s in enumerate(self.knot_speeds):
+                table[f"drag.backward_multiplier_at_{_fmt(s)}_m_s"] = mult[:, i]
+        if self.backward is not None:
+            table["drag.backward_cap_active_frac"] = cap_share
+        frame = pd.DataFrame(table)
+        for i, name in enumerate(self.names):
+            frame[f"x{i}:{name}"] = X[:, i]
+        return design, frame
+
+    def x_columns(self):
+        """Names of the raw decision-vector columns in decoded tables."""
+        return [f"x{i}:{name}" for i, name in enumerate(self.names)]
+
+    def sample(self, n, rng: np.random.Generator):
+        """n uniform random decision vectors in the box (for random-search baselines)."""
+        return self.xl + rng.random((n, self.n_var)) * (self.xu - self.xl)
+
+
+def design_space(config) -> DesignSpace:
+    """The ``DesignSpace`` of a validated ``vibroopt.config.Config`` with a search section."""
+    if config.search is None:
+        raise ValueError("the config has no search: section")
+    window = config.window
+    given = (None, None) if window is None else (window.start_s, window.end_s)
+    return DesignSpace(config.to_design(), config.search, given)
+
+
+__all__ = ["Variable", "DesignSpace", "design_space"]

@@ -1,0 +1,334 @@
+"""Quadrature over crank turns for the vectorised steady-state simulator (``steady.py``).
+
+The phase variable
+------------------
+The crank-speed ratio rho(theta_m) of the elliptical gears peaks sharply at theta_m = pi
+as e -> 1 (width ~ (1 - e)/sqrt(e) rad), so uniform points in theta_m (= uniform time)
+waste most of their points where nothing happens, and uniform points in theta_v do the
+same on the slow half. The gear law (spec section 2) is tan(theta_v/2) = k tan(theta_m/2),
+k = (1 - e)/(1 + e), so it splits into two equal half-steps through a phase u with
+
+    tan(u/2) = sqrt(k) tan(theta_m/2),     tan(theta_v/2) = sqrt(k) tan(u/2),
+
+i.e. the same gear law with the "half" eccentricity e_h, gear_k(e_h) = sqrt(k):
+u = crank_angle(theta_m, e_h), theta_m = crank_angle(u, -e_h), d theta_m/du =
+gear_ratio(u, -e_h), theta_v = crank_angle(u, e_h). In u both the time weight
+d theta_m/du and the crank speed d theta_v/du are Poisson kernels of eccentricity e_h
+(Fourier coefficients ~ e_h^n), with e_h = 0.5 at e = 0.8 (versus 0.8 in theta_m or
+theta_v): the trapezoidal rule on uniform u nodes converges like e_h^n for the smooth parts
+of the integrands. (What limits it in practice is the drag table: the PCHIP interpolant is
+only C1, with jumps of F'' at its nodes, the largest at v = 0 where the two branches
+meet; that error falls like h^3.)
+
+Every array here is (N designs, n nodes); "closed" arrays of a periodic turn repeat the
+first node at the end, so one interval routine serves a turn and a window.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..physics import metrics
+from ..physics.gears import crank_angle, gear_k, gear_ratio
+
+
+#: the phase variable's share of the gear step: 0 = theta_m (time), 1 = theta_v, 0.5 = u
+STEP_FRACTION = 0.5
+
+
+def node_eccentricity(eccentricity, fraction=None):
+    """e_n with gear_k(e_n) = gear_k(e)^fraction: the gear law from theta_m to the phase [-]."""
+    fraction = STEP_FRACTION if fraction is None else fraction
+    s = gear_k(eccentricity) ** fraction
+    return (1.0 - s) / (1.0 + s)
+
+
+def turn_nodes(n):
+    """n uniform phase nodes u_j = 2 pi j / n on one turn [rad], shape (n,)."""
+    return 2.0 * np.pi * np.arange(n) / n
+
+
+def drive_angle(u, e_half):
+    """theta_m(u) [rad]: the driving-gear angle at phase u (continuous, theta_m(0) = 0)."""
+    return crank_angle(u, -e_half)
+
+
+def drive_angle_rate(u, e_half):
+    """d theta_m / du [-]: the time weight of a phase node, (dt = d theta_m/du du / omega_m)."""
+    return gear_ratio(u, -e_half)
+
+
+def phase_of(theta_m, e_half):
+    """u(theta_m) [rad], continuous (the inverse of ``drive_angle``)."""
+    return crank_angle(theta_m, e_half)
+
+
+def antiderivative(g):
+    """Zero-mean (in u) periodic antiderivative of samples g on uniform nodes over 2 pi.
+
+    Spectral: divide the Fourier coefficients by i k. ``g`` must have zero mean in u up to
+    the caller's tolerance (its mean is dropped). Shape (N, n) -> (N, n).
+    """
+    n = g.shape[-1]
+    c = np.fft.rfft(g, axis=-1)
+    k = np.arange(c.shape[-1], dtype=float)
+    k[0] = 1.0
+    c = c / (1j * k)
+    c[..., 0] = 0.0  # drops the mean
+    if n % 2 == 0:
+        c[..., -1] = 0.0  # the Nyquist term has no antiderivative on the grid
+    return np.fft.irfft(c, n=n, axis=-1)
+
+
+def resample_periodic(f, n):
+    """Trigonometric interpolation of periodic samples (N, m) onto n >= m uniform nodes."""
+    m = f.shape[-1]
+    if n == m:
+        return f
+    c = np.fft.rfft(f, axis=-1)
+    if m % 2 == 0:
+        c[..., -1] *= 0.5  # split the Nyquist term evenly (real interpolant)
+    out = np.zeros(f.shape[:-1] + (n // 2 + 1,), dtype=complex)
+    out[..., : c.shape[-1]] = c
+    return np.fft.irfft(out, n=n, axis=-1) * (n / m)
+
+
+def closed(a):
+    """Append the first node of a periodic turn at the end: (N, n) -> (N, n + 1)."""
+    return np.concatenate([a, a[:, :1]], axis=1)
+
+
+def periodic_peak(f):
+    """max_j f_j refined by a parabola through the largest sample and its neighbours.
+
+    f: samples of a smooth periodic function on uniform nodes, (N, n) -> (N,).
+    """
+    j = np.argmax(f, axis=1)
+    n = f.shape[1]
+    rows = np.arange(f.shape[0])
+    f0 = f[rows, j]
+    fm = f[rows, (j - 1) % n]
+    fp = f[rows, (j + 1) % n]
+    curv = 2.0 * f0 - fm - fp
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lift = np.where(curv > 0, (fp - fm) ** 2 / (8.0 * curv), 0.0)
+    return f0 + np.clip(lift, 0.0, None)
+
+
+def hermite_root(y0, y1, d0, d1, iterations=3):
+    """Root s in [0, 1] of the cubic Hermite with values y0, y1 and end slopes d0, d1 (per unit s).
+
+    For intervals where y0 and y1 have opposite signs: start at the secant root, then
+    Newton steps on the cubic, clipped to [0, 1].
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        gap = y0 - y1
+        s = np.where(gap != 0, y0 / np.where(gap != 0, gap, 1.0), 0.5)
+        s = np.clip(s, 0.0, 1.0)
+        for _ in range(iterations):
+            h = hermite_value(s, y0, y1, d0, d1)
+            dh = hermite_slope(s, y0, y1, d0, d1)
+            s = np.clip(s - np.where(dh != 0, h / np.where(dh != 0, dh, 1.0), 0.0), 0.0, 1.0)
+    return s
+
+
+def hermite_value(s, y0, y1, d0, d1):
+    """The cubic Hermite with end values y0, y1 and end slopes d0, d1 (per unit s) at s."""
+    s2 = s * s
+    s3 = s2 * s
+    return ((2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * d0
+            + (-2 * s3 + 3 * s2) * y1 + (s3 - s2) * d1)
+
+
+def end_correction(f, h, last):
+    """Euler-Maclaurin end terms of the trapezoid on [u_0, u_last] (non-periodic), per end.
+
+    T - I = h^2/12 (f'(b) - f'(a)) + O(h^4); f' from one-sided second-order differences.
+    f: node samples (N, m + 1), h: (N, m) interval lengths (uniform up to ``last``, then 0),
+    last: (N,) index of the last node. Returns (at_a, at_b): the amounts to subtract from
+    the trapezoid of the first and of the last interval.
+    """
+    rows = np.arange(f.shape[0])
+    h0 = h[:, 0]
+    fa = (-3.0 * f[:, 0] + 4.0 * f[:, 1] - f[:, 2]) / (2.0 * h0)
+    fb = (3.0 * f[rows, last] - 4.0 * f[rows, last - 1] + f[rows, last - 2]) / (2.0 * h0)
+    return -h0 * h0 / 12.0 * fa, h0 * h0 / 12.0 * fb
+
+
+def forward_power(v, dv, f_pos, t, d, h, energy_error, periodic, last=None):
+    """P_md [W] (paper Eq. 7) from node samples over a turn or a window; and the piece count.
+
+    Parameters
+    ----------
+    v, dv : (N, m + 1)
+        Hull speed y' [m/s] and dy'/du [m/s] at the nodes (closed arrays for a turn).
+    f_pos : (N, m + 1)
+        The forward drag power density max(F y', 0) dt/du [W s] at the nodes.
+    t, d : (N, m + 1)
+        Node times [s] and the time density dt/du [s].
+    h : (N, m)
+        Phase length of each interval [rad].
+    energy_error : (N, m)
+        Kink error of each interval's trapezoid of f_pos (``kink_error`` for the function
+        max(F v, 0), whose kink at v = 0 is each piece's boundary).
+    periodic : bool
+        One turn with wrap-around (a forward interval across the period boundary is one
+        interval), else the window with pieces cut at its ends (spec section 5).
+    last : (N,), for a window
+        Index of the window's last node (rows are padded with zero-length intervals).
+
+    The forward pieces are those of ``metrics.forward_pieces``: the spans where y' > 0
+    between its sign changes, located per interval as the cubic Hermite root of y'. Each
+    piece's drag energy is the corrected trapezoid of its intervals (the periodic rule
+    restricted to a piece is exact up to the kinks at its ends); its duration follows
+    from the node times and, at a root, from the cubic Hermite of t(u). The plain mean of
+    their ratios is ``metrics.power_forward``.
+    """
+    n_rows, n = h.shape
+    pos = v > 0
+    p0, p1 = pos[:, :-1], pos[:, 1:]
+    cross = p0 != p1
+    s = hermite_root(v[:, :-1], v[:, 1:], dv[:, :-1] * h, dv[:, 1:] * h)
+    t0, t1 = t[:, :-1], t[:, 1:]
+    t_root = hermite_value(s, t0, t1, d[:, :-1] * h, d[:, 1:] * h)
+    duration = np.where(p0 & p1, t1 - t0,
+                        np.where(cross & p0, t_root - t0, np.where(cross & p1, t1 - t_root, 0.0)))
+    energy = 0.5 * (f_pos[:, :-1] + f_pos[:, 1:]) * h - energy_error
+    if not periodic:
+        at_a, at_b = end_correction(f_pos, h, last)
+        rows = np.arange(n_rows)
+        energy[:, 0] -= np.where(p0[:, 0], at_a, 0.0)
+        energy[rows, last - 1] -= np.where(pos[rows, last], at_b, 0.0)
+
+    # piece labels: a piece starts where y' turns positive (and, in a window, at t_a)
+    starts = cross & p1
+    if not periodic:
+        starts = starts.copy()
+        starts[:, 0] |= p0[:, 0]
+    label = np.cumsum(starts, axis=1) - 1  # the piece an interval's positive part belongs to
+    count = label[:, -1] + 1
+    if periodic:
+        # intervals before the first start belong to the last piece (wrap-around); a turn
+        # that never changes sign is one piece if it is forward, none otherwise
+        label = np.where(label < 0, count[:, None] - 1, label)
+        whole = (count == 0) & pos[:, 0]
+        label = np.where(whole[:, None], 0, label)
+        count = np.where(whole, 1, count)
+    has = (p0 | p1) & (label >= 0)
+    width = int(max(count.max(initial=0), 1))
+    flat = (np.arange(n_rows)[:, None] * width + np.clip(label, 0, None))[has]
+    e_piece = np.bincount(flat, weights=energy[has], minlength=n_rows * width).reshape(n_rows, width)
+    t_piece = np.bincount(flat, weights=duration[has], minlength=n_rows * width).reshape(n_rows, width)
+    out = np.empty(n_rows)
+    for i in range(n_rows):
+        c = count[i]
+        out[i] = metrics.power_forward(e_piece[i, :c], t_piece[i, :c])
+    return out, count
+
+
+def hermite_slope(s, y0, y1, d0, d1):
+    """Derivative (per unit s) of the cubic Hermite of ``hermite_root`` at s."""
+    s2 = s * s
+    return (6 * s2 - 6 * s) * (y0 - y1) + (3 * s2 - 4 * s + 1) * d0 + (3 * s2 - 2 * s) * d1
+
+
+def _bernoulli2(x):
+    return x * x - x + 1.0 / 6.0
+
+
+def _bernoulli3(x):
+    return x * (x - 0.5) * (x - 1.0)
+
+
+def kink_jumps(curve, knots, delta=1e-4):
+    """Jumps of F' and F'' across the drag table's nodes [N s/m], [N s^2/m^2], (n_curves, K).
+
+    The PCHIP interpolant is C1 inside the table (F'' jumps at its nodes); at the table's
+    ends the v|v| extension also breaks F'. Measured with one-sided differences of
+    ``curve.slope`` at distance delta [m/s].
+    """
+    v = np.concatenate([knots + 2 * delta, knots + delta, knots - delta, knots - 2 * delta])
+    n = curve.n_curves
+    s = curve.slope(np.broadcast_to(v, (n, v.size)) if n > 1 else v).reshape(n, 4, knots.size)
+    s2p, s1p, s1m, s2m = s[:, 0], s[:, 1], s[:, 2], s[:, 3]
+    f2_plus = (s2p - s1p) / delta
+    f2_minus = (s1m - s2m) / delta
+    jump1 = (s1p - delta * f2_plus) - (s1m + delta * f2_minus)
+    return jump1, f2_plus - f2_minus
+
+
+class Crossings:
+    """Where closed node samples v(u) (N, m + 1) cross the levels (K,), interval by interval.
+
+    Sparse: one entry per crossing (row, interval, level index, Hermite fraction s in the
+    interval, dv/du there); several levels may be crossed in one interval.
+    """
+
+    def __init__(self, v, dv, h, levels):
+        self.shape = h.shape
+        v0, v1 = v[:, :-1], v[:, 1:]
+        lo = np.searchsorted(levels, np.minimum(v0, v1), side="right")
+        hi = np.searchsorted(levels, np.maximum(v0, v1), side="left")
+        count = hi - lo
+        r, i = np.nonzero(count > 0)
+        c = count[r, i]
+        group = np.repeat(np.arange(r.size), c)
+        offset = np.arange(group.size) - np.repeat(np.cumsum(c) - c, c)
+        self.row, self.interval = r[group], i[group]
+        self.level = lo[r, i][group] + offset
+        rr, ii = self.row, self.interval
+        hh = h[rr, ii]
+        y0, y1 = v0[rr, ii], v1[rr, ii]
+        d0, d1 = dv[rr, ii] * hh, dv[rr, ii + 1] * hh
+        x = levels[self.level]
+        self.s = hermite_root(y0 - x, y1 - x, d0, d1)
+        self.slope = hermite_slope(self.s, y0, y1, d0, d1) / np.where(hh > 0, hh, 1.0)
+        self.h = hh
+
+    def at(self, a):
+        """Closed node samples a (N, m + 1) interpolated (linearly) at the crossings."""
+        rr, ii = self.row, self.interval
+        return a[rr, ii] + self.s * (a[rr, ii + 1] - a[rr, ii])
+
+    def per_interval(self, values):
+        """Sum of per-crossing values in each interval, (N, m)."""
+        n_rows, m = self.shape
+        flat = self.row * m + self.interval
+        return np.bincount(flat, weights=values, minlength=n_rows * m).reshape(n_rows, m)
+
+    def kink_error(self, a, jump1, jump2):
+        """Trapezoid-rule error of int G(v(u)) a(u) du from G's kinks at the levels, per interval.
+
+        The rule on uniform nodes is exact to high order for smooth integrands; where v(u)
+        crosses a node of the drag table, G' or G'' jumps. A jump J2 of f'' at fractional
+        position s of an interval adds h^3/6 B3(s) J2 to the rule, a jump J1 of f' adds
+        -h^2/2 B2(s) J1 (the periodic Peano kernels of the rule; B2, B3 Bernoulli
+        polynomials); along u, f'' jumps by [G''] v'|v'| a and f' by [G'] |v'| a.
+
+        a : closed node samples (N, m + 1) of the smooth factor
+        jump1, jump2 : (N or 1, K) jumps of G' and G'' at the levels
+        Returns (N, m): subtract from each interval's trapezoid.
+        """
+        if self.row.size == 0:
+            return np.zeros(self.shape)
+        rows = self.row if jump1.shape[0] > 1 else np.zeros_like(self.row)
+        j1 = jump1[rows, self.level]
+        j2 = jump2[rows, self.level]
+        s, h, g = self.s, self.h, self.slope
+        e = (h**3 / 6.0 * _bernoulli3(s) * j2 * g * np.abs(g)
+             - h**2 / 2.0 * _bernoulli2(s) * j1 * np.abs(g)) * self.at(a)
+        return self.per_interval(e)
+
+
+def positive_fraction(x, dx, t, d, h):
+    """Share of the time where x > 0, from closed node samples (N, m + 1).
+
+    Crossings inside an interval are the cubic Hermite roots of x (dx = dx/du at the
+    nodes), their times the cubic Hermite of t(u) (d = dt/du); h the interval lengths.
+    """
+    x0, x1 = x[:, :-1], x[:, 1:]
+    s = hermite_root(x0, x1, dx[:, :-1] * h, dx[:, 1:] * h)
+    t0, t1 = t[:, :-1], t[:, 1:]
+    t_s = hermite_value(s, t0, t1, d[:, :-1] * h, d[:, 1:] * h)
+    p0, p1 = x0 > 0, x1 > 0
+    dur = np.where(p0 & p1, t1 - t0, np.where(p0 & ~p1, t_s - t0, np.where(p1 & ~p0, t1 - t_s, 0.0)))
+    return np.sum(dur, axis=1) / (t[:, -1] - t[:, 0])

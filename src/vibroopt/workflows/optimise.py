@@ -1,0 +1,453 @@
+"""The design search workflow: a config with ``search:`` and ``algorithm:`` in, a run folder out.
+
+``optimise(config)`` runs the search (``vibroopt.search.run``) with a checkpoint beside
+the run folder (``OUT.checkpoint.pkl``, rewritten atomically after every generation),
+picks the knee, the pseudo-weight design and the front's extremes, re-simulates them with
+the reference integrator, and writes the run folder (``OUT.partial-*``, renamed to
+``OUT`` when complete):
+
+    pareto.csv        the front: decoded parameters (config units, unit in the name),
+                      raw decision vector (x<i>:<name>), every metric, constraint values
+    history.parquet   every evaluated design, the same columns plus generation, eval_index
+    convergence.csv   per generation: evaluations, feasible share, normalised hypervolume
+    decisions.csv     the picked designs (role: knee, pseudo-weights, best <metric>)
+    verified.csv      fast and reference figures of the picked designs, side by side
+    paper_points.csv  the paper's Table 3 designs: published values and this model's
+                      (only with search.compare_paper_table3)
+    metrics.json      the knee's metrics (fast and reference) and the run's figures
+    run.json          resolved config, seed, versions, wall time, hypervolume reference
+    pareto.png/.svg, convergence.png
+
+A run killed at any point and restarted with ``resume=True`` continues from its last
+checkpoint and writes the same front as an uninterrupted run.
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Optional
+
+import numpy as np
+import pandas as pd
+
+from ..plots import SEARCH_FILES
+
+PARETO = SEARCH_FILES["pareto"]
+HISTORY = SEARCH_FILES["history"]
+CONVERGENCE = SEARCH_FILES["convergence"]
+DECISIONS = SEARCH_FILES["decisions"]
+VERIFIED = SEARCH_FILES["verified"]
+PAPER_POINTS = SEARCH_FILES["paper_points"]
+PICKED_DRAG = SEARCH_FILES["picked_drag"]
+RUN_JSON = SEARCH_FILES["run"]
+
+
+@dataclass
+class Prepared:
+    """A validated search config and what the search is built from."""
+
+    path: Path
+    config: object
+    space: object
+    problem: object
+    digest: str
+
+
+@dataclass
+class OptimiseResult:
+    out: Path
+    front: pd.DataFrame
+    picks: pd.DataFrame
+    verified: pd.DataFrame
+    convergence: pd.DataFrame
+    summary: dict
+    text: str = ""
+    paper: Optional[pd.DataFrame] = None
+    extra: dict = field(default_factory=dict)
+
+
+def checkpoint_path(out) -> Path:
+    """Where the run's checkpoint lives while it runs: beside the run folder."""
+    out = Path(out)
+    return out.with_name(f"{out.name}.checkpoint.pkl")
+
+
+def default_out(config_path) -> Path:
+    return Path("results") / Path(config_path).stem
+
+
+def prepare(config_path, chunk_size: int = 64) -> Prepared:
+    """Load and check a search config; raise ``ConfigError`` (one line) if it is not one."""
+    from ..config import ConfigError, load_config
+    from ..search.problem import DesignProblem
+    from ..search.run import config_digest
+    from ..search.variables import design_space
+
+    path = Path(config_path)
+    cfg = load_config(path)
+    if cfg.search is None:
+        raise ConfigError(f"{path}: search: missing required key (optimise needs a search: and an algorithm: section)")
+    space = design_space(cfg)
+    problem = DesignProblem(space, cfg.search, chunk_size=chunk_size)
+    return Prepared(path, cfg, space, problem, config_digest(cfg.to_dict()))
+
+
+# ---------------------------------------------------------------------------------------
+# progress
+
+
+def _progress(label: str, total: Optional[int], enabled: bool):
+    """(bar, on_generation callback) showing generation, evaluations, feasible share, HV."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, desc=label, unit="gen", file=sys.stderr, leave=False,
+               disable=(not enabled) or None, dynamic_ncols=True)
+
+    def on_generation(row):
+        if row.get("resumed"):
+            bar.n = row["generation"]
+        else:
+            bar.update(1)
+        hv = row.get("hypervolume_live", float("nan"))
+        bar.set_postfix_str(f"gen {row['generation']}, evals {row['n_eval']}, feasible {100 * row['feasible_share']:.0f} %, "
+                            f"HV {hv:.3f}" if math.isfinite(hv) else
+                            f"gen {row['generation']}, evals {row['n_eval']}, feasible {100 * row['feasible_share']:.0f} %, HV -",
+                            refresh=True)
+
+    return bar, on_generation
+
+
+# ---------------------------------------------------------------------------------------
+# the paper's Table 3 designs under this model
+
+
+def paper_points(problem) -> pd.DataFrame:
+    """The paper's Table 3 designs: published values beside this model's fast figures.
+
+    Also, per case, whether the design meets the search's constraints and how close its
+    backward branch comes to the search's physical cap (max over the table of
+    |F(v)| / cap(v), v < 0; > 1 is a stern beyond the cap).
+    """
+    from ..physics.drag import bluff_body_drag, mirrored_forward
+    from ..simulate.steady import evaluate
+    from .paper import case_configs, paper_table3
+
+    table = paper_table3()
+    configs = case_configs()
+    rows = []
+    cap_cfg = problem.search.backward_config.cap
+    for (_, case), cfg in zip(table.iterrows(), configs):
+        design = cfg.to_design()
+        m = evaluate(design, transient=True).iloc[0]
+        row = {"case": case["case"], "curve": case["curve"], "vessel_mass_kg": case["vessel_mass_kg"],
+               "mass_ratio": float(design.mass_ratio[0]), "gear.eccentricity": float(design.eccentricity[0]),
+               "gear.phase_deg": float(np.degrees(design.gear_phase[0]))}
+        for name in ("eta_paper", "distance_m", "speed_mean_m_s", "power_mean_kW"):
+            row[f"paper:{name}"] = case[name]
+        row.update({k: m[k] for k in m.index})
+        curve = design.drag
+        v = curve.velocity[curve.velocity < 0]
+        cap = np.abs(bluff_body_drag(v, cap_cfg.area_m2, cap_cfg.drag_coefficient, cap_cfg.density_kg_m3))
+        if cap_cfg.add_forward_resistance:
+            cap = cap + np.abs(mirrored_forward(curve, v)[0])
+        row["backward_over_cap_max"] = float(np.max(np.abs(curve.force[0][curve.velocity < 0]) / cap))
+        rows.append(row)
+    out = pd.DataFrame(rows)
+    metrics = out.reindex(columns=list(m.index))
+    dummy = problem.space.template.take(np.zeros(len(out), dtype=int))
+    _, G, reason = problem.objectives_and_constraints(metrics, dummy)
+    out["feasible"] = (np.maximum(G, 0).sum(axis=1) <= 0)
+    out["failure"] = reason
+    return out
+
+
+def picked_drag(space, picks) -> Optional[pd.DataFrame]:
+    """Drag curves of the picked designs on the shared grid, with the base branch and the
+    cap (None when the backward branch is not searched)."""
+    if space.backward is None or picks.empty:
+        return None
+    from ..physics.drag import mirrored_forward, resample
+
+    X = picks[space.x_columns()].to_numpy(dtype=float)
+    curve, _, _ = space.drag(X)
+    v = space.grid
+    base = mirrored_forward(space.template.drag, v)[0] if space.mirror else resample(space.template.drag, v).force[0]
+    table = pd.DataFrame({"velocity_m_s": v, "cap_N": np.where(v < 0, space.cap, np.nan), "base_N": base})
+    for i, role in enumerate(picks["role"]):
+        table[f"design:{role}"] = curve.force[i]
+    return table
+
+
+def plot_color(problem) -> str:
+    """The quantity the front is coloured by: a third objective, else the mean power."""
+    metrics = [m for m, _ in problem.objectives]
+    if len(metrics) > 2:
+        return metrics[2]
+    return "power_mean_kW" if problem.transient else "steady_power_mean_kW"
+
+
+# ---------------------------------------------------------------------------------------
+# the workflow
+
+
+def optimise(config_path, out=None, *, resume: bool = False, progress: bool = True,
+             evaluate: Callable | None = None, executor=None, stop_after: int | None = None,
+             prepared: Prepared | None = None) -> Optional[OptimiseResult]:
+    """Run the search of a config and write its run folder. See the module docstring.
+
+    Parameters
+    ----------
+    config_path : path of a YAML config with ``search:`` and ``algorithm:``
+    out : run folder (default ``results/<config stem>``)
+    resume : continue from ``OUT.checkpoint.pkl`` when it exists
+    progress : show a progress bar on stderr
+    evaluate : callable(design, transient) -> DataFrame, the simulator (default: the fast
+        one in this process); ``batch`` passes a distributed one
+    executor : where the reference re-simulations run (default: a local process pool)
+    stop_after : stop after this many generations in total without writing the run
+        folder (the checkpoint stays; for tests of resume). Returns None then.
+    """
+    from .. import plots
+    from ..results import check_replaceable, run_folder, run_metadata, write_json, write_table
+    from ..search import decision
+    from ..search import front as fr
+    from ..search.run import run_search
+    from ..search.verify import TOLERANCE, verify
+
+    started = time.perf_counter()
+    prep = prepared or prepare(config_path)
+    cfg, space, problem = prep.config, prep.space, prep.problem
+    out = Path(out) if out is not None else default_out(config_path)
+    check_replaceable(out)
+    ckpt = checkpoint_path(out)
+    if ckpt.exists() and not resume:
+        ckpt.unlink()  # a fresh run: an old checkpoint would only be confusing
+
+    algo = cfg.algorithm
+    bar, on_generation = _progress(f"optimise {Path(config_path).name}", algo.max_generations, progress)
+    with bar:
+        state = run_search(problem, algo, digest=prep.digest, checkpoint=ckpt, resume=resume,
+                           evaluate=evaluate, on_generation=on_generation, stop_after=stop_after)
+    if not state.finished:
+        return None
+
+    objectives = problem.objectives
+    history = state.history_table()
+    front = fr.pareto_front(history, objectives, space.x_columns())
+    conv, ideal, nadir = fr.convergence(history, objectives)
+    search = cfg.search
+    picks = decision.pick(front, objectives, search.decision.pseudo_weights, search.decision.verify_extremes)
+    verified = verify(space, picks, executor) if (len(picks) and search.decision.verify) else pd.DataFrame()
+    paper = paper_points(problem) if search.compare_paper_table3 else None
+
+    n_eval = len(history)
+    n_feas = int(history["feasible"].sum())
+    hv = float(conv["hypervolume"].iloc[-1]) if len(conv) else 0.0
+    ref = fr.reference_point(ideal, nadir) if ideal is not None else None
+    ref_metric = dict(zip([m for m, _ in objectives], fr.to_metric(ref, objectives)[0].tolist())) if ref is not None else None
+    knee = picks.iloc[0] if len(picks) else None
+    knee_ver = verified[verified["role"] == picks.iloc[0]["role"]] if len(verified) else pd.DataFrame()
+    summary = {
+        "config": str(prep.path), "algorithm": algo.name, "population": algo.population,
+        "generations": state.generation, "n_eval": n_eval, "n_feasible": n_feas,
+        "feasible_share": n_feas / n_eval if n_eval else 0.0, "front_size": len(front),
+        "hypervolume": hv, "hypervolume_reference_point": ref_metric,
+        "hypervolume_normalisation": {"ideal": fr.to_metric(ideal, objectives)[0].tolist() if ideal is not None else None,
+                                      "nadir": fr.to_metric(nadir, objectives)[0].tolist() if nadir is not None else None},
+        "objectives": [{"metric": m, "sense": s} for m, s in objectives],
+        "constraints": dict(problem.constraints), "transient": problem.transient,
+        "plot_color": plot_color(problem),
+        "search_time_s": state.elapsed_s,  # all sessions of a resumed run
+        "sessions": state.sessions,  # > 1: the run was resumed from its checkpoint
+        "verification_tolerance": TOLERANCE,
+        "knee_within_tolerance": bool(knee_ver["within_tolerance"].all()) if len(knee_ver) else None,
+        "knee_max_rel_error": float(knee_ver["rel_error"].max()) if len(knee_ver) else None,
+    }
+    meta = run_metadata(cfg.to_dict(), algo.seed)
+
+    with run_folder(out) as run_dir:
+        write_table(run_dir / HISTORY, history)
+        write_table(run_dir / PARETO, front)
+        write_table(run_dir / CONVERGENCE, conv)
+        write_table(run_dir / DECISIONS, picks)
+        if len(verified):
+            write_table(run_dir / VERIFIED, verified)
+        if paper is not None:
+            write_table(run_dir / PAPER_POINTS, paper)
+        drag_table = picked_drag(space, picks)
+        if drag_table is not None:
+            write_table(run_dir / PICKED_DRAG, drag_table)
+        from ..physics.metrics import METRIC_NAMES
+
+        knee_metrics = {m: float(knee[m]) for m in METRIC_NAMES} if knee is not None else {}
+        knee_ref = {r["metric"]: r["reference"] for _, r in knee_ver.iterrows()}
+        summary["wall_time_s"] = time.perf_counter() - started
+        write_json(run_dir / "metrics.json", {"metrics": knee_metrics, "reference_metrics": knee_ref,
+                                              "info": summary, "metadata": meta})
+        write_json(run_dir / RUN_JSON, dict(meta, summary=summary))
+        plots.plot_search(run_dir, name=out.name)
+        summary["wall_time_s"] = time.perf_counter() - started
+        write_json(run_dir / RUN_JSON, dict(meta, summary=summary))
+    ckpt.unlink(missing_ok=True)
+    result = OptimiseResult(out, front, picks, verified, conv, summary, paper=paper)
+    result.text = summary_text(result, space)
+    return result
+
+
+def _fmt(value):
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    a = abs(value)
+    return f"{value:.4g}" if (a == 0 or 1e-3 <= a < 1e6) else f"{value:.4e}"
+
+
+def summary_text(result: OptimiseResult, space) -> str:
+    """The printed summary: the run's figures, the picks, fast against reference."""
+    s = result.summary
+    lines = [
+        f"{Path(s['config']).name}: {s['algorithm']}, population {s['population']}, {s['generations']} generations: "
+        f"{s['n_eval']} designs evaluated, {s['n_feasible']} feasible ({100 * s['feasible_share']:.1f} %)",
+        f"Pareto front: {s['front_size']} designs; hypervolume {s['hypervolume']:.4f} (normalised; reference point "
+        + (", ".join(f"{k} = {_fmt(v)}" for k, v in s["hypervolume_reference_point"].items())
+           if s["hypervolume_reference_point"] else "none: no feasible design") + ")",
+    ]
+    if result.front.empty:
+        lines.append("no feasible design: nothing to pick or verify")
+        return "\n".join(lines)
+    params = [c for c in result.picks.columns if c not in space.x_columns() and (
+        c in ("mass_ratio", "vessel.mass_kg") or c.startswith(("rotor.", "gear.", "drive.", "vessel.", "drag.")))]
+    ver = result.verified
+    obj = [o["metric"] for o in s["objectives"]]
+    for _, pick in result.picks.iterrows():
+        lines.append("")
+        lines.append(f"{pick['role']} design (eval {int(pick['eval_index'])}): "
+                     + ", ".join(f"{p} = {_fmt(float(pick[p]))}" for p in params))
+        rows = ver[ver["role"] == pick["role"]] if len(ver) else None
+        cons = [m for m in ("bearing_static_safety", "bearing_life_L10h", "crank_speed_peak_rpm",
+                            "hull_accel_peak_m_s2", "steady_power_mean_kW", "motor_torque_peak_Nm",
+                            "time_outside_data_frac")]
+        show = [m for m in dict.fromkeys(obj + ["speed_mean_m_s", "power_mean_kW", "steady_speed_mean_m_s",
+                                                "steady_eta_effective"] + cons)
+                if m in pick and np.isfinite(float(pick[m]))]
+        width = max(len(m) for m in show)
+        if rows is None or rows.empty:
+            lines.append(f"  {'metric':<{width}}  {'fast':>12}   (not re-simulated: search.decision.verify is false)")
+            lines += [f"  {m:<{width}}  {_fmt(float(pick[m])):>12}" for m in show]
+            continue
+        lines.append(f"  {'metric':<{width}}  {'fast':>12}  {'reference':>12}  {'rel. error':>10}")
+        for m in show:
+            r = rows[rows["metric"] == m]
+            if r.empty:
+                continue
+            r = r.iloc[0]
+            lines.append(f"  {m:<{width}}  {_fmt(r['fast']):>12}  {_fmt(r['reference']):>12}  {r['rel_error']:>10.2e}")
+        worst = rows.loc[rows["rel_error"].idxmax()]
+        ok = bool(rows["within_tolerance"].all())
+        lines.append(f"  all {len(rows)} metrics {'agree' if ok else 'DO NOT all agree'} within the fast simulator's "
+                     f"tolerance {s['verification_tolerance']:g} (largest relative error {worst['rel_error']:.2e}, "
+                     f"{worst['metric']})")
+    lines.append("")
+    lines.append(f"wall time {s['wall_time_s']:.1f} s (search {s['search_time_s']:.1f} s); results in {result.out}/")
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------------------------
+# many configs
+
+
+BATCH_SUMMARY = "batch_summary.csv"
+
+
+def optimise_batch(config_paths, out_root=None, *, workers: int | None = None, scheduler: str | None = None,
+                   resume: bool = False, progress: bool = True) -> tuple[pd.DataFrame, list]:
+    """Run the searches of several configs at once, their evaluations on shared workers.
+
+    Every config is validated before anything runs (the first invalid one raises
+    ``ConfigError``). Each search runs in a thread of this process; its populations are
+    evaluated on ``workers`` local processes, or on the Dask cluster at ``scheduler``, a
+    chunk of designs per task; the reference re-simulations go to the same workers. Each
+    config's run folder is ``OUT_ROOT/<config stem>``; the summary of all fronts is
+    written to ``OUT_ROOT/batch_summary.csv`` and returned with the results.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    from ..config import ConfigError
+    from ..results import check_replaceable, write_table
+    from ..search.batch import ChunkedEvaluator, executor
+
+    paths = [Path(p) for p in config_paths]
+    root = Path(out_root) if out_root is not None else Path("results")
+    stems = [p.stem for p in paths]
+    for i, stem in enumerate(stems):
+        if stem in stems[:i]:
+            raise ConfigError(f"{paths[i]}: two configs named {stem!r} would share the run folder {root / stem}")
+    prepared = [prepare(p) for p in paths]
+    outs = [root / stem for stem in stems]
+    for out in outs:
+        check_replaceable(out)
+    started = time.perf_counter()
+    with executor(workers, scheduler) as ex:
+        chunks = {prep.problem.chunk_size for prep in prepared}
+        evaluators = {cs: ChunkedEvaluator(ex, cs) for cs in chunks}
+        from tqdm import tqdm
+
+        with tqdm(total=len(paths), desc="batch", unit="config", file=sys.stderr, leave=False,
+                  disable=(not progress) or None) as bar, ThreadPoolExecutor(max_workers=len(paths)) as threads:
+            futures = [threads.submit(optimise, prep.path, out, resume=resume, progress=False,
+                                      evaluate=evaluators[prep.problem.chunk_size], executor=ex, prepared=prep)
+                       for prep, out in zip(prepared, outs)]
+            results = []
+            for f in futures:
+                results.append(f.result())
+                bar.update(1)
+    rows = []
+    for prep, res in zip(prepared, results):
+        s = res.summary
+        row = {"config": str(prep.path), "run_folder": str(res.out), "algorithm": s["algorithm"],
+               "population": s["population"], "generations": s["generations"], "n_eval": s["n_eval"],
+               "feasible_share": s["feasible_share"], "front_size": s["front_size"], "hypervolume": s["hypervolume"]}
+        knee = res.verified[res.verified["role"].str.startswith("knee")] if len(res.verified) else pd.DataFrame()
+        for j, o in enumerate(s["objectives"]):
+            r = knee[knee["metric"] == o["metric"]] if len(knee) else pd.DataFrame()
+            row[f"objective_{j + 1}"] = f"{o['sense']} {o['metric']}"
+            row[f"knee_objective_{j + 1}_fast"] = float(r["fast"].iloc[0]) if len(r) else float("nan")
+            row[f"knee_objective_{j + 1}_reference"] = float(r["reference"].iloc[0]) if len(r) else float("nan")
+        row["knee_max_rel_error"] = s["knee_max_rel_error"]
+        row["wall_time_s"] = s["wall_time_s"]
+        rows.append(row)
+    summary = pd.DataFrame(rows)
+    root.mkdir(parents=True, exist_ok=True)
+    write_table(root / BATCH_SUMMARY, summary)
+    summary.attrs["wall_time_s"] = time.perf_counter() - started
+    return summary, results
+
+
+def batch_text(summary: pd.DataFrame) -> str:
+    """One line per config: the front, the knee's objectives fast and reference."""
+    lines = []
+    n_obj = len([c for c in summary.columns if c.startswith("objective_")])
+    head = f"{'config':<32} {'evals':>6} {'feasible':>8} {'front':>5} {'HV':>6}"
+    for j in range(n_obj):
+        head += f"  {'knee obj ' + str(j + 1) + ' fast/ref':>26}"
+    lines.append(head + f"  {'max rel err':>11} {'time [s]':>8}")
+    for _, r in summary.iterrows():
+        line = (f"{Path(r['config']).name:<32} {int(r['n_eval']):>6} {100 * r['feasible_share']:>7.1f}% "
+                f"{int(r['front_size']):>5} {r['hypervolume']:>6.3f}")
+        for j in range(n_obj):
+            pair = f"{_fmt(r[f'knee_objective_{j + 1}_fast'])}/{_fmt(r[f'knee_objective_{j + 1}_reference'])}"
+            line += f"  {pair:>26}"
+        err = r["knee_max_rel_error"]
+        line += f"  {err:>11.2e} {r['wall_time_s']:>8.1f}" if err == err and err is not None else f"  {'-':>11} {r['wall_time_s']:>8.1f}"
+        lines.append(line)
+    objs = [f"objective {j + 1}: {summary[f'objective_{j + 1}'].iloc[0]}" for j in range(n_obj)] if len(summary) else []
+    if objs and all(summary[f"objective_{j + 1}"].nunique() == 1 for j in range(n_obj)):
+        lines.append("; ".join(objs))
+    return "\n".join(lines)
+
+
+__all__ = ["optimise_batch", "batch_text", "BATCH_SUMMARY", "optimise", "prepare", "paper_points", "checkpoint_path", "default_out", "summary_text",
+           "OptimiseResult", "Prepared", "PARETO", "HISTORY", "CONVERGENCE", "DECISIONS", "VERIFIED",
+           "PAPER_POINTS", "RUN_JSON"]
