@@ -43,7 +43,7 @@ bearing:                  # SKF C 2137 CARB toroidal roller bearing (paper Fig. 
 search:
   variables:
     mass_ratio: {low: 10, high: 22}           # m_A/m: m_A = 5000 ... 11000 kg (paper Table 2)
-    gear.eccentricity: {low: 0.0, high: 0.7}  # -
+    gear.eccentricity: {low: 0.0, high: 0.5}  # -; 0.5: crank speed 1/3 ... 3 x omega_m (paper Figs. 6, 17)
     gear.phase: {low: 90, high: 270}          # deg; (90, 270) moves the boat forward (spec 2)
     rotor.phase_delta: {low: 0, high: 180}    # deg; the model says Delta only weakens the forcing
     drag.backward_knots:                      # backward multiplier of the mirrored forward branch
@@ -70,5 +70,5 @@ search:
 algorithm:
   name: nsga2
   population: 80
-  generations: 50
+  generations: 40
   seed: 1

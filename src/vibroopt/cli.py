@@ -152,6 +152,49 @@ def batch(
                f"summary in {root / 'batch_summary.csv'}", err=True)
 
 
+@app.command()
+def calibrate(
+    config: Annotated[Path, typer.Argument(help="Config with a calibration: section (observations, free parameters).",
+                                           dir_okay=False, show_default=False)],
+    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Run folder [default: results/<config stem>/].",
+                                                file_okay=False, show_default=False)] = None,
+):
+    """Fit unknown parameters to observed results; report the fit, uncertainty and identifiability."""
+    from tqdm import tqdm
+
+    from .config import load_config
+    from .workflows.calibrate import run_calibration
+
+    starts = load_config(config).calibration
+    with tqdm(total=starts.starts if starts else 0, desc="calibration starts", file=sys.stderr,
+              disable=None, leave=False) as bar:
+        _, text = run_calibration(config, out, progress=bar.update)
+    typer.echo(text)
+
+
+reproduce_app = typer.Typer(help="Reproduce the paper's results.", no_args_is_help=True)
+app.add_typer(reproduce_app, name="reproduce")
+
+
+@reproduce_app.command("table3")
+def reproduce_table3(
+    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Run folder [default: results/table3/].",
+                                                file_okay=False, show_default=False)] = None,
+    method: Annotated[str, typer.Option("--method", help="reference (time-domain integrator) or fast.")] = "reference",
+    workers: Annotated[int, typer.Option("--workers", "-j", min=1, help="Processes for the reference runs.")] = 2,
+):
+    """Run the paper's Table 3 cases; print and write the side-by-side table and plots."""
+    from tqdm import tqdm
+
+    from .workflows.paper import reproduce_table3 as run
+
+    if method not in ("reference", "fast"):
+        raise typer.BadParameter(f"must be 'reference' or 'fast', got {method!r}", param_hint="--method")
+    with tqdm(total=14, desc="Table 3 cases", file=sys.stderr, disable=None, leave=False) as bar:
+        text = run(out, method=method, workers=workers, progress=bar.update)
+    typer.echo(text)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Console entry point: run the app, turn any error into one line and an exit code.
 

@@ -26,7 +26,7 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError,
 from pydantic_core import PydanticCustomError
 
 from .data import DATA_DIR
-from .physics.drag import DragCurve, DragTableError
+from .physics.drag import DragCurve, DragTableError, scale_branches
 from .physics.drive import RAMP_SHAPES
 from .search.schema import AlgorithmConfig, SearchConfig, check_against_design
 from .simulate.design import CONFIG_NAMES, Design
@@ -93,6 +93,19 @@ class DragPoints(Section):
 _POINTS_SOURCE = "inline drag.points"
 
 
+def _resolve_file(value, info):
+    """A relative path against the config file's folder, then the shipped data folder."""
+    base = Path((info.context or {}).get("base_dir", "."))
+    path = Path(value).expanduser()
+    candidates = [path] if path.is_absolute() else [base / path, DATA_DIR / path]
+    for candidate in candidates:
+        if candidate.is_file():
+            return str(candidate.resolve())
+    where = " or ".join(str(c.parent.resolve()) for c in candidates)
+    raise PydanticCustomError("file_not_found", "{problem}",
+                              {"problem": f"file {value!r} not found in {where}"})
+
+
 class DragConfig(Section):
     """Exactly one of ``table`` (a CSV path) or ``points`` (inline columns).
 
@@ -105,20 +118,13 @@ class DragConfig(Section):
     points: Optional[DragPoints] = None
     _curve: DragCurve = PrivateAttr()
 
+    forward_scale: Positive = 1.0  # -, factor on the forward branch (v > 0)
+    backward_scale: Positive = 1.0  # -, factor on the backward branch (v < 0)
+
     @field_validator("table")
     @classmethod
     def _resolve_table(cls, value, info):
-        if value is None:
-            return None
-        base = Path((info.context or {}).get("base_dir", "."))
-        path = Path(value).expanduser()
-        candidates = [path] if path.is_absolute() else [base / path, DATA_DIR / path]
-        for candidate in candidates:
-            if candidate.is_file():
-                return str(candidate.resolve())
-        where = " or ".join(str(c.parent.resolve()) for c in candidates)
-        raise PydanticCustomError("file_not_found", "{problem}",
-                                  {"problem": f"file {value!r} not found in {where}"})
+        return None if value is None else _resolve_file(value, info)
 
     @model_validator(mode="after")
     def _load_curve(self):
@@ -136,6 +142,8 @@ class DragConfig(Section):
             key = "table" if self.table is not None else "points"
             detail = str(exc).removeprefix(f"{_POINTS_SOURCE}: ")  # the key path says it already
             raise PydanticCustomError("drag_table", "{detail}", {"detail": detail, "key": key}) from None
+        if self.forward_scale != 1.0 or self.backward_scale != 1.0:
+            curve = scale_branches(curve, self.forward_scale, self.backward_scale)
         self._curve = curve
         return self
 
@@ -206,8 +214,67 @@ class DesignConfig(Section):
         return out
 
 
+#: design parameters a calibration may fit: every numeric design key, and the drag factors
+FREE_PARAMETERS = tuple(dotted for dotted, _ in CONFIG_NAMES.values()) + (
+    "drag.forward_scale", "drag.backward_scale")
+
+
+class CalibrationConfig(Section):
+    """``calibration:``: fit free design parameters to observed results (vibroopt calibrate)."""
+
+    observations: str  # CSV: case, known parameters (dotted keys), metrics and <metric>_sigma
+    parameters: dict[str, Annotated[list[Number], Field(min_length=2, max_length=2)]]  # key: [low, high]
+    metrics: Optional[list[str]] = None  # observed metrics to fit (default: every one observed)
+    starts: Annotated[int, Field(strict=True, ge=1, le=1024)] = 8  # multi-start points
+    seed: Annotated[int, Field(strict=True, ge=0)] = 0
+
+    @field_validator("observations")
+    @classmethod
+    def _resolve_observations(cls, value, info):
+        return _resolve_file(value, info)
+
+    @field_validator("parameters")
+    @classmethod
+    def _check_parameters(cls, value):
+        if not value:
+            raise PydanticCustomError("no_parameters", "name at least one free parameter", {})
+        for name, (low, high) in value.items():
+            if name not in FREE_PARAMETERS:
+                raise PydanticCustomError("free_parameter", "{problem}", {
+                    "problem": "not a numeric design key (e.g. gear.eccentricity, drag.backward_scale)",
+                    "key": name})
+            if not low < high:
+                raise PydanticCustomError("bounds", "{problem}", {
+                    "problem": f"bounds must be [low, high] with low < high, got [{low:g}, {high:g}]", "key": name})
+        return value
+
+
 class Config(DesignConfig):
     """A whole config file. Top-level sections beyond the design go here (search:, algorithm:)."""
+
+    calibration: Optional[CalibrationConfig] = None
+
+    @model_validator(mode="after")
+    def _calibration_bounds_are_valid_designs(self, info):
+        # each bound must itself make a valid design: the schema's ranges apply to it
+        if self.calibration is None:
+            return self
+        for name, bounds in self.calibration.parameters.items():
+            section, key = name.split(".")
+            for bound in bounds:
+                data = self.to_dict()
+                data.pop("calibration", None)
+                data.pop("search", None)
+                data.pop("algorithm", None)
+                data.setdefault(section, {})[key] = int(bound) if key == "n_split" else bound
+                try:
+                    DesignConfig.model_validate(data, context=info.context)
+                except ValidationError as exc:
+                    _, problem = _describe(exc.errors()[0])
+                    raise PydanticCustomError("bound_invalid", "{problem}", {
+                        "problem": f"bound {bound:g} makes an invalid design: {problem}",
+                        "key": f"calibration.parameters.{name}"}) from None
+        return self
 
     # the optimiser's sections (vibroopt.search.schema); absent for a one-design config
     search: Optional[SearchConfig] = None
@@ -343,6 +410,7 @@ def load_config(path: Path | str) -> Config:
 
 __all__ = [
     "ConfigError", "Config", "DesignConfig", "VesselConfig", "RotorConfig", "GearConfig",
-    "DriveConfig", "WindowConfig", "DragConfig", "DragPoints", "BearingConfig",
+    "DriveConfig", "WindowConfig", "DragConfig", "DragPoints", "BearingConfig", "CalibrationConfig",
+    "FREE_PARAMETERS",
     "load_config", "validate_config",
 ]

@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import FormatStrFormatter, LogLocator
 
 from . import results
 from .physics.drag import DragCurve
@@ -435,6 +436,11 @@ def plot_pareto(run_dir, paths=None, name=None):
         cvals = front[color] if color in front else None
         sc = ax.scatter(front[xm], front[ym], c=cvals, cmap="viridis", s=30, edgecolor="k", lw=0.4, zorder=3,
                         label=f"Pareto front ({len(front)} designs)")
+        if "time_outside_data_frac" in front:
+            out = front[front["time_outside_data_frac"] > 0]
+            if len(out):
+                ax.scatter(out[xm], out[ym], s=46, facecolor="none", edgecolor="tab:red", lw=0.8, zorder=3,
+                           label=f"… of which outside the drag table part of a period ({len(out)})")
         if cvals is not None:
             bar = fig.colorbar(sc, ax=ax, pad=0.01)
             bar.set_label(_label(color))
@@ -458,9 +464,15 @@ def plot_pareto(run_dir, paths=None, name=None):
             ys_all.append(paper[f"paper:{ym}"])
             for _, r in paper.iterrows():
                 ax.plot([r[xm], r[f"paper:{xm}"]], [r[ym], r[f"paper:{ym}"]], color="0.5", lw=0.5, ls=":", zorder=2)
-        for _, r in paper.iterrows():
-            ax.annotate(str(r["case"]).replace("-mA", " "), (r[xm], r[ym]), fontsize=6, xytext=(3, 2),
-                        textcoords="offset points", color="0.25")
+        key = []
+        for k, (_, r) in enumerate(paper.iterrows(), start=1):
+            ax.annotate(str(k), (r[xm], r[ym]), fontsize=6, xytext=(2, 3), textcoords="offset points", color="0.2")
+            if published:
+                ax.annotate(str(k), (r[f"paper:{xm}"], r[f"paper:{ym}"]), fontsize=6, xytext=(2, -8),
+                            textcoords="offset points", color="0.4")
+            key.append(f"{k} {str(r['case']).replace('-mA', ' m_A ')}")
+        ax.text(1.0, -0.11, "Table 3 cases: " + ", ".join(key), transform=ax.transAxes, fontsize=6, ha="right",
+                va="top", wrap=True, color="0.25")
     lim_x, lim_y = _limits(pd.concat(xs_all)), _limits(pd.concat(ys_all))
     if lim_x:
         ax.set_xlim(*lim_x)
@@ -491,7 +503,8 @@ def plot_convergence(run_dir, path=None, name=None):
     ax.plot(conv["generation"], conv["hypervolume"], "o-", ms=3, color="tab:blue", label="normalised hypervolume")
     ax.set_xlabel("generation")
     ax.set_ylabel("hypervolume / volume of the reference box [-]", color="tab:blue")
-    ax.set_ylim(0, max(1.0, float(conv["hypervolume"].max()) * 1.05) if len(conv) else 1.0)
+    top = float(conv["hypervolume"].max()) if len(conv) else 1.0
+    ax.set_ylim(0, min(1.0, max(0.05, 1.2 * top)))
     ax.grid(alpha=0.3)
     ax2 = ax.twinx()
     ax2.plot(conv["generation"], 100 * conv["feasible_share"], "--", color="tab:green", label="feasible share (cumulative)")
@@ -507,40 +520,51 @@ def plot_convergence(run_dir, path=None, name=None):
     text = (f"reference point: {', '.join(f'{k} = {v:.4g}' for k, v in ref.items()) or '-'}\n"
             f"(10 % beyond the final front's nadir; objectives normalised by its ideal {point(norm.get('ideal'))}\n"
             f"and nadir {point(norm.get('nadir'))}; 1 = the whole box from the ideal to the reference point)")
-    ax.text(0.02, 0.03, text, transform=ax.transAxes, fontsize=7, va="bottom",
-            bbox=dict(facecolor="white", alpha=0.85, lw=0))
+    ax.set_title(text, fontsize=7)
     lines = ax.get_legend_handles_labels()
     lines2 = ax2.get_legend_handles_labels()
-    ax.legend(lines[0] + lines2[0], lines[1] + lines2[1], fontsize=8, loc="center right")
+    ax.legend(lines[0] + lines2[0], lines[1] + lines2[1], fontsize=8, loc="lower right")
     fig.suptitle(f"{name}: convergence ({summary['algorithm'].upper()}, population {summary['population']})", fontsize=11)
     return _save_as(fig, path or run_dir / SEARCH_FIGURES["convergence"], "png")
 
 
 def plot_picked_drag(run_dir, path=None, name=None):
-    """Drag curves of the picked designs beside the base branch and the physical cap
-    (picked_drag.csv; only for searches with a free backward branch)."""
+    """Backward drag of the picked designs against the physical cap (picked_drag.csv):
+    the branches themselves (left) and their ratio to the cap (right), with the base branch
+    and, when the run compared the paper, the shipped F_id4 and F_id7 for reference."""
     run_dir = Path(run_dir)
     name = run_dir.name if name is None else name
     table = results.read_table(run_dir / SEARCH_FILES["picked_drag"])
-    v = table["velocity_m_s"].to_numpy()
-    fig, axes = _figure(1, 2, (11, 4.4))
-    for k, ax in enumerate(axes[0]):
-        sel = v <= 0 if k == 0 else np.ones_like(v, dtype=bool)
-        ax.plot(v[sel], -table["cap_N"][sel] / 1e3, color="tab:red", lw=2.0, label="physical cap −(½ρC_DAv² + hull resistance)")
-        ax.plot(v[sel], table["base_N"][sel] / 1e3, color="k", ls="--", lw=1.0, label="base branch (multiplier 1)")
-        for col in [c for c in table.columns if c.startswith("design:")]:
-            ax.plot(v[sel], table[col][sel] / 1e3, lw=1.2, label=col.removeprefix("design:"))
-        ax.axhline(0, color="k", lw=0.5)
-        ax.axvline(0, color="k", lw=0.5)
-        ax.set_xlabel("hull velocity ẏ [m/s]")
-        ax.set_ylabel("drag force F_id [kN]")
+    back = table[table["velocity_m_s"] < 0].sort_values("velocity_m_s")
+    v = back["velocity_m_s"].to_numpy()
+    cap = back["cap_N"].to_numpy()
+    fig, axes = _figure(1, 2, (11.5, 4.6))
+    left, right = axes[0]
+    left.fill_between(v, -cap / 1e3, -cap.max() / 1e3 * 1.08, color="tab:red", alpha=0.12, lw=0,
+                      label="beyond the cap: no stern can make it")
+    left.plot(v, -cap / 1e3, color="tab:red", lw=2.4, alpha=0.6, label="cap −(½ρC_DA v² + hull resistance)")
+    curves = [("base_N", "base branch (multiplier 1)", dict(color="k", ls="--", lw=1.0))]
+    styles = [":", "-.", (0, (5, 1, 1, 1, 1, 1))]
+    curves += [(c, c.removeprefix("reference:") + " (shipped table)", dict(color="0.4", ls=styles[i % 3], lw=1.4))
+               for i, c in enumerate(c for c in table.columns if c.startswith("reference:"))]
+    curves += [(c, c.removeprefix("design:"), dict(lw=1.3)) for c in table.columns if c.startswith("design:")]
+    for col, label, style in curves:
+        f = back[col].to_numpy()
+        left.plot(v, f / 1e3, label=label, **style)
+        right.plot(-v, np.abs(f) / cap, label=label, **style)
+    right.axhline(1.0, color="tab:red", lw=2.4, alpha=0.6)
+    left.set_xlabel("hull velocity ẏ [m/s] (stern first)")
+    left.set_ylabel("drag force F_id [kN]")
+    left.set_title("backward branches", fontsize=9)
+    left.legend(fontsize=7, loc="lower right")
+    right.set_xlabel("backward speed |ẏ| [m/s]")
+    right.set_ylabel("|F_id| / cap [-]")
+    right.set_title("share of the physical cap (1 = a stern making the most drag a bluff body can)", fontsize=9)
+    ratios = [np.nanmax(np.abs(back[c].to_numpy()) / cap) for c, _, _ in curves]
+    right.set_ylim(0, max(1.1, 1.05 * float(np.nanmax(ratios))))
+    for ax in (left, right):
         ax.grid(alpha=0.3)
-        if k == 0:
-            ax.set_title("backward branch (stern first)", fontsize=9)
-            ax.legend(fontsize=7, loc="upper left")
-        else:
-            ax.set_title("whole curve", fontsize=9)
-    fig.suptitle(f"{name}: drag curves of the picked designs (cf. {PAPER}, Figs. 14–15)", fontsize=11)
+    fig.suptitle(f"{name}: backward drag of the picked designs (cf. {PAPER}, Figs. 14–15)", fontsize=11)
     return _save_as(fig, path or run_dir / SEARCH_FIGURES["picked_drag"], "png")
 
 
@@ -555,3 +579,68 @@ def plot_search(run_dir, name=None) -> list[Path]:
 
 
 __all__ += ["SEARCH_FILES", "SEARCH_FIGURES", "plot_pareto", "plot_convergence", "plot_picked_drag", "plot_search"]
+
+
+# calibration and the paper's Table 3 -------------------------------------------------------
+
+def _observed_vs_fitted(ax, observed, fitted, labels, sigma_rel=None, title=""):
+    """Log-log scatter of observed against simulated values with the 1:1 line."""
+    obs, fit = np.asarray(observed, float), np.asarray(fitted, float)
+    good = np.isfinite(obs) & np.isfinite(fit) & (obs > 0) & (fit > 0)
+    lo = min(obs[good].min(), fit[good].min()) / 1.3
+    hi = max(obs[good].max(), fit[good].max()) * 1.3
+    line = np.geomspace(lo, hi, 50)
+    ax.plot(line, line, color="k", lw=0.8, label="1:1")
+    if sigma_rel is not None:
+        ax.fill_between(line, line * (1 - sigma_rel), line * (1 + sigma_rel), color="0.85",
+                        label=f"±{sigma_rel:.0%} (1σ)")
+    ax.scatter(obs[good], fit[good], s=22, zorder=3)
+    for x, y, lab in zip(obs[good], fit[good], np.asarray(labels)[good]):
+        ax.annotate(lab, (x, y), fontsize=6, xytext=(3, 2), textcoords="offset points")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    for axis in (ax.xaxis, ax.yaxis):  # plain numbers at 1, 2, 5 x 10^n, not 6x10^0
+        axis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+        axis.set_major_formatter(FormatStrFormatter("%g"))
+        axis.set_minor_formatter(FormatStrFormatter(""))
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(lo, hi)
+    ax.set_title(title, fontsize=9)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
+
+
+def plot_calibration(run_dir, path=None, name=None):
+    """Observed against fitted values per metric, from ``residuals.csv`` of a calibration run."""
+    run_dir = Path(run_dir)
+    r = pd.read_csv(run_dir / "residuals.csv")
+    metrics = list(dict.fromkeys(r["metric"]))
+    ncols = 2 if len(metrics) > 1 else 1
+    nrows = int(np.ceil(len(metrics) / ncols))
+    fig, axes = _figure(nrows, ncols, (5.2 * ncols, 4.6 * nrows))
+    for ax, m in zip(axes.flat, metrics):
+        sub = r[r["metric"] == m]
+        rel = float(np.median(sub["sigma"] / sub["observed"]))
+        _observed_vs_fitted(ax, sub["observed"], sub["fitted"], sub["case"], rel, title=m)
+        ax.set_xlabel(f"observed {m}")
+        ax.set_ylabel(f"fitted {m}")
+    for ax in list(axes.flat)[len(metrics):]:
+        ax.set_visible(False)
+    fig.suptitle(f"{name or run_dir.name}: calibration, observed against fitted", fontsize=11)
+    out = Path(path) if path else run_dir / "calibration.png"
+    _save(fig, out)
+    return out
+
+
+def plot_table3(table, path, method="reference"):
+    """The paper's Table 3 against vibroopt, one panel per metric (a ``compare_table3`` table)."""
+    names = [("eta_paper", "η (Eq. 5)"), ("distance_m", "y_40s [m]"), ("speed_mean_m_s", "ẏ_m [m/s]"),
+             ("power_mean_kW", "P_mav [kW]")]
+    fig, axes = _figure(2, 2, (10.5, 9.2))
+    for ax, (m, label) in zip(axes.flat, names):
+        _observed_vs_fitted(ax, table[f"{m}_paper"], table[m], table["case"], title=label)
+        ax.set_xlabel(f"paper (Muscia 2016, Table 3): {label}")
+        ax.set_ylabel(f"vibroopt ({method}): {label}")
+    fig.suptitle("The paper's Table 3 against vibroopt with the shipped (reconstructed) drag curves", fontsize=11)
+    _save(fig, Path(path))
+    return Path(path)

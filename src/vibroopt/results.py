@@ -29,6 +29,9 @@ import pandas as pd
 from . import __version__
 
 METRICS_FILE = "metrics.json"  # {"metrics": ..., "info": ..., "metadata": ...}
+RUN_FILE = "run.json"  # metadata of a search, calibration or reproduction run
+#: a folder holding one of these is a vibroopt run folder (which a new run may replace)
+RUN_MARKERS = (METRICS_FILE, RUN_FILE)
 SERIES_FILE = "series.parquet"  # the whole run, uniform samples
 WINDOW_FILE = "window.csv"  # dense samples over the window [t_a, t_b]
 STEADY_FILE = "steady.csv"  # one period of the converged periodic state
@@ -147,8 +150,8 @@ def check_replaceable(out: Path | str):
         return
     if not out.is_dir():
         raise FileExistsError(f"{out} exists and is not a folder")
-    if any(out.iterdir()) and not (out / METRICS_FILE).is_file():
-        raise FileExistsError(f"{out} exists and is not a vibroopt run folder (no {METRICS_FILE}); "
+    if any(out.iterdir()) and not any((out / m).is_file() for m in RUN_MARKERS):
+        raise FileExistsError(f"{out} exists and is not a vibroopt run folder (no {' or '.join(RUN_MARKERS)}); "
                               "choose another --out or remove it")
 
 
@@ -199,7 +202,7 @@ def write_reference_run(run_dir: Path | str, result, drag, metadata: dict) -> No
 
 
 __all__ = [
-    "METRICS_FILE", "SERIES_FILE", "WINDOW_FILE", "STEADY_FILE", "DRAG_FILE", "PLOTS_DIR",
+    "METRICS_FILE", "RUN_FILE", "RUN_MARKERS", "SERIES_FILE", "WINDOW_FILE", "STEADY_FILE", "DRAG_FILE", "PLOTS_DIR",
     "atomic_path", "write_json", "read_json", "write_table", "read_table", "run_metadata",
     "check_replaceable", "run_folder", "write_reference_run",
 ]

@@ -78,3 +78,70 @@ def test_bad_observation_file(tmp_path):
         read_observations(p)
     with pytest.raises(ObservationError, match="cannot be read"):
         read_observations(tmp_path / "missing.csv")
+
+
+# the command -------------------------------------------------------------------------------
+
+@pytest.fixture
+def calibration_setup(tmp_path, config_dict, write_config):
+    """A tiny calibration: two hull masses, observations made by the simulator at e = 0.35."""
+    from vibroopt.config import validate_config
+
+    rows = []
+    for m in (6000.0, 9000.0):
+        data = copy_with(config_dict, vessel={"mass": m}, gear={"eccentricity": 0.35, "phase": 180.0})
+        sim = evaluate(validate_config(data).to_design()).iloc[0]
+        rows.append({"case": f"m{m:.0f}", "vessel.mass": m, "steady_speed_mean_m_s": sim["steady_speed_mean_m_s"],
+                     "steady_speed_mean_m_s_sigma": 0.01 * sim["steady_speed_mean_m_s"]})
+    pd.DataFrame(rows).to_csv(tmp_path / "obs.csv", index=False)
+    config_dict["calibration"] = {"observations": "obs.csv", "parameters": {"gear.eccentricity": [0.1, 0.6]},
+                                  "starts": 2, "seed": 3}
+    return config_dict
+
+
+def copy_with(data, **sections):
+    import copy
+
+    out = copy.deepcopy(data)
+    for key, value in sections.items():
+        out[key].update(value)
+    return out
+
+
+def test_calibrate_command_end_to_end(calibration_setup, write_config, tmp_path):
+    from vibroopt.cli import main
+
+    path = write_config(calibration_setup, "cal.yaml")
+    out = tmp_path / "run"
+    assert main(["calibrate", str(path), "--out", str(out)]) == 0
+    for name in ("fit.json", "residuals.csv", "parameters.csv", "starts.csv", "calibrated.yaml", "run.json", "calibration.png"):
+        assert (out / name).is_file(), name
+    params = pd.read_csv(out / "parameters.csv")
+    assert params["value"].iloc[0] == pytest.approx(0.35, abs=1e-3)
+    # the fitted design is itself a valid config
+    from vibroopt.config import load_config
+
+    assert load_config(out / "calibrated.yaml").gear.eccentricity == pytest.approx(0.35, abs=1e-3)
+
+
+@pytest.mark.parametrize("change,message", [
+    (lambda c: c["calibration"]["parameters"].update({"gear.eccentricty": [0, 1]}),
+     "calibration.parameters.gear.eccentricty: not a numeric design key"),
+    (lambda c: c["calibration"]["parameters"].update({"gear.eccentricity": [0.6, 0.1]}),
+     "calibration.parameters.gear.eccentricity: bounds must be [low, high] with low < high"),
+    (lambda c: c["calibration"]["parameters"].update({"gear.eccentricity": [0.1, 1.2]}),
+     "calibration.parameters.gear.eccentricity: bound 1.2 makes an invalid design: must be < 1"),
+    (lambda c: c["calibration"].update({"observations": "nowhere.csv"}), "calibration.observations: file 'nowhere.csv' not found"),
+    (lambda c: c["calibration"].update({"starts": 0}), "calibration.starts: must be >= 1"),
+    (lambda c: c["calibration"].update({"metrics": ["distance_m"]}), "fit.metrics: 'distance_m' is not observed"),
+])
+def test_calibrate_bad_config(calibration_setup, write_config, tmp_path, capsys, change, message):
+    from vibroopt.cli import main
+
+    change(calibration_setup)
+    path = write_config(calibration_setup, "cal.yaml")
+    out = tmp_path / "run"
+    assert main(["calibrate", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and message in err, err
+    assert not out.exists()

@@ -49,7 +49,7 @@ def _is_dask(executor) -> bool:
 class ChunkedEvaluator:
     """``evaluate(design, transient) -> DataFrame`` on an executor, a chunk per task."""
 
-    def __init__(self, executor, chunk_size: int = 64):
+    def __init__(self, executor, chunk_size: int = 128):
         self.executor = executor
         self.chunk_size = int(chunk_size)
 

@@ -70,7 +70,7 @@ class DesignProblem(Problem):
         config so that a row's numbers do not depend on where it was computed.
     """
 
-    def __init__(self, space: DesignSpace, search: SearchConfig, chunk_size: int = 64):
+    def __init__(self, space: DesignSpace, search: SearchConfig, chunk_size: int = 128):
         self.space = space
         self.search = search
         self.objectives = [(o.metric, o.sense) for o in search.objectives]

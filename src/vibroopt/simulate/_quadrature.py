@@ -98,20 +98,62 @@ def closed(a):
 
 
 def periodic_peak(f):
-    """max_j f_j refined by a parabola through the largest sample and its neighbours.
+    """max_j f_j refined by the quartic through the largest sample and two neighbours a side.
 
-    f: samples of a smooth periodic function on uniform nodes, (N, n) -> (N,).
+    f: samples of a smooth periodic function on uniform nodes, (N, n) -> (N,). The
+    quartic's maximum near the largest sample is found by Newton steps from the parabola's.
     """
     j = np.argmax(f, axis=1)
     n = f.shape[1]
     rows = np.arange(f.shape[0])
-    f0 = f[rows, j]
-    fm = f[rows, (j - 1) % n]
-    fp = f[rows, (j + 1) % n]
-    curv = 2.0 * f0 - fm - fp
+    fm2, fm1, f0, fp1, fp2 = (f[rows, (j + k) % n] for k in (-2, -1, 0, 1, 2))
+    # f(x) = f0 + c1 x + c2 x^2 + c3 x^3 + c4 x^4 through x = -2..2
+    c1 = (8.0 * (fp1 - fm1) - (fp2 - fm2)) / 12.0
+    c2 = (16.0 * (fp1 + fm1) - (fp2 + fm2) - 30.0 * f0) / 24.0
+    c3 = ((fp2 - fm2) - 2.0 * (fp1 - fm1)) / 12.0
+    c4 = ((fp2 + fm2) - 4.0 * (fp1 + fm1) + 6.0 * f0) / 24.0
     with np.errstate(divide="ignore", invalid="ignore"):
-        lift = np.where(curv > 0, (fp - fm) ** 2 / (8.0 * curv), 0.0)
-    return f0 + np.clip(lift, 0.0, None)
+        x = np.where(c2 < 0, -c1 / (2.0 * c2), 0.0)
+        x = np.clip(np.nan_to_num(x), -0.5, 0.5)
+        for _ in range(3):
+            d1 = c1 + 2.0 * c2 * x + 3.0 * c3 * x * x + 4.0 * c4 * x**3
+            d2 = 2.0 * c2 + 6.0 * c3 * x + 12.0 * c4 * x * x
+            x = np.clip(x - np.where(d2 < 0, d1 / d2, 0.0), -1.0, 1.0)
+    peak = f0 + c1 * x + c2 * x * x + c3 * x**3 + c4 * x**4
+    return np.maximum(peak, f0)
+
+
+def periodic_peak_hermite(f, df, h):
+    """max f over a turn from node samples f and df/du (N, n), uniform spacing h [rad].
+
+    The largest sample and, on the side where f still rises, the maximum of the cubic
+    Hermite through the two nodes (its derivative is a quadratic in s).
+    """
+    n = f.shape[1]
+    rows = np.arange(f.shape[0])
+    j = np.argmax(f, axis=1)
+    right = df[rows, j] > 0
+    i0 = np.where(right, j, (j - 1) % n)
+    i1 = (i0 + 1) % n
+    y0, y1 = f[rows, i0], f[rows, i1]
+    h = np.broadcast_to(np.asarray(h, dtype=float).reshape(-1), (f.shape[0],))
+    d0, d1 = df[rows, i0] * h, df[rows, i1] * h
+    # H'(s) = a s^2 + b s + c
+    a = 6.0 * (y0 - y1) + 3.0 * (d0 + d1)
+    b = -6.0 * (y0 - y1) - 4.0 * d0 - 2.0 * d1
+    c = d0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = np.sqrt(np.maximum(b * b - 4.0 * a * c, 0.0))
+        # the root where H' falls through zero (a maximum): stable quadratic formula
+        qq = -0.5 * (b + np.copysign(disc, b))
+        r1, r2 = qq / a, c / qq
+    best = f[rows, j]
+    for r in (r1, r2):
+        ok = np.isfinite(r) & (r > 0) & (r < 1)
+        rr = np.where(ok, r, 0.0)
+        val = hermite_value(rr, y0, y1, d0, d1)
+        best = np.where(ok, np.maximum(best, val), best)
+    return best
 
 
 def hermite_root(y0, y1, d0, d1, iterations=3):
@@ -187,11 +229,8 @@ def forward_power(v, dv, f_pos, t, d, h, energy_error, periodic, last=None):
     pos = v > 0
     p0, p1 = pos[:, :-1], pos[:, 1:]
     cross = p0 != p1
-    s = hermite_root(v[:, :-1], v[:, 1:], dv[:, :-1] * h, dv[:, 1:] * h)
-    t0, t1 = t[:, :-1], t[:, 1:]
-    t_root = hermite_value(s, t0, t1, d[:, :-1] * h, d[:, 1:] * h)
-    duration = np.where(p0 & p1, t1 - t0,
-                        np.where(cross & p0, t_root - t0, np.where(cross & p1, t1 - t_root, 0.0)))
+    duration = np.where(p0 & p1, t[:, 1:] - t[:, :-1], 0.0)
+    duration[cross] = _positive_time(v, dv, t, d, h, cross)
     energy = 0.5 * (f_pos[:, :-1] + f_pos[:, 1:]) * h - energy_error
     if not periodic:
         at_a, at_b = end_correction(f_pos, h, last)
@@ -319,16 +358,26 @@ class Crossings:
         return self.per_interval(e)
 
 
-def positive_fraction(x, dx, t, d, h):
-    """Share of the time where x > 0, from closed node samples (N, m + 1).
+def _positive_time(x, dx, t, d, h, cross):
+    """Time with x > 0 in the intervals ``cross`` (a mask of sign changes), flat.
 
-    Crossings inside an interval are the cubic Hermite roots of x (dx = dx/du at the
-    nodes), their times the cubic Hermite of t(u) (d = dt/du); h the interval lengths.
+    The root is the cubic Hermite root of x (dx = dx/du at the nodes), its time the cubic
+    Hermite of t(u) with the time density d = dt/du.
     """
-    x0, x1 = x[:, :-1], x[:, 1:]
-    s = hermite_root(x0, x1, dx[:, :-1] * h, dx[:, 1:] * h)
-    t0, t1 = t[:, :-1], t[:, 1:]
-    t_s = hermite_value(s, t0, t1, d[:, :-1] * h, d[:, 1:] * h)
-    p0, p1 = x0 > 0, x1 > 0
-    dur = np.where(p0 & p1, t1 - t0, np.where(p0 & ~p1, t_s - t0, np.where(p1 & ~p0, t1 - t_s, 0.0)))
+    r, i = np.nonzero(cross)
+    hh = h[r, i]
+    x0, x1 = x[r, i], x[r, i + 1]
+    s = hermite_root(x0, x1, dx[r, i] * hh, dx[r, i + 1] * hh)
+    t0, t1 = t[r, i], t[r, i + 1]
+    t_s = hermite_value(s, t0, t1, d[r, i] * hh, d[r, i + 1] * hh)
+    return np.where(x0 > 0, t_s - t0, t1 - t_s)
+
+
+def positive_fraction(x, dx, t, d, h):
+    """Share of the time where x > 0, from closed node samples (N, m + 1) (see ``_positive_time``)."""
+    p = x > 0
+    p0, p1 = p[:, :-1], p[:, 1:]
+    cross = p0 != p1
+    dur = np.where(p0 & p1, t[:, 1:] - t[:, :-1], 0.0)
+    dur[cross] = _positive_time(x, dx, t, d, h, cross)
     return np.sum(dur, axis=1) / (t[:, -1] - t[:, 0])

@@ -141,3 +141,23 @@ class Design:
     def to_config_columns(self):
         """Numeric fields under their dotted config names and config units (dict of arrays)."""
         return {name: getattr(self, f) / factor for f, (name, factor) in CONFIG_NAMES.items()}
+
+
+def concat_designs(designs):
+    """One Design holding the rows of several, in order.
+
+    Their drag curves must share one velocity grid (a single curve is repeated for each of
+    its design's rows); group designs by grid first where they do not.
+    """
+    designs = list(designs)
+    kw = {f: np.concatenate([getattr(d, f) for d in designs]) for f in NUMERIC_FIELDS}
+    kw["ramp_shape"] = np.concatenate([d.ramp_shape for d in designs])
+    grid = designs[0].drag.velocity
+    forces = []
+    for d in designs:
+        if not np.array_equal(d.drag.velocity, grid):
+            raise ValueError("designs with drag curves on different velocity grids cannot be concatenated")
+        forces.append(np.broadcast_to(d.drag.force, (d.n, grid.size)))
+    sources = "; ".join(dict.fromkeys(d.drag.source for d in designs))
+    kw["drag"] = DragCurve(grid, np.vstack(forces), source=sources, validate=False)
+    return Design(**kw)

@@ -61,9 +61,15 @@ N_COARSE = 24
 #: phase nodes per turn in the transient (turn-averaged) equation: every k-th steady node
 N_TRANSIENT = 32
 #: largest RK4 step of the transient [s]
-MAX_STEP_S = 0.5
-#: Newton/fixed-point tolerance on V and p~/M_h [m/s]
-TOL = 1e-10
+MAX_STEP_S = 2.5
+#: RK4 step times the hull's rate lambda = (d<F>/dV)/M_h, at most [-]
+STIFF_STEP = 0.5
+#: RK4 steps per ramp, at least
+RAMP_STEPS = 4
+#: Newton/fixed-point tolerance on V and p~/M_h [m/s], relative to 1 + |V|
+TOL = 1e-8
+#: the same for the coarse start
+COARSE_TOL = 1e-4
 MAX_ITER = 50
 
 STATUS_OK = "ok"
@@ -335,66 +341,105 @@ class _Orbit:
     iterations: int
 
 
-def _solve_orbit(curve, turn, par, kinks=None, speed0=None, ripple0=None):
+def _solve_orbit(curve, turn, par, kinks=None, speed0=None, ripple0=None, tol=None):
     """Converged periodic orbit at constant omega_m: <F(y')> = 0 jointly with p~.
 
     A coarse solve on every k-th node gives the start; then safeguarded Newton steps in V
     (bracket [-max w, -min w] with w = (p~ - q)/M_h: there every y' has one sign, so
-    <F> changes sign inside for any drag curve) interleaved with p~ updates; finally one
-    Newton step on the kink-corrected <F> (``quad.kink_error``).
+    <F> changes sign inside for any drag curve) interleaved with p~ updates, on the rows
+    not yet converged; finally one Newton step on the kink-corrected <F>
+    (``quad.Crossings.kink_error``).
     """
     omega, inertia = par.omega, par.inertia
     n = turn.n
     nd = omega.shape[0]
+    tol = TOL if tol is None else tol
     if speed0 is None and n > N_COARSE and n % N_COARSE == 0:
         coarse = _solve_orbit(curve, turn.every(n // N_COARSE), par, None, np.zeros(nd),
-                              np.zeros((nd, N_COARSE)))
+                              np.zeros((nd, N_COARSE)), tol=COARSE_TOL)
         speed0 = coarse.speed
         ripple0 = quad.resample_periodic(coarse.ripple, n)
     if speed0 is None:
         speed0 = np.zeros(nd)
         ripple0 = np.zeros_like(turn.q1)
-    q = omega * turn.q1
-    v = speed0.copy()
-    pt = ripple0.copy()
-    w = (pt - q) / inertia
-    lo, hi = -w.max(axis=1), -w.min(axis=1)
-    v = np.clip(v, lo, hi)
+    q_all = omega * turn.q1
+    v_all = speed0.astype(float).copy()
+    pt_all = ripple0.copy()
+    w = (pt_all - q_all) / inertia
+    lo_all, hi_all = -w.max(axis=1), -w.min(axis=1)
+    v_all = np.clip(v_all, lo_all, hi_all)
+    y_all = v_all[:, None] + w
+    force_all = np.zeros_like(w)
+    slope_all = np.full(nd, np.nan)
     converged = np.zeros(nd, dtype=bool)
+
+    # rows iterate until their own convergence and are then frozen, so that a row's result
+    # does not depend on the others in the chunk; rows still iterating are compacted
+    active = np.arange(nd)
+    sub, cv, q, om, mh = turn, curve, q_all, omega, inertia
+    v, pt, lo, hi = v_all.copy(), pt_all.copy(), lo_all, hi_all
+    frozen = np.zeros(nd, dtype=bool)
     it = 0
     for it in range(1, MAX_ITER + 1):
+        w = (pt - q) / mh
         y = v[:, None] + w
-        force = curve(y)
-        mean = np.sum(turn.weight * force, axis=1)
-        slope = np.sum(turn.weight * curve.slope(y), axis=1)
+        force = cv(y)
+        mean = np.sum(sub.weight * force, axis=1)
+        slope = np.sum(sub.weight * cv.slope(y), axis=1)
         # shrink the bracket with the sign of <F>; Newton inside it, else bisect
         lo = np.where(mean <= 0, np.maximum(lo, v), lo)
         hi = np.where(mean >= 0, np.minimum(hi, v), hi)
         with np.errstate(divide="ignore", invalid="ignore"):
             v_new = v - mean / slope
-        inside = (v_new > lo) & (v_new < hi) & np.isfinite(v_new)
+        inside = (v_new >= lo) & (v_new <= hi) & np.isfinite(v_new)
         v_new = np.where(inside, v_new, 0.5 * (lo + hi))
-        pt_new = _ripple(force, mean, turn, omega)
-        dpt = np.max(np.abs(pt_new - pt), axis=1) / inertia[:, 0]
-        dv = np.abs(v_new - v)
-        converged = (dv <= TOL * (1.0 + np.abs(v))) & (dpt <= TOL * (1.0 + np.abs(v)))
-        v, pt = v_new, pt_new
-        w = (pt - q) / inertia
+        pt_new = _ripple(force, mean, sub, om)
+        dpt = np.max(np.abs(pt_new - pt), axis=1) / mh[:, 0]
+        done = (np.abs(v_new - v) <= tol * (1.0 + np.abs(v))) & (dpt <= tol * (1.0 + np.abs(v)))
         # a p~ update moves every y' by at most dpt: widen the bracket by as much
-        lo = np.maximum(lo - dpt, -w.max(axis=1))
-        hi = np.minimum(hi + dpt, -w.min(axis=1))
-        if converged.all():
+        w_new = (pt_new - q) / mh
+        lo = np.maximum(lo - dpt, -w_new.max(axis=1))
+        hi = np.minimum(hi + dpt, -w_new.min(axis=1))
+        # record the rows not frozen before: the last evaluation (for the kink step below)
+        # and the update
+        live = ~frozen
+        rec = active[live]
+        y_all[rec], force_all[rec], slope_all[rec] = y[live], force[live], slope[live]
+        v_all[rec], pt_all[rec] = v_new[live], pt_new[live]
+        converged[rec] = done[live]
+        frozen = frozen | done
+        if frozen.all():
             break
+        v, pt = v_new, pt_new
+        if frozen.mean() <= 0.5 or active.size < 64:
+            continue
+        # compact: go on with the rows still iterating
+        keep = ~frozen
+        active = active[keep]
+        sub = turn_rows(turn, active, nd)
+        cv = curve.take(active) if curve.n_curves > 1 else curve
+        q, om, mh = q_all[active], omega[active], inertia[active]
+        v, pt, lo, hi = v[keep], pt[keep], lo[keep], hi[keep]
+        frozen = frozen[keep]
+    v = v_all
     if kinks is not None:
-        # y' at the last evaluation differs from the solution by < TOL: its kink error
-        accel = hull_acceleration(force, omega * omega * turn.dq2, inertia)
+        # y' at each row's last evaluation differs from its solution by < tol: its kink error
+        accel = hull_acceleration(force_all, omega * omega * turn.dq2, inertia)
         c = quad.closed
         h = np.full((nd, n), 2.0 * np.pi / n)
-        err = quad.kink_error(c(y), c(accel * turn.dthm / omega), c(turn.weight / h), h,
-                              kinks.knots, kinks.force1, kinks.force2).sum(axis=1)
+        cross = quad.Crossings(c(y_all), c(accel * turn.dthm / omega), h, kinks.knots)
+        err = cross.kink_error(c(turn.weight / h), kinks.force1, kinks.force2).sum(axis=1)
         with np.errstate(divide="ignore", invalid="ignore"):
-            v = v + err / slope
-    return _Orbit(v, pt, converged, slope, it)
+            v = v + err / slope_all
+    return _Orbit(v, pt_all, converged, slope_all, it)
+
+
+def turn_rows(turn, rows, n_all):
+    """The turn restricted to some rows (itself when all rows are kept)."""
+    if rows.size == n_all:
+        return turn
+    return _Turn(turn.u if turn.u.shape[0] == 1 else turn.u[rows], *(getattr(turn, f)[rows] for f in
+                 ("theta_m", "dthm", "weight", "theta", "rho", "drho", "q1", "dq2")))
 
 
 # ----------------------------------------------------------------------------------------
@@ -445,7 +490,7 @@ def _state_metrics(curve, par, kinks, mot, speed_mean, periodic, prefix=""):
     P_av = M_h y' y'' + F y' is the kinetic-energy change over the span plus the drag work
     (the first term integrates exactly, as in the reference). Integrals are the
     trapezoidal rule in u with the time density dt/du, less the kink error of the drag
-    terms (``quad.kink_error``) and, on a window, the Euler-Maclaurin end terms.
+    terms (``quad.Crossings.kink_error``) and, on a window, the Euler-Maclaurin end terms.
     """
     h, d, v, dv = mot.h, mot.dt_du, mot.v, mot.dv
     rows = np.arange(v.shape[0])
@@ -461,16 +506,16 @@ def _state_metrics(curve, par, kinks, mot, speed_mean, periodic, prefix=""):
 
     inertia = par.inertia[:, 0]
     drag_power = mot.force * v * d
-    e_drag = integral(drag_power, quad.kink_error(v, dv, d, h, kinks.knots, kinks.power1, kinks.power2))
-    e_in = integral(mot.power_in * d, quad.kink_error(v, dv, -mot.q * d / par.inertia, h, kinks.knots,
-                                                       kinks.force1, kinks.force2))
+    cross = quad.Crossings(v, dv, h, kinks.knots)
+    e_drag = integral(drag_power, cross.kink_error(d, kinks.power1, kinks.power2))
+    e_in = integral(mot.power_in * d, cross.kink_error(-mot.q * d / par.inertia, kinks.force1, kinks.force2))
     kinetic = 0.5 * inertia * (v[rows, last] ** 2 - v[:, 0] ** 2)
     p_mean = (kinetic + e_drag) / span
     p_in = e_in / span
     forward = np.maximum(drag_power, 0.0)
     p_fwd, _ = quad.forward_power(
         v, dv, forward, mot.t, d, h,
-        quad.kink_error(v, dv, d, h, kinks.knots, kinks.forward1, kinks.forward2),
+        cross.kink_error(d, kinks.forward1, kinks.forward2),
         periodic, last)
     drag_at_mean = curve(speed_mean)
     return {
@@ -510,8 +555,8 @@ def _steady_metrics(curve, turn, par, kinks, orbit, design):
     rpm = design.speed * _RPM
     out.update({
         "hull_accel_peak_m_s2": quad.periodic_peak(np.abs(mot.accel)),
-        "hull_speed_min_m_s": -quad.periodic_peak(-v),
-        "hull_speed_max_m_s": quad.periodic_peak(v),
+        "hull_speed_min_m_s": -quad.periodic_peak_hermite(-v, -mot.dv, h[:, :1]),
+        "hull_speed_max_m_s": quad.periodic_peak_hermite(v, mot.dv, h[:, :1]),
         "time_outside_data_frac": outside,
         "crank_speed_peak_rpm": design.speed / gear_k(design.eccentricity) * _RPM,
         "motor_torque_peak_Nm": quad.periodic_peak(np.abs(motor)),
@@ -527,21 +572,28 @@ def _steady_metrics(curve, turn, par, kinks, orbit, design):
 # ----------------------------------------------------------------------------------------
 # transient: the turn-averaged momentum equation along the drive profile
 
+@dataclass
 class _Drive:
-    """omega_m(t), alpha_m(t) and theta_m(t) of each design's profile (t of shape (N,) or (N, n))."""
+    """theta_m(t), omega_m(t), alpha_m(t) of each design's profile (t of shape (N,) or (N, n))."""
 
-    def __init__(self, design):
-        self.speed = design.speed
-        self.up, self.hold, self.down = design.ramp_up, design.steady, design.ramp_down
-        self.cosine = design.ramp_shape == "cosine"
-        self.mixed = bool(self.cosine.any() and (~self.cosine).any())
-        self.shape = "cosine" if self.cosine.all() else "linear"
+    speed: np.ndarray
+    up: np.ndarray
+    hold: np.ndarray
+    down: np.ndarray
+    cosine: np.ndarray  # bool: the cosine ramp shape
+
+    @classmethod
+    def of(cls, design):
+        return cls(design.speed, design.ramp_up, design.steady, design.ramp_down,
+                   design.ramp_shape == "cosine")
 
     def __call__(self, t):
         extra = (slice(None),) + (None,) * (np.ndim(t) - 1)
         args = (self.speed[extra], self.up[extra], self.hold[extra], self.down[extra])
-        if not self.mixed:
-            return drive_motion(t, *args, self.shape)
+        if self.cosine.all():
+            return drive_motion(t, *args, "cosine")
+        if not self.cosine.any():
+            return drive_motion(t, *args, "linear")
         a = drive_motion(t, *args, "linear")
         b = drive_motion(t, *args, "cosine")
         sel = self.cosine[extra]
@@ -550,43 +602,94 @@ class _Drive:
 
 def _transient_metrics(curve, turn_fine, par, kinks, orbit, design):
     """``distance_m`` and the window state from the turn-averaged run."""
-    drive = _Drive(design)
-    k = max(turn_fine.n // N_TRANSIENT, 1)
-    turn = turn_fine.every(k)
-    inertia = par.inertia
+    drive = _Drive.of(design)
     nd = design.n
-    omega_s = par.omega[:, 0]
-
-    # quadrature bias of the coarse transient turn: its <F> at the fine steady orbit, removed
-    # (scaled by omega^2) so that the transient settles on the fine orbit
-    y_s = orbit.speed[:, None] + (orbit.ripple[:, ::k] - par.omega * turn.q1) / inertia
-    bias = np.sum(turn.weight * curve(y_s), axis=1) if BIAS_CORRECTION else np.zeros(nd)
-
-    state = {"pt": np.zeros_like(turn.q1)}
-
-    def rate(t, p):
-        """dP/dt = -<F> at time t (N,), turn-mean momentum p (N,)."""
-        _, om, _ = drive(t)
-        y = (p[:, None] + state["pt"] - om[:, None] * turn.q1) / inertia
-        force = curve(y)
-        mean = np.sum(turn.weight * force, axis=1)
-        state["pt"] = _ripple(force, mean, turn, om[:, None])
-        return -(mean - bias * (om / omega_s) ** 2)
-
     up, hold, down = design.ramp_up, design.steady, design.ramp_down
     end = drive_duration(up, hold, down)
     t_a, t_b = design.window_start, design.window_end
     marks = np.stack([np.zeros(nd), up, up + hold, end, t_a, t_b], axis=1)
-    order = np.argsort(marks, axis=1, kind="stable")
-    bp = np.take_along_axis(marks, order, axis=1)
-    p = np.zeros(nd)
-    y_int = np.zeros(nd)  # int P dt
+
+    # step refinement per design: the hull's rate lambda = (d<F>/dV)/M_h at the steady orbit
+    # (the largest along the run) sets the RK4 step, h <= STIFF_STEP/lambda
+    with np.errstate(invalid="ignore", divide="ignore"):
+        lam = np.abs(orbit.slope) / par.inertia[:, 0]
+        level = np.ceil(np.log2(np.maximum(MAX_STEP_S * lam / STIFF_STEP, 1.0)))
+    level = np.clip(np.nan_to_num(level, nan=0.0), 0, 6).astype(int)
+    at_p = np.zeros((nd, marks.shape[1]))
+    at_y = np.zeros((nd, marks.shape[1]))
+    for lev in np.unique(level):
+        rows = np.flatnonzero(level == lev)
+        at_p[rows], at_y[rows] = _run(curve, turn_fine, par, orbit, design, drive, marks, rows,
+                                      MAX_STEP_S / 2.0**lev)
+    p_a, p_b, y_a, y_b = at_p[:, 4], at_p[:, 5], at_y[:, 4], at_y[:, 5]
+
+    c = lambda a: a[:, 0]
+    th_end = crank_kinematics(drive(end)[0], 1.0, 0.0, design.eccentricity, design.gear_phase)[0]
+    th_0 = design.gear_phase
+    distance = hull_displacement(at_y[:, 3], th_end, th_0, c(par.m), c(par.r), c(par.delta),
+                                 c(par.inertia))
+    out = {"distance_m": distance}
+    out.update(_window_metrics(curve, par, kinks, design, drive, turn_fine.n, p_a, p_b, y_a, y_b))
+    return out
+
+
+def _rows_of(obj, rows, n_all):
+    """A _Params, _Turn or _Drive-like object restricted to some rows."""
+    if rows.size == n_all:
+        return obj
+    if isinstance(obj, _Turn):
+        return turn_rows(obj, rows, n_all)
+    return type(obj)(**{k: (v[rows] if isinstance(v, np.ndarray) and v.ndim and v.shape[0] == n_all else v)
+                        for k, v in vars(obj).items()})
+
+
+def _run(curve, turn_fine, par, orbit, design, drive, marks, rows, max_step):
+    """RK4 on dP/dt = -<F>(P, omega_m(t)), int P dt, over the marks' pieces, for some rows.
+
+    Returns P and int P dt at the marks (rows, n_marks).
+    """
+    nd = design.n
+    k = max(turn_fine.n // N_TRANSIENT, 1)
+    turn = _rows_of(turn_fine.every(k), rows, nd)
+    par = _rows_of(par, rows, nd)
+    drv = _rows_of(drive, rows, nd)
+    cv = curve.take(rows) if (curve.n_curves > 1 and rows.size < nd) else curve
+    inertia = par.inertia
+    omega_s = par.omega[:, 0]
+    n = rows.size
+
+    # quadrature bias of the coarse transient turn: its <F> at the fine steady orbit, removed
+    # (scaled by omega^2) so that the transient settles on the fine (kink-corrected) orbit
+    y_s = orbit.speed[rows, None] + (orbit.ripple[rows, ::k] - par.omega * turn.q1) / inertia
+    bias = np.sum(turn.weight * cv(y_s), axis=1) if BIAS_CORRECTION else np.zeros(n)
+    state = {"pt": np.zeros_like(turn.q1)}
+
+    def rate(t, p):
+        """dP/dt = -<F> at time t (n,), turn-mean momentum p (n,)."""
+        _, om, _ = drv(t)
+        y = (p[:, None] + state["pt"] - om[:, None] * turn.q1) / inertia
+        force = cv(y)
+        mean = np.sum(turn.weight * force, axis=1)
+        # p~ for the next stage from this one's drag (one fixed-point step per stage)
+        state["pt"] = _ripple(force, mean, turn, om[:, None])
+        return -(mean - bias * (om / omega_s) ** 2)
+
+    mk = marks[rows]
+    order = np.argsort(mk, axis=1, kind="stable")
+    bp = np.take_along_axis(mk, order, axis=1)
+    p = np.zeros(n)
+    y_int = np.zeros(n)
     at_p = np.zeros_like(bp)
     at_y = np.zeros_like(bp)
+    up, hold = drv.up, drv.up + drv.hold
     for seg in range(bp.shape[1] - 1):
         t0, t1 = bp[:, seg], bp[:, seg + 1]
         length = t1 - t0
-        steps = max(int(np.ceil(np.max(length) / MAX_STEP_S - 1e-9)), 1)
+        # on a ramp omega_m changes: at least RAMP_STEPS steps per ramp
+        on_ramp = (t1 <= up + 1e-12) | (t0 >= hold - 1e-12)
+        ramp = np.where(t1 <= up + 1e-12, drv.up, drv.down)
+        h_seg = np.where(on_ramp, np.minimum(max_step, ramp / RAMP_STEPS), max_step)
+        steps = max(int(np.ceil(np.max(length / h_seg) - 1e-9)), 1)
         hstep = length / steps
         t = t0.copy()
         for _ in range(steps):
@@ -599,19 +702,8 @@ def _transient_metrics(curve, turn_fine, par, kinks, orbit, design):
             t = t + hstep
         at_p[:, seg + 1] = p
         at_y[:, seg + 1] = y_int
-    # back to the named marks
     inv = np.argsort(order, axis=1)
-    at_p = np.take_along_axis(at_p, inv, axis=1)
-    at_y = np.take_along_axis(at_y, inv, axis=1)
-    p_a, p_b, y_a, y_b = at_p[:, 4], at_p[:, 5], at_y[:, 4], at_y[:, 5]
-
-    c = lambda a: a[:, 0]
-    th_end = crank_kinematics(drive(end)[0], 1.0, 0.0, design.eccentricity, design.gear_phase)[0]
-    th_0 = design.gear_phase
-    distance = hull_displacement(at_y[:, 3], th_end, th_0, c(par.m), c(par.r), c(par.delta), c(inertia))
-    out = {"distance_m": distance}
-    out.update(_window_metrics(curve, par, kinks, design, drive, turn_fine.n, p_a, p_b, y_a, y_b))
-    return out
+    return np.take_along_axis(at_p, inv, axis=1), np.take_along_axis(at_y, inv, axis=1)
 
 
 BIAS_CORRECTION = True
@@ -640,21 +732,26 @@ def _window_metrics(curve, par, kinks, design, drive, n, p_a, p_b, y_a, y_b):
     idx = np.arange(width)[None, :]
     u = u_a[:, None] + np.minimum(idx, cells[:, None]) * hw[:, None]
     turn = _turn(par, n, offset=u_a)
-    aligned = bool(np.all(cells % n == 0) and np.allclose(hw * n, 2.0 * np.pi, rtol=1e-12, atol=0))
-    if aligned:
-        # whole turns on the periodic nodes: tile the turn (theta_m advances 2 pi a turn)
-        j = np.broadcast_to(np.minimum(idx, cells[:, None]) % n, u.shape)
-        wrap = np.minimum(idx, cells[:, None]) // n
-        rows = np.arange(nd)[:, None]
-        node = _NodeData(*(getattr(turn, f)[rows, j] for f in _NodeData.FIELDS))
-        theta_m = turn.theta_m[rows, j] + 2.0 * np.pi * wrap
-        dthm = turn.dthm[rows, j]
-    else:
-        theta_m = quad.drive_angle(u, par.e_half)
-        dthm = quad.drive_angle_rate(u, par.e_half)
-        th, rho, drho = crank_kinematics(theta_m, 1.0, 0.0, par.e, par.psi)
-        node = _NodeData(th, rho, drho, relative_momentum(th, rho, par.m, par.r, par.delta),
-                         relative_momentum_rate(th, rho, drho, par.m, par.r, par.delta))
+    # rows of whole turns on the periodic nodes: tile the turn (theta_m advances 2 pi a turn);
+    # the other rows get their nodes' kinematics computed
+    aligned = (cells % n == 0) & np.isclose(hw * n, 2.0 * np.pi, rtol=1e-12, atol=0.0)
+    j = np.broadcast_to(np.minimum(idx, cells[:, None]) % n, u.shape)
+    wrap = np.minimum(idx, cells[:, None]) // n
+    rows = np.arange(nd)[:, None]
+    node = _NodeData(*(getattr(turn, f)[rows, j] for f in _NodeData.FIELDS))
+    theta_m = turn.theta_m[rows, j] + 2.0 * np.pi * wrap
+    dthm = turn.dthm[rows, j]
+    other = np.flatnonzero(~aligned)
+    if other.size:
+        po = _rows_of(par, other, nd)
+        tm = quad.drive_angle(u[other], po.e_half)
+        theta_m[other] = tm
+        dthm[other] = quad.drive_angle_rate(u[other], po.e_half)
+        th, rho, drho = crank_kinematics(tm, 1.0, 0.0, po.e, po.psi)
+        for f, val in zip(_NodeData.FIELDS, (th, rho, drho,
+                                              relative_momentum(th, rho, po.m, po.r, po.delta),
+                                              relative_momentum_rate(th, rho, drho, po.m, po.r, po.delta))):
+            getattr(node, f)[other] = val
 
     # time of each node: invert theta_m(t) by Newton from the window's start
     t = t_a[:, None] + (theta_m - th_a[:, None]) / om_a[:, None]

@@ -19,24 +19,33 @@ Free parameters are dotted config keys of the design (``gear.eccentricity``,
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import yaml
 from scipy.optimize import least_squares
 from scipy.stats import qmc
 
+from ..config import FREE_PARAMETERS, ConfigError, load_config, validate_config
+from ..plots import plot_calibration
+from ..results import RUN_FILE, check_replaceable, run_folder, run_metadata, write_json, write_table
+from ..simulate.steady import evaluate
 from ..physics.drag import scale_branches
 from ..physics.metrics import METRIC_NAMES, STATE_METRICS
-from ..simulate.design import CONFIG_NAMES, Design
+from ..simulate.design import CONFIG_NAMES, Design, concat_designs
 
 #: free parameters that are not Design fields: factors on the case's drag table branches
 DRAG_SCALES = ("drag.forward_scale", "drag.backward_scale")
 _FIELD_OF = {dotted: (name, factor) for name, (dotted, factor) in CONFIG_NAMES.items()}
-FREE_PARAMETERS = tuple(_FIELD_OF) + DRAG_SCALES
 SIGMA_SUFFIX = "_sigma"
 #: residual of a case the simulator cannot evaluate (in units of sigma)
 FAILED_RESIDUAL = 1e3
+#: finite-difference step of the Jacobian, in the bound-normalised coordinates (the fast
+#: simulator agrees with itself to ~1e-9, so this resolves slopes to ~1e-5)
+FD_STEP = 1e-4
 
 
 class ObservationError(ValueError):
@@ -147,15 +156,31 @@ def apply_parameters(design: Design, names, values) -> Design:
     return design.replace(**changes) if changes else design
 
 
-def simulate_cases(cases: Cases, names, values, evaluate) -> np.ndarray:
-    """(cases, metrics) simulated values for one parameter vector; NaN where failed."""
-    out = np.full(cases.observed.shape, np.nan)
+def simulate_cases(cases: Cases, names, points, evaluate) -> np.ndarray:
+    """Simulated values for P parameter vectors at once: (P, cases, metrics), NaN where failed.
+
+    All P x cases designs go to the simulator together (one call per drag grid), so that a
+    finite-difference Jacobian costs one vectorised evaluation.
+    """
+    points = np.atleast_2d(np.asarray(points, dtype=float))
+    n_p, n_c = points.shape[0], len(cases.designs)
+    out = np.full((n_p, n_c, len(cases.metrics)), np.nan)
     transient = any(m == "distance_m" or m in STATE_METRICS for m in cases.metrics)
-    for i, d in enumerate(cases.designs):  # cases may differ in drag grid: one call each
-        table = evaluate(apply_parameters(d, names, values), transient=transient)
-        if table["status"].iloc[0] == "ok":
-            out[i] = table[cases.metrics].iloc[0].to_numpy(dtype=float)
+    for group in _grid_groups(cases.designs):
+        rows = [apply_parameters(cases.designs[i], names, x) for x in points for i in group]
+        table = evaluate(concat_designs(rows), transient=transient)
+        values = table[cases.metrics].to_numpy(dtype=float, copy=True)
+        values[table["status"].to_numpy() != "ok"] = np.nan
+        out[:, group] = values.reshape(n_p, len(group), -1)
     return out
+
+
+def _grid_groups(designs):
+    """Indices of the designs grouped by drag velocity grid."""
+    groups = {}
+    for i, d in enumerate(designs):
+        groups.setdefault(d.drag.velocity.tobytes(), []).append(i)
+    return list(groups.values())
 
 
 def log_residuals(simulated, cases: Cases) -> np.ndarray:
@@ -202,7 +227,15 @@ def calibrate(cases: Cases, bounds: dict, evaluate, starts=8, seed=0, progress=N
         return lo + z * width
 
     def fun(z):
-        return log_residuals(simulate_cases(cases, names, to_x(z), evaluate), cases)
+        return log_residuals(simulate_cases(cases, names, to_x(z), evaluate)[0], cases)
+
+    def jac(z):
+        # forward differences, all perturbed points in one simulator call; step inward at a bound
+        h = np.where(z + FD_STEP <= 1.0, FD_STEP, -FD_STEP)
+        pts = np.vstack([z, z + np.diag(h)])
+        sims = simulate_cases(cases, names, to_x(pts), evaluate)
+        r = np.array([log_residuals(sim, cases) for sim in sims])
+        return ((r[1:] - r[0]) / h[:, None]).T
 
     # Sobol points, the first ``starts`` of a power-of-two sequence (its balance holds there)
     sampler = qmc.Sobol(d=len(names), scramble=True, seed=seed)
@@ -210,8 +243,8 @@ def calibrate(cases: Cases, bounds: dict, evaluate, starts=8, seed=0, progress=N
     z0s = sampler.random_base2(int(np.ceil(np.log2(n))))[:n]
     rows, best = [], None
     for k, z0 in enumerate(z0s):
-        sol = least_squares(fun, z0, bounds=(0.0, 1.0), method="trf", diff_step=1e-4,
-                            x_scale=1.0, max_nfev=200 * len(names))
+        sol = least_squares(fun, z0, jac=jac, bounds=(0.0, 1.0), method="trf", x_scale=1.0,
+                            max_nfev=100 * len(names))
         rows.append({"start": k, **{f"{n}_start": v for n, v in zip(names, to_x(z0))},
                      **{n: v for n, v in zip(names, to_x(sol.x))}, "cost": sol.cost, "nfev": sol.nfev})
         if best is None or sol.cost < best.cost:
@@ -239,7 +272,7 @@ def calibrate(cases: Cases, bounds: dict, evaluate, starts=8, seed=0, progress=N
     identifiable = [bool(np.isfinite(sz) and sz < 0.25) for sz in np.sqrt(var_z)]
 
     values = to_x(z)
-    sim = simulate_cases(cases, names, values, evaluate)
+    sim = simulate_cases(cases, names, values, evaluate)[0]
     table = []
     for i, label in enumerate(cases.labels):
         for j, m in enumerate(cases.metrics):
@@ -255,3 +288,96 @@ def calibrate(cases: Cases, bounds: dict, evaluate, starts=8, seed=0, progress=N
         starts=pd.DataFrame(rows),
         info={"n_observations": n_obs, "n_parameters": n_par, "dof": dof, "starts": len(z0s),
               "seed": seed, "nfev_best": int(best.nfev)})
+
+
+# the command: config -> run folder ----------------------------------------------------
+
+def case_design_builder(cfg, config_dir, source):
+    """``row -> Design`` for the observed cases: the config's design with the row's known
+    parameters, validated like any config (errors name the observation row)."""
+    base = cfg.to_dict()
+    for section in ("calibration", "search", "algorithm"):
+        base.pop(section, None)
+    for name in cfg.calibration.parameters:  # a free drag factor replaces the config's
+        if name in DRAG_SCALES:
+            base["drag"][name.split(".")[1]] = 1.0
+    known = [c for c in FREE_PARAMETERS if c not in cfg.calibration.parameters] + ["drag.table", "drive.ramp_shape"]
+
+    def build(row):
+        data = {k: dict(v) if isinstance(v, dict) else v for k, v in base.items()}
+        for col in known:
+            if col in row.index and not (isinstance(row[col], float) and np.isnan(row[col])):
+                section, key = col.split(".")
+                value = row[col]
+                if col == "drag.table":
+                    data["drag"] = {k: v for k, v in data["drag"].items() if k not in ("table", "points")}
+                    value = str(value)
+                elif col == "rotor.n_split":
+                    value = int(value)
+                elif col != "drive.ramp_shape":
+                    value = float(value)
+                data.setdefault(section, {})[key] = value
+        return validate_config(data, base_dir=config_dir, source=f"{source}: case {row['case']}").to_design()
+
+    return build
+
+
+def run_calibration(config_path, out=None, progress=None):
+    """``vibroopt calibrate``: fit, write the run folder, return (result, summary text)."""
+    config_path = Path(config_path)
+    cfg = load_config(config_path)
+    if cfg.calibration is None:
+        raise ConfigError(f"{config_path}: calibration: missing section (observations, parameters)")
+    cal = cfg.calibration
+    out = Path("results") / config_path.stem if out is None else Path(out)
+    check_replaceable(out)
+    try:
+        obs = read_observations(cal.observations, metrics=cal.metrics)
+    except ObservationError as exc:
+        raise ConfigError(str(exc)) from None
+    cases = build_cases(obs, case_design_builder(cfg, config_path.parent, cal.observations))
+    bounds = {name: tuple(b) for name, b in cal.parameters.items()}
+    start = time.perf_counter()
+    result = calibrate(cases, bounds, evaluate, starts=cal.starts, seed=cal.seed, progress=progress)
+    wall = time.perf_counter() - start
+
+    fitted = cfg.to_dict()
+    fitted.pop("calibration", None)
+    for name, value in zip(result.names, result.values):
+        section, key = name.split(".")
+        fitted[section][key] = int(round(value)) if key == "n_split" else float(value)
+    with run_folder(out) as run_dir:
+        write_table(run_dir / "residuals.csv", result.residuals)
+        write_table(run_dir / "starts.csv", result.starts)
+        write_table(run_dir / "parameters.csv", result.summary())
+        write_json(run_dir / "fit.json", {
+            "parameters": {n: {"value": v, "sigma": s, "bounds": list(bounds[n]), "identifiable": i, "at_bound": a}
+                           for n, v, s, i, a in zip(result.names, result.values, result.sigma,
+                                                    result.identifiable, result.at_bound)},
+            "correlation": result.correlation, "singular_values": result.singular_values,
+            "singular_vectors": result.singular_vectors, "cost": result.cost,
+            "chi2_per_dof": result.chi2_per_dof, "info": result.info, "metrics": cases.metrics})
+        with open(run_dir / "calibrated.yaml", "w", encoding="utf-8") as fh:
+            fh.write(f"# design fitted by vibroopt calibrate {config_path} (chi2/dof {result.chi2_per_dof:.3g})\n")
+            yaml.safe_dump(fitted, fh, sort_keys=False)
+        write_json(run_dir / RUN_FILE, {**run_metadata(cfg.to_dict(), seed=cal.seed), "wall_time_s": wall})
+        plot_calibration(run_dir, name=out.name)
+    return result, summary_text(result, cases, out, wall)
+
+
+def summary_text(result, cases, out, wall):
+    """The printed summary: parameters, fit quality, worst residuals."""
+    lines = [f"calibrated {len(result.names)} parameters to {result.info['n_observations']} observations "
+             f"({len(cases.labels)} cases x {len(cases.metrics)} metrics) in {wall:.1f} s",
+             f"chi2 per degree of freedom: {result.chi2_per_dof:.3g} (1 = consistent with the stated uncertainties)",
+             "", f"{'parameter':<24} {'value':>12} {'sigma':>12}  identifiable  at bound"]
+    for n, v, s, i, a in zip(result.names, result.values, result.sigma, result.identifiable, result.at_bound):
+        lines.append(f"{n:<24} {v:>12.5g} {s:>12.3g}  {'yes' if i else 'NO':<12}  {'yes' if a else ''}")
+    r = result.residuals
+    lines += ["", "relative difference fitted/observed - 1, per metric: median |.|, worst case"]
+    for m in cases.metrics:
+        sub = r[r.metric == m]
+        worst = sub.loc[sub.rel_diff.abs().idxmax()]
+        lines.append(f"  {m:<22} median {sub.rel_diff.abs().median():6.1%}   worst {worst.rel_diff:+7.1%} ({worst.case})")
+    lines.append(f"\nresults in {out}/")
+    return "\n".join(lines)

@@ -79,7 +79,7 @@ def default_out(config_path) -> Path:
     return Path("results") / Path(config_path).stem
 
 
-def prepare(config_path, chunk_size: int = 64) -> Prepared:
+def prepare(config_path, chunk_size: int = 128) -> Prepared:
     """Load and check a search config; raise ``ConfigError`` (one line) if it is not one."""
     from ..config import ConfigError, load_config
     from ..search.problem import DesignProblem
@@ -164,9 +164,10 @@ def paper_points(problem) -> pd.DataFrame:
     return out
 
 
-def picked_drag(space, picks) -> Optional[pd.DataFrame]:
-    """Drag curves of the picked designs on the shared grid, with the base branch and the
-    cap (None when the backward branch is not searched)."""
+def picked_drag(space, picks, references=()) -> Optional[pd.DataFrame]:
+    """Drag curves of the picked designs on the shared grid, with the base branch, the cap
+    and shipped ``references`` (names such as "fid7", resampled on the grid); None when the
+    backward branch is not searched."""
     if space.backward is None or picks.empty:
         return None
     from ..physics.drag import mirrored_forward, resample
@@ -176,6 +177,11 @@ def picked_drag(space, picks) -> Optional[pd.DataFrame]:
     v = space.grid
     base = mirrored_forward(space.template.drag, v)[0] if space.mirror else resample(space.template.drag, v).force[0]
     table = pd.DataFrame({"velocity_m_s": v, "cap_N": np.where(v < 0, space.cap, np.nan), "base_N": base})
+    from ..data import data_path
+    from ..physics.drag import DragCurve
+
+    for ref in references:
+        table[f"reference:{ref}"] = resample(DragCurve.from_csv(data_path(ref)), v).force[0]
     for i, role in enumerate(picks["role"]):
         table[f"design:{role}"] = curve.force[i]
     return table
@@ -277,7 +283,7 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
             write_table(run_dir / VERIFIED, verified)
         if paper is not None:
             write_table(run_dir / PAPER_POINTS, paper)
-        drag_table = picked_drag(space, picks)
+        drag_table = picked_drag(space, picks, ("fid4", "fid7") if search.compare_paper_table3 else ())
         if drag_table is not None:
             write_table(run_dir / PICKED_DRAG, drag_table)
         from ..physics.metrics import METRIC_NAMES

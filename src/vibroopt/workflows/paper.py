@@ -7,7 +7,9 @@ curve. Every vibroopt figure here is computed when the table is made, never type
 from __future__ import annotations
 
 import copy
+import time
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 import pandas as pd
 import yaml
@@ -15,7 +17,10 @@ import yaml
 from ..config import validate_config
 from ..data import DATA_DIR
 from ..physics.metrics import STEADY
+from ..plots import plot_table3
+from ..results import RUN_FILE, check_replaceable, run_folder, run_metadata, write_json, write_table
 from ..simulate.reference import simulate_reference
+from ..simulate.steady import evaluate
 
 #: Table 3 rows -> vibroopt metric names
 PAPER_METRICS = {"eta_paper": "eta", "distance_m": "y_40s", "speed_mean_m_s": "ydot_m", "power_mean_kW": "P_mav"}
@@ -58,8 +63,6 @@ def simulate_cases(configs, method="reference", workers=2, progress=None) -> pd.
     """
     designs = [c.to_design() for c in configs]
     if method == "fast":
-        from ..simulate.steady import evaluate
-
         rows = []
         for d in designs:  # cases differ in drag grid, so one call per case
             rows.append(evaluate(d).iloc[0])
@@ -82,7 +85,9 @@ def compare_table3(method="reference", workers=2, progress=None) -> pd.DataFrame
 
     Columns: case, curve, vessel_mass_kg, then for each Table 3 metric ``<name>_paper``,
     ``<name>`` (vibroopt, window state as the paper) and ``<name>_rel_diff``
-    ((vibroopt - paper)/paper), then vibroopt's ``steady_`` twins and ``eta_effective``.
+    ((vibroopt - paper)/paper); the same against the converged state (``steady_<name>``,
+    ``steady_<name>_rel_diff``, where the metric has a steady twin), and ``eta_effective``
+    and ``steady_eta_effective``, which the paper does not report.
     """
     table = paper_table3()
     sim = simulate_cases(case_configs(), method=method, workers=workers, progress=progress)
@@ -91,10 +96,56 @@ def compare_table3(method="reference", workers=2, progress=None) -> pd.DataFrame
         out[f"{name}_paper"] = table[name]
         out[name] = sim[name]
         out[f"{name}_rel_diff"] = (sim[name] - table[name]) / table[name]
-    for name in ("speed_mean_m_s", "power_mean_kW", "eta_paper", "eta_effective"):
-        out[STEADY + name] = sim[STEADY + name]
+    for name in PAPER_METRICS:
+        if STEADY + name in sim:
+            out[STEADY + name] = sim[STEADY + name]
+            out[f"{STEADY}{name}_rel_diff"] = (sim[STEADY + name] - table[name]) / table[name]
     out["eta_effective"] = sim["eta_effective"]
+    out[STEADY + "eta_effective"] = sim[STEADY + "eta_effective"]
     return out
+
+
+def table3_observations(rel_sigma=0.1) -> pd.DataFrame:
+    """Table 3 as an observations table for ``vibroopt calibrate`` (``<metric>_sigma`` =
+    ``rel_sigma`` times the value): ``configs/calibration/table3-observations.csv``."""
+    t = paper_table3()
+    out = pd.DataFrame({"case": t["case"], "vessel.mass": t["vessel_mass_kg"],
+                        "drag.table": t["curve"] + ".csv"})
+    for name in PAPER_METRICS:
+        out[name] = t[name]
+        out[name + "_sigma"] = rel_sigma * t[name]
+    return out
+
+
+def summary_lines(df: pd.DataFrame) -> list[str]:
+    """Median and worst relative difference per metric, window and steady state."""
+    lines = []
+    for prefix, label in (("", "window (as the paper)"), (STEADY, "converged steady state")):
+        lines.append(f"{label}: relative difference vibroopt/paper - 1")
+        for name, short in PAPER_METRICS.items():
+            col = f"{prefix}{name}_rel_diff"
+            if col not in df:
+                continue
+            worst = df.loc[df[col].abs().idxmax()]
+            lines.append(f"  {short:<7} median |.| {df[col].abs().median():7.1%}   worst {worst[col]:+8.1%} ({worst['case']})")
+    return lines
+
+
+def reproduce_table3(out=None, method="reference", workers=2, progress=None) -> str:
+    """``vibroopt reproduce table3``: the side-by-side table, written and summarised."""
+    out = Path("results") / "table3" if out is None else Path(out)
+    check_replaceable(out)
+    start = time.perf_counter()
+    df = compare_table3(method=method, workers=workers, progress=progress)
+    wall = time.perf_counter() - start
+    md = markdown_table(df)
+    with run_folder(out) as run_dir:
+        write_table(run_dir / "table3.csv", df)
+        (run_dir / "table3.md").write_text(md + "\n", encoding="utf-8")
+        plot_table3(df, run_dir / "table3.png", method=method)
+        write_json(run_dir / RUN_FILE, {**run_metadata({"base": base_config_dict(), "method": method}),
+                                        "wall_time_s": wall})
+    return "\n".join([md, "", *summary_lines(df), "", f"{len(df)} cases ({method}) in {wall:.0f} s; results in {out}/"])
 
 
 def markdown_table(df: pd.DataFrame) -> str:
@@ -112,4 +163,4 @@ def markdown_table(df: pd.DataFrame) -> str:
 
 
 __all__ = ["paper_table3", "case_configs", "case_config_dict", "simulate_cases", "compare_table3",
-           "markdown_table", "PAPER_METRICS"]
+           "markdown_table", "table3_observations", "reproduce_table3", "PAPER_METRICS"]

@@ -1,0 +1,200 @@
+"""The vectorised steady-state simulator against closed forms, conservation laws and the reference."""
+import numpy as np
+import pandas as pd
+import pytest
+
+from vibroopt.data import data_path
+from vibroopt.physics import metrics
+from vibroopt.physics.drag import DragCurve, scale_backward
+from vibroopt.physics.gears import crank_angle, gear_ratio
+from vibroopt.simulate import _quadrature as quad
+from vibroopt.simulate import steady
+from vibroopt.simulate.design import Design
+from vibroopt.simulate.steady import evaluate
+
+W = 3000 * np.pi / 30
+V17 = np.linspace(-8, 8, 17)
+SHORT = dict(ramp_up=1.0, steady=1.5, ramp_down=1.0)
+
+
+def curve(cf=250.0, cb=1000.0):
+    return DragCurve(V17, np.where(V17 < 0, cb, cf) * V17 * np.abs(V17) + 20.0 * V17)
+
+
+def design(**kw):
+    base = dict(vessel_mass=7000.0, rotor_mass=500.0, radius=0.1, eccentricity=0.3,
+                gear_phase=np.pi, speed=W, drag=curve(), **SHORT)
+    base.update(kw)
+    return Design(**base)
+
+
+def helical_designs(n, seed, **kw):
+    """Random designs over the search space (as benchmarks/accuracy.py), short profiles."""
+    rng = np.random.default_rng(seed)
+    base = DragCurve.from_csv(data_path("fid1"))
+    args = dict(
+        rotor_mass=500.0, vessel_mass=500.0 * rng.uniform(8, 30, n), radius=rng.uniform(0.08, 0.12, n),
+        eccentricity=rng.uniform(0.0, 0.8, n), gear_phase=rng.uniform(0, 2 * np.pi, n),
+        phase_delta=rng.uniform(0, np.pi, n), speed=rng.uniform(2700, 3300, n) * np.pi / 30,
+        ramp_shape=rng.choice(np.array(["linear", "cosine"], dtype=object), n),
+        drag=DragCurve.stack([scale_backward(base, f) for f in rng.uniform(1, 4, n)]), **SHORT)
+    args.update(kw)
+    return Design(**args)
+
+
+def test_columns_and_status():
+    df = evaluate(design())
+    assert list(df.columns) == list(metrics.METRIC_NAMES) + ["status"]
+    assert df.index.tolist() == [0]
+    assert df["status"].iloc[0] == "ok"
+    assert df.notna().all(axis=None)
+
+
+def test_phase_node_map_is_the_gear_law_in_two_steps():
+    # tan(theta_v/2) = k tan(theta_m/2) splits into k^a and k^(1-a): theta_v(theta_m(u)) = crank_angle(u, e')
+    u = np.linspace(0, 2 * np.pi, 4001)
+    for e in (0.0, 0.4, 0.8):
+        for a in (0.5, 1.0):
+            e_n = quad.node_eccentricity(e, a)
+            e_rest = quad.node_eccentricity(e, 1.0 - a)
+            theta_m = quad.drive_angle(u, e_n)
+            assert np.allclose(crank_angle(theta_m, e), crank_angle(u, e_rest), atol=1e-12)
+            assert np.allclose(quad.phase_of(theta_m, e_n), u, atol=1e-12)
+            assert np.allclose(np.gradient(theta_m, u, edge_order=2), quad.drive_angle_rate(u, e_n), rtol=1e-3)
+        assert np.allclose(quad.drive_angle_rate(u, quad.node_eccentricity(e, 1.0)), 1 / gear_ratio(crank_angle(u, -e), e))
+
+
+def test_delta_pi_does_not_move_the_hull():
+    r = evaluate(design(phase_delta=np.pi)).iloc[0]
+    assert r["status"] == "ok"
+    for name in ("distance_m", "speed_mean_m_s", "steady_speed_mean_m_s", "hull_speed_max_m_s",
+                 "hull_speed_min_m_s", "hull_accel_peak_m_s2", "steady_power_mean_kW"):
+        assert abs(r[name]) < 1e-9, name
+
+
+def test_circular_gear_with_odd_drag_gives_zero_mean_speed():
+    r = evaluate(design(eccentricity=0.0, drag=curve(cf=600.0, cb=600.0))).iloc[0]
+    assert abs(r["steady_speed_mean_m_s"]) < 1e-9
+    assert abs(r["speed_mean_m_s"]) < 1e-6
+    assert abs(r["distance_m"]) < 1e-6
+    assert r["hull_speed_max_m_s"] > 1.0  # it does oscillate
+
+
+def test_linear_drag_closed_form():
+    # p' = -c y', q = Re(Q e^{i w t}), Q = 2 m r w e^{i psi}: y' = Re(A e^{i w t}), A = -i w Q/(c + i w M_h)
+    c, m, rr, psi, mass, am = 2000.0, 500.0, 0.1, 0.7, 7000.0, 0.05
+    v = np.linspace(-40, 40, 9)
+    d = design(eccentricity=0.0, gear_phase=psi, added_mass_coeff=am, drag=DragCurve(v, c * v))
+    r = evaluate(d).iloc[0]
+    inertia = (1 + am) * (2 * m + mass)
+    amp = abs(-1j * W * 2 * m * rr * W * np.exp(1j * psi) / (c + 1j * W * inertia))
+    assert abs(r["steady_speed_mean_m_s"]) < 1e-12
+    assert r["hull_speed_max_m_s"] == pytest.approx(amp, rel=1e-6)
+    assert r["hull_speed_min_m_s"] == pytest.approx(-amp, rel=1e-6)
+    # drag power c <y'^2> = c amp^2/2
+    assert r["steady_power_mean_kW"] == pytest.approx(c * amp**2 / 2 / 1e3, rel=1e-6)
+
+
+def test_momentum_balance_at_the_solved_speed():
+    # <F> over the period, by a much finer independent quadrature (uniform in time), at the
+    # returned V and p~: zero to the kink-corrected rule's accuracy
+    d = helical_designs(6, seed=11)
+    par = steady._params(d)
+    turn = steady._turn(par, steady.N_STEADY)
+    orbit = steady._solve_orbit(d.drag, turn, par, steady._kinks(d.drag))
+    assert orbit.converged.all()
+    fine = 20000
+    theta_m = np.linspace(0, 2 * np.pi, fine, endpoint=False)
+    ripple = quad.resample_periodic(orbit.ripple, 4096)
+    u_fine = quad.phase_of(theta_m, par.e_half)  # phase of each time sample
+    pt = np.stack([np.interp(u_fine[i], 2 * np.pi * np.arange(4096) / 4096, ripple[i], period=2 * np.pi)
+                   for i in range(d.n)])
+    from vibroopt.physics.gears import crank_kinematics
+    from vibroopt.physics.motion import relative_momentum
+    th, thd, _ = crank_kinematics(theta_m, par.omega, 0.0, par.e, par.psi)
+    q = relative_momentum(th, thd, par.m, par.r, par.delta)
+    y = orbit.speed[:, None] + (pt - q) / par.inertia
+    force = d.drag(y)
+    peak = np.abs(force).max(axis=1)
+    assert np.all(np.abs(force.mean(axis=1)) < 2e-5 * peak)
+
+
+def test_energy_balance():
+    df = evaluate(helical_designs(8, seed=3))
+    assert (df["status"] == "ok").all()
+    # mean exact input power = mean F y' (= P_mav) over the period
+    assert np.allclose(df["steady_power_input_mean_kW"], df["steady_power_mean_kW"], rtol=1e-3)
+    # (on the window they differ by the change of y' q + m r^2 theta'^2, which is not small
+    # while the hull accelerates: compared with the reference below)
+
+
+def test_failure_is_data():
+    d = helical_designs(5, seed=5)
+    force = d.drag.force.copy()
+    force[3] = force[3][::-1]  # decreasing: not a drag curve, no bracket for <F> = 0
+    bad_drag = DragCurve(d.drag.velocity, force, validate=False)
+    mass = d.vessel_mass.copy()
+    mass[1] = np.nan
+    e = d.eccentricity.copy()
+    e[4] = 1.2
+    df = evaluate(d.replace(drag=bad_drag, vessel_mass=mass, eccentricity=e))
+    assert df["status"].tolist() == ["ok", "nan", "ok", "no_bracket", "invalid"]
+    names = list(metrics.METRIC_NAMES)
+    assert df.loc[[1, 3, 4], names].isna().all(axis=None)
+    assert df.loc[[0, 2], names].notna().all(axis=None)
+    good = evaluate(d.take([0, 2]))
+    pd.testing.assert_frame_equal(df.loc[[0, 2]].reset_index(drop=True), good)
+
+
+def test_steady_only_fast_path():
+    d = helical_designs(4, seed=7)
+    fast = evaluate(d, transient=False)
+    full = evaluate(d)
+    window = ["distance_m"] + list(metrics.STATE_METRICS)
+    assert fast[window].isna().all(axis=None)
+    rest = [n for n in metrics.METRIC_NAMES if n not in window]
+    pd.testing.assert_frame_equal(fast[rest], full[rest])
+
+
+def test_chunking_gives_identical_results():
+    d = helical_designs(23, seed=9)
+    calls = []
+    one = evaluate(d)
+    many = evaluate(d, chunk_size=5, progress=calls.append)
+    assert calls == [5, 5, 5, 5, 3]
+    pd.testing.assert_frame_equal(one, many, check_exact=True)
+
+
+def test_window_off_the_turn_grid():
+    # a window that is not whole turns, and one on the ramp-down, still agree with the grid one
+    d = design(eccentricity=0.5)
+    ref = evaluate(d).iloc[0]
+    t_a = float(d.window_start[0])
+    odd = evaluate(d.replace(window_start=t_a + 0.0013, window_end=t_a + 0.0013 + 0.1)).iloc[0]
+    assert odd["status"] == "ok"
+    assert odd["speed_mean_m_s"] == pytest.approx(ref["speed_mean_m_s"], rel=2e-3)
+    ramp = evaluate(d.replace(window_start=2.6, window_end=2.7)).iloc[0]
+    assert ramp["status"] == "ok" and np.isfinite(ramp["eta_paper"])
+
+
+@pytest.fixture(scope="module")
+def against_reference():
+    from vibroopt.simulate.reference import simulate_reference
+
+    d = helical_designs(5, seed=2016)
+    d = d.replace(eccentricity=np.array([0.1, 0.35, 0.55, 0.7, 0.8]))
+    fast = evaluate(d)
+    ref = pd.DataFrame([simulate_reference(d.row(i)).metrics for i in range(d.n)])
+    return fast, ref
+
+
+@pytest.mark.parametrize("name", ["speed_mean_m_s", "distance_m", "power_mean_kW", "eta_paper", "eta_effective",
+                                  "power_input_mean_kW", "power_forward_kW"])
+@pytest.mark.parametrize("prefix", ["", "steady_"])
+def test_against_reference(against_reference, name, prefix):
+    fast, ref = against_reference
+    a, b = fast[prefix + name].to_numpy(), ref[prefix + name].to_numpy()
+    if name == "distance_m" and prefix:
+        return
+    scale = np.maximum(np.abs(b), 1.0) if name.endswith("_m_s") else np.abs(b)
+    assert np.all(np.abs(a - b) <= 1e-3 * scale), (a, b)

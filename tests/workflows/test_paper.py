@@ -1,0 +1,52 @@
+"""The paper's Table 3 cases: configs, observations and the reproduce command."""
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from vibroopt.config import load_config
+from vibroopt.simulate.steady import evaluate
+from vibroopt.workflows.paper import case_configs, paper_table3, table3_observations
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_table3_has_its_14_cases():
+    t = paper_table3()
+    assert len(t) == 14 and t["case"].is_unique
+    assert set(t["curve"]) == {f"fid{i}" for i in range(8)}
+
+
+def test_shipped_paper_configs_are_the_cases():
+    for cfg, case in zip(case_configs(), paper_table3()["case"]):
+        shipped = load_config(ROOT / "configs" / "paper" / f"{case}.yaml").to_design()
+        ours = cfg.to_design()
+        for field in ("vessel_mass", "rotor_mass", "eccentricity", "gear_phase", "speed", "window_start", "window_end"):
+            assert np.array_equal(getattr(shipped, field), getattr(ours, field)), (case, field)
+        assert np.array_equal(shipped.drag.force, ours.drag.force), case
+
+
+def test_shipped_observations_are_derived_from_table3():
+    shipped = pd.read_csv(ROOT / "configs" / "calibration" / "table3-observations.csv", comment="#")
+    derived = table3_observations(0.1)
+    assert list(shipped.columns) == list(derived.columns)
+    pd.testing.assert_frame_equal(shipped, derived, check_dtype=False, rtol=1e-3)
+
+
+def test_reproduce_table3_fast(tmp_path, capsys):
+    from vibroopt.cli import main
+
+    out = tmp_path / "t3"
+    assert main(["reproduce", "table3", "--method", "fast", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "fid7-mA5000" in printed and "median" in printed
+    table = pd.read_csv(out / "table3.csv")
+    assert (out / "table3.png").is_file() and (out / "table3.md").is_file() and (out / "run.json").is_file()
+    # the vibroopt columns are computed: they equal a direct evaluation of the case's config
+    cfg = case_configs()[7]
+    direct = evaluate(cfg.to_design()).iloc[0]
+    assert table.loc[7, "distance_m"] == pytest.approx(direct["distance_m"])
+    assert table.loc[7, "distance_m_paper"] == paper_table3().loc[7, "distance_m"]
+    rel = (table["distance_m"] - table["distance_m_paper"]) / table["distance_m_paper"]
+    assert np.allclose(rel, table["distance_m_rel_diff"])
