@@ -7,9 +7,10 @@ that defines the set), runs ``simulate_reference`` on each (2 processes, a few m
 50 designs of the default 40 s profile; results cached under benchmarks/.cache keyed by
 the design set) and ``steady.evaluate`` on all, and prints the worst error per metric.
 
-Errors: relative, except for speeds, where the error is |a - b| / max(|b|, 1 m/s) (an
-absolute 1e-3 m/s near zero speed), and for eta_effective, whose scale is set the same
-way through the speed (|a - b| / max(|b|, b / v_m)); time_outside_data_frac is absolute.
+Errors: relative, except near zero speed: for speeds |a - b| / max(|b|, 1 m/s) (an absolute
+1e-3 m/s), for distance_m the same with the profile's duration (max(|b|, 1 m/s x T)), for
+eta_effective (which goes like the speed squared) |a - b| / (|b| max(1, (1 m/s / v_m)^2));
+time_outside_data_frac is absolute.
 The bar (issue 3) is 1e-3 on speed_mean_m_s, distance_m, power_mean_kW, eta_paper,
 eta_effective and their steady_ twins.
 """
@@ -61,7 +62,8 @@ def random_designs(n, seed=2016, **overrides):
         speed=rng.uniform(2700.0, 3300.0, n) * np.pi / 30.0,
         added_mass_coeff=rng.uniform(0.0, 0.1, n),
         ramp_shape=rng.choice(np.array(["linear", "cosine"], dtype=object), n),
-        drag=DragCurve.stack([scale_backward(base, f) for f in factor]),
+        # scale_backward broadcasts: one validated (n, K) batch of curves
+        drag=scale_backward(base, factor[:, None], source=f"{base.source}, backward x U(1, 4)"),
     )
     kw.update(overrides)
     return Design(**kw)
@@ -94,20 +96,23 @@ def reference_table(design, processes=2, use_cache=True, label=""):
     return table
 
 
-def errors(fast, ref):
+def errors(fast, ref, design):
     """Per-design error of every metric (see the module docstring for the scales)."""
     out = {}
+    duration = design.duration
     for name in metrics.METRIC_NAMES:
         a = fast[name].to_numpy(dtype=float)
         b = ref[name].to_numpy(dtype=float)
         if name.endswith("_m_s"):
             scale = np.maximum(np.abs(b), 1.0)
+        elif name == "distance_m":
+            scale = np.maximum(np.abs(b), 1.0 * duration)
         elif name == "time_outside_data_frac":
             scale = np.ones_like(b)
         elif name.endswith("eta_effective"):
-            speed = ref[name.replace("eta_effective", "speed_mean_m_s")].to_numpy(dtype=float)
+            speed = np.abs(ref[name.replace("eta_effective", "speed_mean_m_s")].to_numpy(dtype=float))
             with np.errstate(divide="ignore", invalid="ignore"):
-                scale = np.maximum(np.abs(b), np.abs(b / speed))
+                scale = np.abs(b) * np.maximum(1.0, 1.0 / speed**2)
         else:
             scale = np.abs(b)
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -129,7 +134,7 @@ def main(argv=None):
     fast = evaluate(design)
     t_fast = time.perf_counter() - t
     ok = (ref["status"] == "ok") & (fast["status"] == "ok")
-    err = errors(fast, ref)[ok.to_numpy()]
+    err = errors(fast, ref, design)[ok.to_numpy()]
     print(f"{args.n} designs (seed {args.seed}); reference ok {int((ref['status'] == 'ok').sum())}, "
           f"fast ok {int((fast['status'] == 'ok').sum())}; reference {ref['wall_time_s'].sum():.0f} s CPU, "
           f"fast {t_fast:.3f} s")

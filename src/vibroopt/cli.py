@@ -195,6 +195,32 @@ def reproduce_table3(
     typer.echo(text)
 
 
+@app.command("ideal-drag")
+def ideal_drag(
+    config: Annotated[Path, typer.Argument(help="Config with an ideal_drag: section (phase 1 of the two-phase method).",
+                                           dir_okay=False, show_default=False)],
+    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Run folder [default: results/<config stem>/].",
+                                                file_okay=False, show_default=False)] = None,
+):
+    """Phase 1: the Pareto set of ideal drag curves (NSGA-II), refined by IPOPT; export the target curves."""
+    from .workflows.ideal_drag import ideal_drag as run
+
+    typer.echo(run(config, out).text)
+
+
+@app.command("match-stern")
+def match_stern(
+    config: Annotated[Path, typer.Argument(help="Config with a match_stern: section; its drag: table is the target.",
+                                           dir_okay=False, show_default=False)],
+    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Run folder [default: results/<config stem>/].",
+                                                file_okay=False, show_default=False)] = None,
+):
+    """Phase 2: rank candidate sterns against the target curve; fit a surrogate and recommend a geometry."""
+    from .workflows.match_stern import match_stern as run
+
+    typer.echo(run(config, out).text)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Console entry point: run the app, turn any error into one line and an exit code.
 

@@ -29,6 +29,7 @@ from .data import DATA_DIR
 from .physics.drag import DragCurve, DragTableError, scale_branches
 from .physics.drive import RAMP_SHAPES
 from .search.schema import AlgorithmConfig, SearchConfig, check_against_design
+from .search.design_flow_schema import IdealDragConfig, MatchSternConfig, check_design_flow
 from .simulate.design import CONFIG_NAMES, Design
 
 
@@ -262,10 +263,7 @@ class Config(DesignConfig):
         for name, bounds in self.calibration.parameters.items():
             section, key = name.split(".")
             for bound in bounds:
-                data = self.to_dict()
-                data.pop("calibration", None)
-                data.pop("search", None)
-                data.pop("algorithm", None)
+                data = {k: v for k, v in self.to_dict().items() if k in DesignConfig.model_fields}
                 data.setdefault(section, {})[key] = int(bound) if key == "n_split" else bound
                 try:
                     DesignConfig.model_validate(data, context=info.context)
@@ -279,6 +277,14 @@ class Config(DesignConfig):
     # the optimiser's sections (vibroopt.search.schema); absent for a one-design config
     search: Optional[SearchConfig] = None
     algorithm: Optional[AlgorithmConfig] = None
+    # the two-phase design workflow (vibroopt.search.design_flow_schema): ideal-drag, match-stern
+    ideal_drag: Optional[IdealDragConfig] = None
+    match_stern: Optional[MatchSternConfig] = None
+
+    @model_validator(mode="after")
+    def _design_flow_against_design(self):
+        check_design_flow(self.ideal_drag, self.match_stern, self)
+        return self
 
     @model_validator(mode="after")
     def _search_against_design(self):

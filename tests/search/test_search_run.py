@@ -125,3 +125,10 @@ def test_checkpoint_resume_in_process(write_config, delta_config, tmp_path):
     for name in ("pareto.csv", "history.parquet", "convergence.csv"):
         pd.testing.assert_frame_equal(results.read_table(out / name), results.read_table(tmp_path / "fresh" / name),
                                       check_exact=True)
+
+
+@pytest.mark.parametrize("name", ["nsga2", "nsga3", "unsga3", "spea2", "smsemoa"])
+def test_every_offered_algorithm_runs(write_config, delta_config, name):
+    delta_config["algorithm"] = {"name": name, "population": 8, "generations": 2, "seed": 3}
+    prep, state, history, front = search(write_config(delta_config, f"{name}.yaml"))
+    assert state.finished and state.generation == 2 and len(front) >= 1

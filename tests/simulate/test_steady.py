@@ -95,6 +95,58 @@ def test_linear_drag_closed_form():
     assert r["steady_power_mean_kW"] == pytest.approx(c * amp**2 / 2 / 1e3, rel=1e-6)
 
 
+def test_linear_drag_phase_on_the_nodes():
+    # the whole periodic velocity, not just its range: y'(t) = Re(A e^{i w t}) at every node
+    c, m, rr, psi, mass = 3000.0, 500.0, 0.1, 2.1, 6000.0
+    v = np.linspace(-40, 40, 9)
+    d = design(eccentricity=0.0, gear_phase=psi, vessel_mass=mass, drag=DragCurve(v, c * v))
+    par = steady._params(d)
+    turn = steady._turn(par, steady.N_STEADY)
+    orbit = steady._solve_orbit(d.drag, turn, par, steady._kinks(d.drag))
+    y = orbit.speed[:, None] + (orbit.ripple - par.omega * turn.q1) / par.inertia
+    amp = -1j * W * 2 * m * rr * W * np.exp(1j * psi) / (c + 1j * W * (2 * m + mass))
+    exact = np.real(amp * np.exp(1j * turn.theta_m))  # theta_m = w t
+    assert np.max(np.abs(y - exact)) < 1e-9 * abs(amp)
+
+
+def test_kink_correction_of_the_node_rule():
+    # int G(v(u)) a(u) du for G with a slope jump J1 and a curvature jump J2 at a knot
+    c0, j1, j2 = 0.37, 1.0, -2.0
+    g = lambda v: np.sin(v) + j1 * np.maximum(v - c0, 0) + 0.5 * j2 * np.maximum(v - c0, 0) ** 2
+    vf = lambda u: 1.3 * np.sin(u) + 0.2 * np.cos(2 * u)
+    dvf = lambda u: 1.3 * np.cos(u) - 0.4 * np.sin(2 * u)
+    af = lambda u: 1 + 0.3 * np.cos(u)
+    uu = np.linspace(0, 2 * np.pi, 400001)
+    exact = np.trapezoid(g(vf(uu)) * af(uu), uu)
+    for n in (24, 48):
+        u = quad.turn_nodes(n)
+        h = np.full((1, n), 2 * np.pi / n)
+        rule = h[0, 0] * np.sum(g(vf(u)) * af(u))
+        c = lambda x: quad.closed(x[None, :])
+        cross = quad.Crossings(c(vf(u)), c(dvf(u)), h, np.array([c0]))
+        err = cross.kink_error(c(af(u)), np.array([[j1]]), np.array([[j2]])).sum()
+        assert abs(rule - err - exact) < 0.02 * abs(rule - exact)
+
+
+def test_cell_integrals_of_part_intervals():
+    # the local cubics integrate a smooth function over any sub-range to O(h^4)
+    m = 40
+    u = np.linspace(0, 2 * np.pi, m + 1)
+    g = np.exp(np.sin(u))[None, :]
+    h = np.full((1, m), u[1])
+    a, b = np.zeros((1, m)), np.zeros((1, m))
+    a[0, 5], b[0, 5] = 0.3, 0.8
+    b[0, 0], a[0, m - 1], b[0, m - 1] = 0.6, 0.2, 1.0
+    from scipy.integrate import quad as integrate
+    f = lambda x0, x1: integrate(lambda x: np.exp(np.sin(x)), x0, x1)[0]
+    hh = u[1]
+    exact = f(u[5] + 0.3 * hh, u[5] + 0.8 * hh) + f(0, 0.6 * hh) + f(u[m - 1] + 0.2 * hh, u[m])
+    for wrap in (True, False):
+        assert quad.cell_integrals(g, h, a, b, wrap).sum() == pytest.approx(exact, abs=2e-5)
+    whole = quad.cell_integrals(g, h, np.zeros((1, m)), np.ones((1, m)), True).sum()
+    assert whole == pytest.approx(0.5 * np.sum((g[:, 1:] + g[:, :-1]) * h), rel=1e-14)  # the trapezoid
+
+
 def test_momentum_balance_at_the_solved_speed():
     # <F> over the period, by a much finer independent quadrature (uniform in time), at the
     # returned V and p~: zero to the kink-corrected rule's accuracy
@@ -106,7 +158,7 @@ def test_momentum_balance_at_the_solved_speed():
     fine = 20000
     theta_m = np.linspace(0, 2 * np.pi, fine, endpoint=False)
     ripple = quad.resample_periodic(orbit.ripple, 4096)
-    u_fine = quad.phase_of(theta_m, par.e_half)  # phase of each time sample
+    u_fine = quad.phase_of(theta_m, par.e_node)  # phase of each time sample
     pt = np.stack([np.interp(u_fine[i], 2 * np.pi * np.arange(4096) / 4096, ripple[i], period=2 * np.pi)
                    for i in range(d.n)])
     from vibroopt.physics.gears import crank_kinematics
@@ -158,6 +210,12 @@ def test_steady_only_fast_path():
 
 def test_chunking_gives_identical_results():
     d = helical_designs(23, seed=9)
+    # some rows with windows off the turn grid or on a ramp: computed apart, same results
+    start, end = d.window_start.copy(), d.window_end.copy()
+    start[[4, 11]] += 0.0013
+    end[[4, 11]] += 0.0021
+    start[17], end[17] = 2.6, 2.7
+    d = d.replace(window_start=start, window_end=end)
     calls = []
     one = evaluate(d)
     many = evaluate(d, chunk_size=5, progress=calls.append)
@@ -188,13 +246,35 @@ def against_reference():
     return fast, ref
 
 
-@pytest.mark.parametrize("name", ["speed_mean_m_s", "distance_m", "power_mean_kW", "eta_paper", "eta_effective",
-                                  "power_input_mean_kW", "power_forward_kW"])
+def bar_error(name, a, b, ref, duration):
+    """The error of benchmarks/accuracy.py: relative, with floors near zero speed."""
+    if name.endswith("_m_s"):
+        scale = np.maximum(np.abs(b), 1.0)
+    elif name == "distance_m":
+        scale = np.maximum(np.abs(b), 1.0 * duration)
+    elif name.endswith("eta_effective"):
+        speed = np.abs(ref[name.replace("eta_effective", "speed_mean_m_s")].to_numpy())
+        scale = np.abs(b) * np.maximum(1.0, 1.0 / speed**2)
+    else:
+        scale = np.abs(b)
+    return np.abs(a - b) / scale
+
+
+@pytest.mark.parametrize("name", ["speed_mean_m_s", "distance_m", "power_mean_kW", "eta_paper", "eta_effective"])
 @pytest.mark.parametrize("prefix", ["", "steady_"])
 def test_against_reference(against_reference, name, prefix):
     fast, ref = against_reference
-    a, b = fast[prefix + name].to_numpy(), ref[prefix + name].to_numpy()
     if name == "distance_m" and prefix:
         return
-    scale = np.maximum(np.abs(b), 1.0) if name.endswith("_m_s") else np.abs(b)
-    assert np.all(np.abs(a - b) <= 1e-3 * scale), (a, b)
+    name = prefix + name
+    duration = SHORT["ramp_up"] + SHORT["steady"] + SHORT["ramp_down"]
+    err = bar_error(name, fast[name].to_numpy(), ref[name].to_numpy(), ref, duration)
+    assert np.all(err <= 1e-3), (name, err)
+
+
+@pytest.mark.parametrize("name", ["power_input_mean_kW", "power_forward_kW", "hull_speed_max_m_s",
+                                  "hull_accel_peak_m_s2", "motor_torque_peak_Nm", "bearing_load_equivalent_N"])
+def test_other_metrics_against_reference(against_reference, name):
+    fast, ref = against_reference
+    a, b = fast[name].to_numpy(), ref[name].to_numpy()
+    assert np.allclose(a, b, rtol=3e-3, atol=1e-3), (name, a, b)

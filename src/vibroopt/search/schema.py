@@ -318,8 +318,7 @@ ALGORITHMS = {
     "unsga3": ("pymoo.algorithms.moo.unsga3", "UNSGA3"),
     "spea2": ("pymoo.algorithms.moo.spea2", "SPEA2"),
     "smsemoa": ("pymoo.algorithms.moo.sms", "SMSEMOA"),
-    "agemoea": ("pymoo.algorithms.moo.age", "AGEMOEA"),
-}
+}  # (AGE-MOEA needs numba, which is not a dependency)
 
 
 class Termination(Section):

@@ -1,24 +1,33 @@
 """Quadrature over crank turns for the vectorised steady-state simulator (``steady.py``).
 
-The phase variable
-------------------
+Phase nodes
+-----------
 The crank-speed ratio rho(theta_m) of the elliptical gears peaks sharply at theta_m = pi
-as e -> 1 (width ~ (1 - e)/sqrt(e) rad), so uniform points in theta_m (= uniform time)
-waste most of their points where nothing happens, and uniform points in theta_v do the
-same on the slow half. The gear law (spec section 2) is tan(theta_v/2) = k tan(theta_m/2),
-k = (1 - e)/(1 + e), so it splits into two equal half-steps through a phase u with
+as e -> 1 (width ~ (1 - e)/sqrt(e) rad): uniform nodes in theta_m (uniform time) leave
+the spike, where the hull's velocity swings, to a few nodes. The gear law (spec section 2)
+is tan(theta_v/2) = k tan(theta_m/2), k = gear_k(e), so any share a of it is the gear law
+with the eccentricity e_n, gear_k(e_n) = k^a: theta_m(u) = crank_angle(u, -e_n),
+d theta_m/du = gear_ratio(u, -e_n), u(theta_m) = crank_angle(theta_m, e_n). a = 1
+(``STEP_FRACTION``) puts the nodes uniform in the crank angle theta_v itself: q and the
+velocity are then smooth trigonometric functions of the node variable and the time weight
+d theta_m/d theta_v = 1/rho is a Poisson kernel (Fourier coefficients ~ e^n), dense in the
+spike and sparse on the slow half. Measured over the search space, a = 1 beats a = 1/2 (a
+"half step", where the time weight and the crank speed are both Poisson kernels of a
+smaller eccentricity) and a = 0 at equal cost.
 
-    tan(u/2) = sqrt(k) tan(theta_m/2),     tan(theta_v/2) = sqrt(k) tan(u/2),
-
-i.e. the same gear law with the "half" eccentricity e_h, gear_k(e_h) = sqrt(k):
-u = crank_angle(theta_m, e_h), theta_m = crank_angle(u, -e_h), d theta_m/du =
-gear_ratio(u, -e_h), theta_v = crank_angle(u, e_h). In u both the time weight
-d theta_m/du and the crank speed d theta_v/du are Poisson kernels of eccentricity e_h
-(Fourier coefficients ~ e_h^n), with e_h = 0.5 at e = 0.8 (versus 0.8 in theta_m or
-theta_v): the trapezoidal rule on uniform u nodes converges like e_h^n for the smooth parts
-of the integrands. (What limits it in practice is the drag table: the PCHIP interpolant is
-only C1, with jumps of F'' at its nodes, the largest at v = 0 where the two branches
-meet; that error falls like h^3.)
+Error sources and their corrections
+-----------------------------------
+The trapezoidal rule on a turn is spectrally accurate for smooth integrands. The drag
+table's PCHIP interpolant is only C1 (F'' jumps at the table's nodes, most at v = 0 where
+the branches meet) and its v|v| extension beyond the table breaks F' (a C0 kink): each
+crossing of a node by y'(u) costs O(h^3), resp. O(h^2). ``Crossings.kink_error`` removes
+the leading term from the rule's periodic Peano kernel (a Bernoulli polynomial of the
+crossing's position in its interval): over 200 random designs at 64 nodes, the worst
+error of the steady speed falls from 2.4e-4 to 5.6e-5, of the mean power from 2.8e-4 to
+2.2e-5.
+Forward pieces (Eq. 7) end inside intervals: their energies integrate the local cubic of
+the (smooth, double-zero) drag power F y' between the Hermite roots of y'
+(``cell_integrals``), their durations come from the Hermite of t(u).
 
 Every array here is (N designs, n nodes); "closed" arrays of a periodic turn repeat the
 first node at the end, so one interval routine serves a turn and a window.
@@ -31,8 +40,8 @@ from ..physics import metrics
 from ..physics.gears import crank_angle, gear_k, gear_ratio
 
 
-#: the phase variable's share of the gear step: 0 = theta_m (time), 1 = theta_v, 0.5 = u
-STEP_FRACTION = 0.5
+#: the node variable's share of the gear law: 0 = theta_m (time), 1 = theta_v (the crank angle)
+STEP_FRACTION = 1.0
 
 
 def node_eccentricity(eccentricity, fraction=None):
@@ -47,19 +56,19 @@ def turn_nodes(n):
     return 2.0 * np.pi * np.arange(n) / n
 
 
-def drive_angle(u, e_half):
+def drive_angle(u, e_node):
     """theta_m(u) [rad]: the driving-gear angle at phase u (continuous, theta_m(0) = 0)."""
-    return crank_angle(u, -e_half)
+    return crank_angle(u, -e_node)
 
 
-def drive_angle_rate(u, e_half):
-    """d theta_m / du [-]: the time weight of a phase node, (dt = d theta_m/du du / omega_m)."""
-    return gear_ratio(u, -e_half)
+def drive_angle_rate(u, e_node):
+    """d theta_m / du [-]: the time weight of a phase node (dt = d theta_m/du du / omega_m)."""
+    return gear_ratio(u, -e_node)
 
 
-def phase_of(theta_m, e_half):
+def phase_of(theta_m, e_node):
     """u(theta_m) [rad], continuous (the inverse of ``drive_angle``)."""
-    return crank_angle(theta_m, e_half)
+    return crank_angle(theta_m, e_node)
 
 
 def antiderivative(g):
@@ -181,37 +190,113 @@ def hermite_value(s, y0, y1, d0, d1):
             + (-2 * s3 + 3 * s2) * y1 + (s3 - s2) * d1)
 
 
-def end_correction(f, h, last):
-    """Euler-Maclaurin end terms of the trapezoid on [u_0, u_last] (non-periodic), per end.
+# Lagrange antiderivatives on the stencil s = -1, 0, 1, 2 (interval [0, 1] in the middle):
+# int_0^x L_k(s) ds, as polynomial coefficients in x (highest power first)
+_CENTRED = np.array([
+    [-1 / 24, 1 / 6, -1 / 6, 0.0, 0.0],         # L_-1 = -s (s - 1)(s - 2)/6
+    [1 / 8, -1 / 3, -1 / 4, 1.0, 0.0],          # L_0  = (s + 1)(s - 1)(s - 2)/2
+    [-1 / 8, 1 / 6, 1 / 2, 0.0, 0.0],           # L_1  = -(s + 1) s (s - 2)/2
+    [1 / 24, 0.0, -1 / 12, 0.0, 0.0],           # L_2  = (s + 1) s (s - 1)/6
+])
 
-    T - I = h^2/12 (f'(b) - f'(a)) + O(h^4); f' from one-sided second-order differences.
-    f: node samples (N, m + 1), h: (N, m) interval lengths (uniform up to ``last``, then 0),
-    last: (N,) index of the last node. Returns (at_a, at_b): the amounts to subtract from
-    the trapezoid of the first and of the last interval.
+
+def _antiderivative_weights(x, shift):
+    """int_0^x of the cubic through the 4 nodes at s = shift - 1 ... shift + 2, weights (4, ...)."""
+    # the stencil shifted by `shift` nodes: int_0^x L_k(s - shift) ds = A_k(x - shift) - A_k(-shift)
+    z, z0 = x - shift, -shift
+    out = []
+    for c in _CENTRED:
+        a = ((c[0] * z + c[1]) * z + c[2]) * z + c[3]
+        a0 = ((c[0] * z0 + c[1]) * z0 + c[2]) * z0 + c[3]
+        out.append(a * z - a0 * z0)
+    return np.stack(out)
+
+
+#: weights of the four stencil nodes for a whole interval, for stencil shifts -1, 0, +1
+_WHOLE = np.stack([_antiderivative_weights(np.float64(1.0), np.float64(s)) for s in (-1.0, 0.0, 1.0)])
+
+
+def cell_integrals(g, h, a, b, wrap, last=None):
+    """int_a^b (in units of the interval) of the local cubic of g over each interval, (N, m).
+
+    The cubic through the four nearest nodes, two on each side. On rows that ``wrap`` (a
+    turn, or a window of whole turns, whose closed arrays start and end at the same phase)
+    the stencil wraps around, and on whole intervals the sum is the trapezoidal rule; on the
+    other rows it is one-sided at the ends and the sum carries the Gregory end terms. A
+    sub-range ending anywhere inside an interval (a forward piece) is integrated to O(h^4)
+    for smooth g.
+
+    g : closed node samples (N, m + 1); h : (N, m); a, b : (N, m) in [0, 1], a <= b;
+    wrap : bool or (N,) bool; last : (N,) index of each row's last node (default m).
     """
-    rows = np.arange(f.shape[0])
-    h0 = h[:, 0]
-    fa = (-3.0 * f[:, 0] + 4.0 * f[:, 1] - f[:, 2]) / (2.0 * h0)
-    fb = (3.0 * f[rows, last] - 4.0 * f[rows, last - 1] + f[rows, last - 2]) / (2.0 * h0)
-    return -h0 * h0 / 12.0 * fa, h0 * h0 / 12.0 * fb
+    n_rows, m = h.shape
+    last = np.full(n_rows, m) if last is None else np.asarray(last)
+    wrap = np.broadcast_to(np.asarray(wrap, dtype=bool), (n_rows,))
+    if m >= 4 and np.all(last == m) and (wrap.all() or not wrap.any()):
+        return _cell_integrals_uniform(g, h, a, b, bool(wrap[0]))
+    i = np.arange(m)[None, :]
+    rows = np.arange(n_rows)[:, None]
+    lc = last[:, None]
+    # interval i uses nodes i-1 .. i+2: modulo the row's turn(s) when it wraps, else moved
+    # inside [0, last]
+    start = np.where(wrap[:, None], i - 1, np.clip(i - 1, 0, np.maximum(lc - 3, 0)))
+    shift = np.clip(start - (i - 1), -1, 1)  # 0 centred, +1 at the start, -1 at the end
+    stencil = [g[rows, np.where(wrap[:, None], (start + k) % np.maximum(lc, 1), np.minimum(start + k, m))]
+               for k in range(4)]
+    whole = _WHOLE[shift + 1]  # (N, m, 4)
+    out = sum(stencil[k] * whole[..., k] for k in range(4))
+    part = (a > 0) | (b < 1)
+    if part.any():
+        r, c = np.nonzero(part)
+        sh = shift[r, c].astype(float)
+        w = _antiderivative_weights(b[r, c], sh) - _antiderivative_weights(a[r, c], sh)
+        out[r, c] = sum(stencil[k][r, c] * w[k] for k in range(4))
+    return out * h
 
 
-def forward_power(v, dv, f_pos, t, d, h, energy_error, periodic, last=None):
+def _cell_integrals_uniform(g, h, a, b, wrap):
+    """``cell_integrals`` when every row has all m intervals and wraps (or none does)."""
+    m = h.shape[1]
+    w = _WHOLE[1]  # the centred stencil's weights (-1/24, 13/24, 13/24, -1/24)
+    if wrap:
+        gp = np.concatenate([g[:, m - 1:m], g[:, :m], g[:, 0:2]], axis=1)  # nodes -1 .. m + 1 (mod m)
+        out = w[0] * gp[:, 0:m] + w[1] * gp[:, 1:m + 1] + w[2] * gp[:, 2:m + 2] + w[3] * gp[:, 3:m + 3]
+        stencil = lambda r, c, k: gp[r, c + k]
+        shift = None
+    else:
+        out = np.empty(h.shape)
+        out[:, 1:m - 1] = (w[0] * g[:, 0:m - 2] + w[1] * g[:, 1:m - 1] + w[2] * g[:, 2:m]
+                           + w[3] * g[:, 3:m + 1])
+        out[:, 0] = g[:, 0:4] @ _WHOLE[2]            # one-sided: nodes 0..3
+        out[:, m - 1] = g[:, m - 3:m + 1] @ _WHOLE[0]  # nodes m-3..m
+        start = lambda c: np.clip(c - 1, 0, m - 3)
+        stencil = lambda r, c, k: g[r, start(c) + k]
+        shift = lambda c: np.clip(c - 1, 0, m - 3) - (c - 1)
+    part = (a > 0) | (b < 1)
+    if part.any():
+        r, c = np.nonzero(part)
+        sh = np.zeros(r.size) if shift is None else shift(c).astype(float)
+        wts = _antiderivative_weights(b[r, c], sh) - _antiderivative_weights(a[r, c], sh)
+        out[r, c] = sum(stencil(r, c, k) * wts[k] for k in range(4))
+    return out * h
+
+
+def forward_power(v, dv, g, t, d, h, energy_error, periodic, last=None):
     """P_md [W] (paper Eq. 7) from node samples over a turn or a window; and the piece count.
 
     Parameters
     ----------
     v, dv : (N, m + 1)
         Hull speed y' [m/s] and dy'/du [m/s] at the nodes (closed arrays for a turn).
-    f_pos : (N, m + 1)
-        The forward drag power density max(F y', 0) dt/du [W s] at the nodes.
+    g : (N, m + 1)
+        The drag power density F y' dt/du [W s] at the nodes (>= 0, smooth across y' = 0
+        where it has a double zero).
     t, d : (N, m + 1)
         Node times [s] and the time density dt/du [s].
     h : (N, m)
         Phase length of each interval [rad].
     energy_error : (N, m)
-        Kink error of each interval's trapezoid of f_pos (``kink_error`` for the function
-        max(F v, 0), whose kink at v = 0 is each piece's boundary).
+        Kink error of each interval's rule (drag-table nodes crossed at y' > 0).
     periodic : bool
         One turn with wrap-around (a forward interval across the period boundary is one
         interval), else the window with pieces cut at its ends (spec section 5).
@@ -220,23 +305,24 @@ def forward_power(v, dv, f_pos, t, d, h, energy_error, periodic, last=None):
 
     The forward pieces are those of ``metrics.forward_pieces``: the spans where y' > 0
     between its sign changes, located per interval as the cubic Hermite root of y'. Each
-    piece's drag energy is the corrected trapezoid of its intervals (the periodic rule
-    restricted to a piece is exact up to the kinks at its ends); its duration follows
-    from the node times and, at a root, from the cubic Hermite of t(u). The plain mean of
-    their ratios is ``metrics.power_forward``.
+    piece's drag energy is the integral of the local cubic of g over the forward part of
+    each of its intervals (``cell_integrals``), its duration follows from the node times
+    and, at a root, from the cubic Hermite of t(u). The plain mean of their ratios is
+    ``metrics.power_forward``.
     """
     n_rows, n = h.shape
     pos = v > 0
     p0, p1 = pos[:, :-1], pos[:, 1:]
     cross = p0 != p1
     duration = np.where(p0 & p1, t[:, 1:] - t[:, :-1], 0.0)
-    duration[cross] = _positive_time(v, dv, t, d, h, cross)
-    energy = 0.5 * (f_pos[:, :-1] + f_pos[:, 1:]) * h - energy_error
-    if not periodic:
-        at_a, at_b = end_correction(f_pos, h, last)
-        rows = np.arange(n_rows)
-        energy[:, 0] -= np.where(p0[:, 0], at_a, 0.0)
-        energy[rows, last - 1] -= np.where(pos[rows, last], at_b, 0.0)
+    dur, s = _positive_time(v, dv, t, d, h, cross)
+    duration[cross] = dur
+    # the forward part [lo, hi] of each interval (in units of the interval)
+    root = np.zeros(h.shape)
+    root[cross] = s
+    lo = np.where(cross & ~p0, root, np.where(p0, 0.0, 1.0))
+    hi = np.maximum(np.where(cross & p0, root, np.where(p0 | p1, 1.0, 0.0)), lo)
+    energy = cell_integrals(g, h, lo, hi, periodic, last) - np.where(p0 | p1, energy_error, 0.0)
 
     # piece labels: a piece starts where y' turns positive (and, in a window, at t_a)
     starts = cross & p1
@@ -257,11 +343,13 @@ def forward_power(v, dv, f_pos, t, d, h, energy_error, periodic, last=None):
     flat = (np.arange(n_rows)[:, None] * width + np.clip(label, 0, None))[has]
     e_piece = np.bincount(flat, weights=energy[has], minlength=n_rows * width).reshape(n_rows, width)
     t_piece = np.bincount(flat, weights=duration[has], minlength=n_rows * width).reshape(n_rows, width)
+    # a piece of no duration (a root on a node, or at the window's edge) is no piece
+    real = (t_piece > 0) & (np.arange(width)[None, :] < count[:, None])
     out = np.empty(n_rows)
     for i in range(n_rows):
-        c = count[i]
-        out[i] = metrics.power_forward(e_piece[i, :c], t_piece[i, :c])
-    return out, count
+        keep = real[i]
+        out[i] = metrics.power_forward(e_piece[i, keep], t_piece[i, keep])
+    return out, real.sum(axis=1)
 
 
 def hermite_slope(s, y0, y1, d0, d1):
@@ -370,7 +458,7 @@ def _positive_time(x, dx, t, d, h, cross):
     s = hermite_root(x0, x1, dx[r, i] * hh, dx[r, i + 1] * hh)
     t0, t1 = t[r, i], t[r, i + 1]
     t_s = hermite_value(s, t0, t1, d[r, i] * hh, d[r, i + 1] * hh)
-    return np.where(x0 > 0, t_s - t0, t1 - t_s)
+    return np.where(x0 > 0, t_s - t0, t1 - t_s), s
 
 
 def positive_fraction(x, dx, t, d, h):
@@ -379,5 +467,5 @@ def positive_fraction(x, dx, t, d, h):
     p0, p1 = p[:, :-1], p[:, 1:]
     cross = p0 != p1
     dur = np.where(p0 & p1, t[:, 1:] - t[:, :-1], 0.0)
-    dur[cross] = _positive_time(x, dx, t, d, h, cross)
+    dur[cross] = _positive_time(x, dx, t, d, h, cross)[0]
     return np.sum(dur, axis=1) / (t[:, -1] - t[:, 0])

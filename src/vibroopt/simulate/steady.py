@@ -3,42 +3,56 @@
 Method (spec sections 4-6; the time-domain yardstick is ``reference.py``)
 -------------------------------------------------------------------------
 Over one crank turn (T = 2 pi/omega_m, 20 ms) the total momentum p = M_h y' + q barely
-changes, while the hull's time constant is seconds. Write p = P + p~(phase), P the
-turn-mean momentum and p~ the small zero-mean ripple. Then
+changes, while the hull's time constant is seconds (M_h = (1 + a_m) m_tot =
+``design.hull_inertia``). Write p = P + p~(phase), P the turn-mean momentum and p~ the small
+zero-mean ripple. Then
 
-    y'(phase) = (P + p~ - q)/M_h,      dp~/dt = -(F_id(y') - <F_id>),      dP/dt = -<F_id>,
+    y'(phase) = (P + p~ - q)/M_h,     dp~/dt = -(F_id(y') - <F_id>),     dP/dt = -<F_id>,
 
-with <.> the time mean over the turn (spec: M_h = (1 + a_m) m_tot = ``design.hull_inertia``).
+with <.> the time mean over the turn.
 
-- Steady state (prefix ``steady_``): <F_id>(V) = 0 with V = P/M_h, a monotone function of
-  V, solved by a bracketed (safeguarded) Newton iteration, jointly with the fixed point
-  for p~ (found spectrally: p~ is the periodic antiderivative of -(F - <F>)); a few
-  iterations. This is the reference's converged periodic orbit.
-- Transient (``distance_m`` and the window state): the turn-averaged momentum equation
-  dP/dt = -<F_id>(P, omega_m(t)) along the ramped drive, integrated by classical RK4 on
-  each smooth piece of the profile (breakpoints at the ramp corners and the window ends);
-  p~ is carried along (updated from each stage's drag, one fixed-point step per stage).
-  The hull is usually still accelerating at the window, so the window state comes from
-  this transient, not from the steady state.
-- distance y(t_end) = [int P dt - (s(t_end) - s(0))]/M_h (``motion.hull_displacement``, the
-  exact identity; the integral of p~ over the run is O(p~ T), negligible).
-- Window metrics (spec section 5, Eq. 7 literally on [t_a, t_b]): the motion is
-  reconstructed on nodes over the window from P(t) (linear between the RK4 states at t_a
-  and t_b), p~ and q(t), and the same formulas are applied as on the steady turn.
+- Steady state (``steady_`` metrics and the loads): <F_id>(V) = 0 with V = P/M_h, monotone
+  in V, solved by a bracketed, safeguarded Newton iteration jointly with the fixed point
+  for p~ (spectral: p~ is the periodic antiderivative of -(F - <F>)); coarse nodes first,
+  then a few iterations on the full set; rows are frozen at their own convergence, so a
+  row's result does not depend on the others in its chunk. This is the reference's
+  converged periodic orbit.
+- Transient (``distance_m`` and the window state): the turn-averaged equation
+  dP/dt = -<F_id>(P, omega_m(t)), frozen omega_m inside a turn, integrated by classical
+  RK4 on each smooth piece of the profile (breaks at the ramp corners and at the window's
+  ends), with a step set per design by the hull's rate lambda = (d<F>/dV)/M_h. Its <F> is
+  the plain node rule without p~; the difference to the steady orbit's <F> (kink-corrected,
+  with p~) is removed as a bias scaled by omega_m^2, so that the run settles on the steady
+  orbit. The hull is usually still accelerating at the window: the window state comes
+  from this transient, not from the steady state.
+- ``distance_m`` = y(t_end) = [int P dt - (s(t_end) - s(0))]/M_h, ``motion.hull_displacement``
+  (the exact identity; int p~ dt over the run is O(p~ T), negligible). The drive's stop is
+  included; the coasting after t_end is not (spec: y at the end of the profile).
+- Window metrics (Eq. 7 literally on [t_a, t_b]): the motion is rebuilt on phase nodes over
+  the window: P(t) the cubic Hermite through the RK4 states and rates at t_a and t_b, p~ the
+  ripple at the window's mean state, q, theta', theta'' from the drive at each node's time.
+- Every metric uses the formulas of ``physics`` (q, the gear law, Eq. 2 and 3, loads, eta)
+  on node samples; the means of P_av (Eq. 3) are the kinetic-energy change plus the drag
+  work, as in the reference.
 
-Neglected: inside one turn omega_m is frozen in the averaged equation (the ramps change it
-by T/ramp ~ 0.2 % per turn; the first-order effect has zero turn mean); theta''_m enters
-only through dq/dt, which the momentum form does not need (it is kept where Eq. 2, the
-bearing load and y'' use it on the window nodes).
+Neglected: theta''_m inside a turn of the averaged equation (the momentum form needs none;
+the ramps change omega_m by T/ramp, 0.2 % a turn on 10 s ramps; the first-order effect on
+the drift has zero turn mean); second order in p~.
 
-Quadrature over a turn: uniform nodes in the phase u of ``_quadrature`` (a "half gear
-step"), which resolves the crank-speed spike to e = 0.8 with ~100 nodes.
+Quadrature (``_quadrature``): uniform nodes in the crank angle theta_v (the gear law's
+phase; d theta_m/d theta_v = 1/rho is a Poisson kernel in it), 64 a turn, the
+trapezoidal rule corrected for the kinks of the PCHIP drag table (its nodes, the v|v|
+extension), and forward pieces integrated to O(h^4) between the Hermite roots of y'.
 
-Failures are values: every design gets a ``status`` ("ok", "nan", "invalid",
-"no_bracket", "diverged") and NaN metrics when it is not "ok"; the batch goes on.
+Failures are values: every design gets a ``status`` ("ok"; "nan": a non-finite input or
+result; "invalid": a value out of its domain, e.g. e >= 1; "no_bracket": the drag curve is
+not increasing or has the wrong sign, so <F> = 0 has no bracket; "diverged": no
+convergence) and NaN metrics when it is not "ok"; the batch goes on.
 """
 from __future__ import annotations
 
+import multiprocessing as mp
+import os
 from dataclasses import dataclass
 from typing import Callable
 
@@ -54,23 +68,30 @@ from ..physics.motion import (hull_acceleration, hull_displacement, hull_velocit
 from . import _quadrature as quad
 from .design import Design
 
-#: phase nodes per turn for the periodic orbit, its metrics and the window
-N_STEADY = 96
-#: phase nodes per turn for the first, coarse Newton iterations of the periodic orbit
-N_COARSE = 24
-#: phase nodes per turn in the transient (turn-averaged) equation: every k-th steady node
-N_TRANSIENT = 32
+#: phase nodes per turn: the periodic orbit, its metrics, the window
+N_STEADY = 64
+#: phase nodes per turn of the first, coarse Newton iterations
+N_COARSE = 16
+#: phase nodes per turn in the transient (every k-th of N_STEADY)
+N_TRANSIENT = 64
 #: largest RK4 step of the transient [s]
 MAX_STEP_S = 2.5
-#: RK4 step times the hull's rate lambda = (d<F>/dV)/M_h, at most [-]
+#: RK4 step times the hull's rate lambda, at most [-]
 STIFF_STEP = 0.5
 #: RK4 steps per ramp, at least
 RAMP_STEPS = 4
 #: Newton/fixed-point tolerance on V and p~/M_h [m/s], relative to 1 + |V|
-TOL = 1e-8
+TOL = 1e-6
 #: the same for the coarse start
-COARSE_TOL = 1e-4
+COARSE_TOL = 1e-3
 MAX_ITER = 50
+#: kink correction in the transient's <F> too: off (the bias does it near the steady
+#: state; costs 2.7x), "ends" (v = 0 and the table's ends) or "all" (short, fast profiles)
+TRANSIENT_KINKS = False
+#: rows per block of the window's reconstruction (~140 kB a row)
+WINDOW_BLOCK = 512
+#: batches smaller than this run in process (a pool costs ~0.1 s to start)
+PARALLEL_MIN = 2048
 
 STATUS_OK = "ok"
 _RPM = metrics.RPM
@@ -92,32 +113,77 @@ def evaluate(design: Design, *, transient: bool = True, chunk_size: int = 4096,
         window state). False: only the ``steady_`` metrics and the loads (window metrics
         and ``distance_m`` are NaN): the fast path.
     chunk_size : int
-        Designs per vectorised block; bounds the working memory (~ chunk_size x 100 nodes
-        x a few dozen float arrays).
+        Most designs per vectorised block; bounds the working memory (about 20 kB a
+        design with the transient, ~80 MB at the default, per worker). Large batches are
+        cut into smaller chunks so that every worker gets some; results do not depend on
+        the chunking.
     progress : callable(int), optional
-        Called after each chunk with the number of designs it held.
+        Called after each chunk (in order) with the number of designs it held.
 
     Returns
     -------
     pandas.DataFrame indexed 0..N-1. ``status`` is "ok" or a reason code; metrics of rows
     that are not "ok" are NaN. Never raises for a bad design.
+
+    Batches of at least ``PARALLEL_MIN`` designs run on ``workers()`` forked processes
+    (environment variable VIBROOPT_WORKERS, default the CPU count; 1 = in process).
     """
     n = design.n
     out = {name: np.full(n, np.nan) for name in metrics.METRIC_NAMES}
     status = np.empty(n, dtype=object)
     chunk_size = max(int(chunk_size), 1)
-    for start in range(0, n, chunk_size):
-        stop = min(start + chunk_size, n)
-        part = design.take(slice(start, stop))
-        values, st = _evaluate_chunk(part, transient)
+    n_workers = workers() if n >= PARALLEL_MIN else 1
+    if n_workers > 1:
+        chunk_size = min(chunk_size, -(-n // (2 * n_workers)))
+    bounds = [(start, min(start + chunk_size, n)) for start in range(0, n, chunk_size)]
+    for (start, stop), (values, st) in zip(bounds, _chunks(design, bounds, transient, n_workers)):
         for name, v in values.items():
             out[name][start:stop] = v
         status[start:stop] = st
         if progress is not None:
             progress(stop - start)
-    frame = pd.DataFrame(out, columns=list(metrics.METRIC_NAMES))
+    frame = pd.DataFrame(out, columns=list(metrics.METRIC_NAMES), copy=False)
     frame["status"] = status
     return frame
+
+
+def workers():
+    """Worker processes for large batches: $VIBROOPT_WORKERS, else the CPU count."""
+    env = os.environ.get("VIBROOPT_WORKERS", "").strip()
+    if env:
+        try:
+            return max(int(env), 1)
+        except ValueError:
+            pass
+    return os.cpu_count() or 1
+
+
+_SHARED = {}  # the batch being evaluated, inherited by forked workers (not pickled)
+
+
+def _chunk_job(bounds):
+    design, transient = _SHARED["job"]
+    start, stop = bounds
+    return _evaluate_chunk(design.take(slice(start, stop)), transient)
+
+
+def _chunks(design, bounds, transient, n_workers):
+    """(values, status) of each chunk in order: in process, or on forked workers."""
+    if n_workers > 1 and len(bounds) > 1 and "fork" in mp.get_all_start_methods():
+        _SHARED["job"] = (design, transient)
+        try:
+            pool = mp.get_context("fork").Pool(min(n_workers, len(bounds)))
+        except (AssertionError, OSError, ValueError):
+            pool = None  # e.g. inside a daemonic worker: run in process
+        if pool is not None:
+            try:
+                with pool:
+                    yield from pool.imap(_chunk_job, bounds)
+                return
+            finally:
+                _SHARED.pop("job", None)
+    for start, stop in bounds:
+        yield _evaluate_chunk(design.take(slice(start, stop)), transient)
 
 
 # ----------------------------------------------------------------------------------------
@@ -127,14 +193,14 @@ def evaluate(design: Design, *, transient: bool = True, chunk_size: int = 4096,
 class _Params:
     """The numeric fields of a chunk as (N, 1) columns, plus derived constants."""
 
-    m: np.ndarray        # rotor mass (one of two) [kg]
-    r: np.ndarray        # crank radius [m]
-    delta: np.ndarray    # phase between the cranks [rad]
-    e: np.ndarray        # gear eccentricity [-]
-    e_half: np.ndarray   # the half-step eccentricity of _quadrature [-]
-    psi: np.ndarray      # gear phase [rad]
-    omega: np.ndarray    # steady drive speed [rad/s]
-    inertia: np.ndarray  # M_h [kg]
+    m: np.ndarray          # rotor mass (one of two) [kg]
+    r: np.ndarray          # crank radius [m]
+    delta: np.ndarray      # phase between the cranks [rad]
+    e: np.ndarray          # gear eccentricity [-]
+    e_node: np.ndarray     # eccentricity of the node map theta_m(u) of _quadrature [-]
+    psi: np.ndarray        # gear phase [rad]
+    omega: np.ndarray      # steady drive speed [rad/s]
+    inertia: np.ndarray    # M_h [kg]
     part_mass: np.ndarray  # m_p [kg]
 
 
@@ -142,9 +208,18 @@ def _params(design):
     col = lambda a: np.asarray(a, dtype=float)[:, None]
     return _Params(
         m=col(design.rotor_mass), r=col(design.radius), delta=col(design.phase_delta),
-        e=col(design.eccentricity), e_half=col(quad.node_eccentricity(design.eccentricity)),
+        e=col(design.eccentricity), e_node=col(quad.node_eccentricity(design.eccentricity)),
         psi=col(design.gear_phase), omega=col(design.speed), inertia=col(design.hull_inertia),
         part_mass=col(loads.part_mass(design.rotor_mass, design.n_split)))
+
+
+def _curve_rows_ok(curve):
+    """Per curve: finite, F of the sign of v and increasing (else <F> = 0 has no bracket)."""
+    f = curve.force
+    finite = np.all(np.isfinite(f), axis=1)
+    with np.errstate(invalid="ignore"):
+        shape = np.all(np.sign(f) == np.sign(curve.velocity), axis=1) & np.all(np.diff(f, axis=1) > 0, axis=1)
+    return finite, shape
 
 
 def _check(design):
@@ -157,10 +232,7 @@ def _check(design):
               design.window_start, design.window_end, design.dynamic_load_rating,
               design.static_load_rating]
     finite = np.all([np.isfinite(np.asarray(f, dtype=float)) for f in fields], axis=0)
-    force = design.drag.force
-    curve_finite = np.all(np.isfinite(force), axis=1)
-    if force.shape[0] == 1:
-        curve_finite = np.broadcast_to(curve_finite, (n,))
+    curve_finite, curve_shape = (np.broadcast_to(a, (n,)) for a in _curve_rows_ok(design.drag))
     status[~(finite & curve_finite)] = "nan"
     with np.errstate(invalid="ignore"):
         valid = ((design.eccentricity >= 0) & (design.eccentricity < 1) & (design.rotor_mass > 0)
@@ -171,13 +243,7 @@ def _check(design):
                  & (design.window_end <= design.duration)
                  & np.isin(design.ramp_shape, ("linear", "cosine")))
     status[(status == STATUS_OK) & ~valid] = "invalid"
-    # a drag curve that is not one (wrong sign, not increasing) has no bracket for <F> = 0
-    v = design.drag.velocity
-    with np.errstate(invalid="ignore"):
-        good = np.all(np.sign(force) == np.sign(v), axis=1) & np.all(np.diff(force, axis=1) > 0, axis=1)
-    if force.shape[0] == 1:
-        good = np.broadcast_to(good, (n,))
-    status[(status == STATUS_OK) & ~good] = "no_bracket"
+    status[(status == STATUS_OK) & ~curve_shape] = "no_bracket"
     return status
 
 
@@ -185,12 +251,12 @@ def _sanitised(design, bad):
     """The chunk with failed rows replaced by a harmless stand-in (so the batch runs on)."""
     if not bad.any():
         return design
-    kw = {}
     stand_in = dict(vessel_mass=1000.0, rotor_mass=100.0, radius=0.1, eccentricity=0.0,
                     gear_phase=0.0, speed=100.0, added_mass_coeff=0.0, phase_delta=np.pi,
                     n_split=1.0, ramp_up=1.0, steady=1.0, ramp_down=1.0, window_start=1.0,
                     window_end=1.1, dynamic_load_rating=1.0, static_load_rating=1.0,
                     limiting_speed=1.0)
+    kw = {}
     for name, value in stand_in.items():
         a = np.array(getattr(design, name), dtype=float)
         a[bad] = value
@@ -199,45 +265,44 @@ def _sanitised(design, bad):
     shape[bad] = "linear"
     kw["ramp_shape"] = shape
     drag = design.drag
-    if drag.n_curves > 1:
-        good_rows = np.flatnonzero(~bad)
-        force = drag.force.copy()
-        # a stand-in curve: a valid row of the batch, or v|v|
-        force[bad] = force[good_rows[0]] if good_rows.size else drag.velocity * np.abs(drag.velocity)
-        kw["drag"] = DragCurve(drag.velocity, force, source=drag.source, validate=False)
-    elif (_check_curve_rows(drag) is False):
-        kw["drag"] = DragCurve(drag.velocity, drag.velocity * np.abs(drag.velocity), validate=False)
+    finite, good = _curve_rows_ok(drag)
+    if not np.all(finite & good):
+        v = drag.velocity
+        force = np.array(drag.force, dtype=float)
+        force[~(finite & good)] = v * np.abs(v)  # a stand-in curve where the row's is broken
+        kw["drag"] = DragCurve(v, force, source=drag.source, validate=False)
     return design.replace(**kw)
 
 
-def _check_curve_rows(curve):
-    f = curve.force
-    with np.errstate(invalid="ignore"):
-        return bool(np.all(np.isfinite(f)) and np.all(np.sign(f) == np.sign(curve.velocity))
-                    and np.all(np.diff(f, axis=1) > 0))
-
-
 def _evaluate_chunk(design, transient):
+    """(metric arrays, status array) of one chunk."""
     status = _check(design)
-    bad = status != STATUS_OK
-    design = _sanitised(design, bad)
+    design = _sanitised(design, status != STATUS_OK)
     par = _params(design)
     curve = design.drag
-
-    kinks = _kinks(curve)
-    turn = _turn(par, N_STEADY)
-    orbit = _solve_orbit(curve, turn, par, kinks)
-    status = np.where((status == STATUS_OK) & ~orbit.converged, "diverged", status)
-    values = _steady_metrics(curve, turn, par, kinks, orbit, design)
-    if transient:
-        values.update(_transient_metrics(curve, turn, par, kinks, orbit, design))
-    finite = np.all([np.isfinite(values[k]) for k in values
-                     if k.startswith(metrics.STEADY) or (transient and k in metrics.STATE_METRICS)], axis=0)
+    with np.errstate(all="ignore"):  # failed rows are flagged below, not warned about
+        kinks = _kinks(curve)
+        turn = _turn(par, N_STEADY)
+        orbit = _solve_orbit(curve, turn, par, kinks)
+        status = np.where((status == STATUS_OK) & ~orbit.converged, "diverged", status)
+        values = _steady_metrics(curve, turn, par, kinks, orbit, design)
+        if transient:
+            values.update(_transient_metrics(curve, turn, par, kinks, orbit, design))
+    checked = [k for k in values if k.startswith(metrics.STEADY) or (transient and k in metrics.STATE_METRICS)]
+    finite = np.all([np.isfinite(values[k]) for k in checked], axis=0)
     status = np.where((status == STATUS_OK) & ~finite, "nan", status)
     failed = status != STATUS_OK
     for k in values:
         values[k] = np.where(failed, np.nan, values[k])
     return values, status
+
+
+def _rows_of(obj, rows, n_all):
+    """A dataclass of per-design arrays (_Params, _Turn, _Drive, _Kinks) restricted to rows."""
+    if rows.size == n_all:
+        return obj
+    return type(obj)(**{k: (v[rows] if isinstance(v, np.ndarray) and v.ndim and v.shape[0] == n_all else v)
+                        for k, v in vars(obj).items()})
 
 
 # ----------------------------------------------------------------------------------------
@@ -253,7 +318,7 @@ class _Turn:
     evaluated at unit speed and scaled).
     """
 
-    u: np.ndarray        # phase nodes [rad]
+    u: np.ndarray        # phase nodes [rad] ((1, n) when shared by all rows)
     theta_m: np.ndarray  # driving-gear angle [rad]
     dthm: np.ndarray     # d theta_m / du [-]
     weight: np.ndarray   # time weights, summing to 1 over the turn [-]
@@ -282,14 +347,14 @@ def _turn(par, n, offset=None):
     u = quad.turn_nodes(n)[None, :]
     if offset is not None:
         u = offset[:, None] + u
-    theta_m = quad.drive_angle(u, par.e_half)
-    dthm = quad.drive_angle_rate(u, par.e_half)
+    theta_m = quad.drive_angle(u, par.e_node)
+    dthm = quad.drive_angle_rate(u, par.e_node)
     theta_m, dthm = np.broadcast_arrays(theta_m, dthm)
     theta, rho, drho = crank_kinematics(theta_m, 1.0, 0.0, par.e, par.psi)
     q1 = relative_momentum(theta, rho, par.m, par.r, par.delta)
     dq2 = relative_momentum_rate(theta, rho, drho, par.m, par.r, par.delta)
     weight = dthm / dthm.sum(axis=1, keepdims=True)
-    return _Turn(u, theta_m, dthm, weight, theta, rho, drho, q1, dq2)
+    return _Turn(u, theta_m, np.array(dthm), weight, theta, rho, drho, q1, dq2)
 
 
 def _ripple(force, mean_force, turn, omega):
@@ -301,14 +366,14 @@ def _ripple(force, mean_force, turn, omega):
 
 
 # ----------------------------------------------------------------------------------------
-# periodic orbit
+# the drag table's kinks
 
 @dataclass
 class _Kinks:
-    """Nodes of the drag table and the jumps of G' and G'' there (n_curves or 1, K).
+    """Nodes of the drag table and the jumps of G' and G'' there, (n_curves, K).
 
-    For G = F (mean drag, input power), G = F v (drag power) and G = max(F v, 0) (forward
-    drag power, whose kink at v = 0 bounds each forward piece).
+    For G = F (mean drag, input power), G = F v (drag power) and the forward drag power
+    (F v where v > 0: only the table's nodes at v > 0; F v is smooth through v = 0).
     """
 
     knots: np.ndarray
@@ -324,13 +389,33 @@ def _kinks(curve):
     knots = curve.velocity
     j1, j2 = quad.kink_jumps(curve, knots)
     p1, p2 = j1 * knots, j2 * knots + 2.0 * j1
-    zero = np.zeros((curve.n_curves, 1))
-    slope0 = curve.slope(zero if curve.n_curves > 1 else zero[0])
-    slope0 = np.reshape(slope0, (curve.n_curves, 1))
-    f1 = np.where(knots > 0, p1, 0.0)
-    f2 = np.where(knots > 0, p2, np.where(knots == 0, 2.0 * slope0, 0.0))
-    return _Kinks(knots, j1, j2, p1, p2, f1, f2)
+    return _Kinks(knots, j1, j2, p1, p2, np.where(knots > 0, p1, 0.0), np.where(knots > 0, p2, 0.0))
 
+
+def _kinks_rows(kinks, rows, n_all, which="all"):
+    """The kink tables for some rows (for "ends" only v = 0 and the table's ends)."""
+    pick = lambda a: a[rows] if a.shape[0] == n_all and rows.size < n_all else a
+    cols = slice(None)
+    if which == "ends":
+        k = kinks.knots
+        cols = np.flatnonzero((k == k[0]) | (k == 0) | (k == k[-1]))
+    return _Kinks(kinks.knots[cols], *(pick(getattr(kinks, f))[:, cols] for f in
+                                       ("force1", "force2", "power1", "power2", "forward1", "forward2")))
+
+
+def _mean_drag_error(y, force, alpha, omega, turn, inertia, kinks):
+    """Kink error of the node rule's <F> for y' on the turn's nodes, (N,)."""
+    accel = hull_acceleration(force, alpha * turn.q1 + omega * omega * turn.dq2, inertia)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dv = np.where(omega > 0, accel * turn.dthm / omega, 0.0)
+    c = quad.closed
+    h = np.full(y.shape, 2.0 * np.pi / turn.n)
+    cross = quad.Crossings(c(y), c(dv), h, kinks.knots)
+    return cross.kink_error(c(turn.weight / h), kinks.force1, kinks.force2).sum(axis=1)
+
+
+# ----------------------------------------------------------------------------------------
+# periodic orbit
 
 @dataclass
 class _Orbit:
@@ -345,10 +430,9 @@ def _solve_orbit(curve, turn, par, kinks=None, speed0=None, ripple0=None, tol=No
     """Converged periodic orbit at constant omega_m: <F(y')> = 0 jointly with p~.
 
     A coarse solve on every k-th node gives the start; then safeguarded Newton steps in V
-    (bracket [-max w, -min w] with w = (p~ - q)/M_h: there every y' has one sign, so
-    <F> changes sign inside for any drag curve) interleaved with p~ updates, on the rows
-    not yet converged; finally one Newton step on the kink-corrected <F>
-    (``quad.Crossings.kink_error``).
+    (bracket [-max w, -min w] with w = (p~ - q)/M_h: there every y' has one sign, so <F>
+    changes sign inside for any drag curve) interleaved with p~ updates, on the rows not
+    yet converged; finally one Newton step on the kink-corrected <F>.
     """
     omega, inertia = par.omega, par.inertia
     n = turn.n
@@ -363,21 +447,20 @@ def _solve_orbit(curve, turn, par, kinks=None, speed0=None, ripple0=None, tol=No
         speed0 = np.zeros(nd)
         ripple0 = np.zeros_like(turn.q1)
     q_all = omega * turn.q1
-    v_all = speed0.astype(float).copy()
     pt_all = ripple0.copy()
     w = (pt_all - q_all) / inertia
-    lo_all, hi_all = -w.max(axis=1), -w.min(axis=1)
-    v_all = np.clip(v_all, lo_all, hi_all)
+    lo, hi = -w.max(axis=1), -w.min(axis=1)
+    v_all = np.clip(speed0.astype(float), lo, hi)
     y_all = v_all[:, None] + w
     force_all = np.zeros_like(w)
     slope_all = np.full(nd, np.nan)
     converged = np.zeros(nd, dtype=bool)
 
-    # rows iterate until their own convergence and are then frozen, so that a row's result
-    # does not depend on the others in the chunk; rows still iterating are compacted
+    # rows iterate until their own convergence and are then frozen (a row's result does
+    # not depend on its chunk); once most are, the others go on alone
     active = np.arange(nd)
     sub, cv, q, om, mh = turn, curve, q_all, omega, inertia
-    v, pt, lo, hi = v_all.copy(), pt_all.copy(), lo_all, hi_all
+    v, pt = v_all.copy(), pt_all.copy()
     frozen = np.zeros(nd, dtype=bool)
     it = 0
     for it in range(1, MAX_ITER + 1):
@@ -400,8 +483,8 @@ def _solve_orbit(curve, turn, par, kinks=None, speed0=None, ripple0=None, tol=No
         w_new = (pt_new - q) / mh
         lo = np.maximum(lo - dpt, -w_new.max(axis=1))
         hi = np.minimum(hi + dpt, -w_new.min(axis=1))
-        # record the rows not frozen before: the last evaluation (for the kink step below)
-        # and the update
+        # record the rows not frozen before: the update and the last evaluation (the kink
+        # step below uses it)
         live = ~frozen
         rec = active[live]
         y_all[rec], force_all[rec], slope_all[rec] = y[live], force[live], slope[live]
@@ -413,33 +496,19 @@ def _solve_orbit(curve, turn, par, kinks=None, speed0=None, ripple0=None, tol=No
         v, pt = v_new, pt_new
         if frozen.mean() <= 0.5 or active.size < 64:
             continue
-        # compact: go on with the rows still iterating
         keep = ~frozen
         active = active[keep]
-        sub = turn_rows(turn, active, nd)
+        sub = _rows_of(turn, active, nd)
         cv = curve.take(active) if curve.n_curves > 1 else curve
         q, om, mh = q_all[active], omega[active], inertia[active]
-        v, pt, lo, hi = v[keep], pt[keep], lo[keep], hi[keep]
-        frozen = frozen[keep]
+        v, pt, lo, hi, frozen = v[keep], pt[keep], lo[keep], hi[keep], frozen[keep]
     v = v_all
     if kinks is not None:
-        # y' at each row's last evaluation differs from its solution by < tol: its kink error
-        accel = hull_acceleration(force_all, omega * omega * turn.dq2, inertia)
-        c = quad.closed
-        h = np.full((nd, n), 2.0 * np.pi / n)
-        cross = quad.Crossings(c(y_all), c(accel * turn.dthm / omega), h, kinks.knots)
-        err = cross.kink_error(c(turn.weight / h), kinks.force1, kinks.force2).sum(axis=1)
+        # each row's last evaluation differs from its solution by < tol: its kink error
+        err = _mean_drag_error(y_all, force_all, 0.0, omega, turn, inertia, kinks)
         with np.errstate(divide="ignore", invalid="ignore"):
             v = v + err / slope_all
     return _Orbit(v, pt_all, converged, slope_all, it)
-
-
-def turn_rows(turn, rows, n_all):
-    """The turn restricted to some rows (itself when all rows are kept)."""
-    if rows.size == n_all:
-        return turn
-    return _Turn(turn.u if turn.u.shape[0] == 1 else turn.u[rows], *(getattr(turn, f)[rows] for f in
-                 ("theta_m", "dthm", "weight", "theta", "rho", "drho", "q1", "dq2")))
 
 
 # ----------------------------------------------------------------------------------------
@@ -458,19 +527,14 @@ class _Motion:
     dt_du: np.ndarray     # time density [s]
     h: np.ndarray         # (N, m) interval lengths in u [rad]
     last: np.ndarray | None = None  # (N,) index of the last node of a padded window
+    wrap: np.ndarray | bool = True  # rows whose nodes span whole turns (start and end in phase)
 
     @property
     def dv(self):
         return self.accel * self.dt_du
 
-    def closed(self):
-        c = quad.closed
-        t = np.concatenate([self.t, self.t[:, :1] + (self.t[:, -1:] - self.t[:, :1]) * 0.0], axis=1)
-        return _Motion(c(self.v), c(self.accel), c(self.force), c(self.power_in), c(self.q),
-                       t, c(self.dt_du), self.h)
 
-
-def _motion(curve, par, nodes, hull_speed, omega, alpha, t, dt_du, h, last=None):
+def _motion(curve, par, nodes, hull_speed, omega, alpha, t, dt_du, h, last=None, wrap=True):
     """Drag, hull acceleration, torque and input power at the nodes (see ``_Turn``)."""
     force = curve(hull_speed)
     theta_dot = nodes.rho * omega
@@ -479,7 +543,7 @@ def _motion(curve, par, nodes, hull_speed, omega, alpha, t, dt_du, h, last=None)
     accel = hull_acceleration(force, q_rate, par.inertia)
     torque = loads.crank_torque(nodes.theta, theta_ddot, accel, par.m, par.r, par.delta)
     mot = _Motion(hull_speed, accel, force, loads.input_power(torque, theta_dot),
-                  omega * nodes.q1, t, dt_du, h, last)
+                  omega * nodes.q1, t, dt_du, h, last, wrap)
     return mot, dict(theta_dot=theta_dot, theta_ddot=theta_ddot, torque=torque)
 
 
@@ -489,19 +553,23 @@ def _state_metrics(curve, par, kinks, mot, speed_mean, periodic, prefix=""):
     speed_mean [m/s] comes from the exact distance identity. The mean of Eq. 3's
     P_av = M_h y' y'' + F y' is the kinetic-energy change over the span plus the drag work
     (the first term integrates exactly, as in the reference). Integrals are the
-    trapezoidal rule in u with the time density dt/du, less the kink error of the drag
-    terms (``quad.Crossings.kink_error``) and, on a window, the Euler-Maclaurin end terms.
+    trapezoidal rule in u with the time density dt/du (with the Gregory end terms of
+    ``quad.cell_integrals`` on a window that is not whole turns), less the kink error of
+    the drag terms (``quad.Crossings.kink_error``).
     """
     h, d, v, dv = mot.h, mot.dt_du, mot.v, mot.dv
     rows = np.arange(v.shape[0])
     last = mot.last if mot.last is not None else np.full(v.shape[0], v.shape[1] - 1)
     span = mot.t[rows, last] - mot.t[:, 0]
+    wrap = np.broadcast_to(np.asarray(mot.wrap, dtype=bool), (v.shape[0],))
 
     def integral(f, error):
+        # whole turns: the trapezoidal rule (periodic, or nearly so on a window); else with
+        # the Gregory end terms of the local cubics
         total = np.sum(0.5 * (f[:, :-1] + f[:, 1:]) * h - error, axis=1)
-        if not periodic:
-            at_a, at_b = quad.end_correction(f, h, last)
-            total = total - at_a - at_b
+        if not wrap.all():
+            cells = quad.cell_integrals(f, h, np.zeros(h.shape), np.ones(h.shape), wrap, mot.last)
+            total = np.where(wrap, total, np.sum(cells - error, axis=1))
         return total
 
     inertia = par.inertia[:, 0]
@@ -512,11 +580,9 @@ def _state_metrics(curve, par, kinks, mot, speed_mean, periodic, prefix=""):
     kinetic = 0.5 * inertia * (v[rows, last] ** 2 - v[:, 0] ** 2)
     p_mean = (kinetic + e_drag) / span
     p_in = e_in / span
-    forward = np.maximum(drag_power, 0.0)
-    p_fwd, _ = quad.forward_power(
-        v, dv, forward, mot.t, d, h,
-        cross.kink_error(d, kinks.forward1, kinks.forward2),
-        periodic, last)
+    p_fwd, _ = quad.forward_power(v, dv, drag_power, mot.t, d, h,
+                                  cross.kink_error(d, kinks.forward1, kinks.forward2),
+                                  periodic, mot.last)
     drag_at_mean = curve(speed_mean)
     return {
         prefix + "speed_mean_m_s": speed_mean,
@@ -532,14 +598,15 @@ def _steady_metrics(curve, turn, par, kinks, orbit, design):
     """``steady_`` state metrics and the loads over the converged period."""
     omega = par.omega
     n = turn.n
-    nd = design.n
     q = omega * turn.q1
     v = hull_velocity(par.inertia * orbit.speed[:, None] + orbit.ripple, q, par.inertia)
-    h = np.full((nd, n), 2.0 * np.pi / n)
+    h = np.full((design.n, n), 2.0 * np.pi / n)
     t = turn.theta_m / omega
     mot, kin = _motion(curve, par, turn, v, omega, 0.0, t, turn.dthm / omega, h)
-    closed = mot.closed()
-    closed.t[:, -1] = closed.t[:, 0] + 2.0 * np.pi / omega[:, 0]  # one period on
+    c = quad.closed
+    t_closed = np.concatenate([t, t[:, :1] + 2.0 * np.pi / omega], axis=1)  # one period on
+    closed = _Motion(c(mot.v), c(mot.accel), c(mot.force), c(mot.power_in), c(mot.q), t_closed,
+                     c(mot.dt_du), h)
     speed_mean = np.sum(turn.weight * v, axis=1)
     out = _state_metrics(curve, par, kinks, closed, speed_mean, periodic=True, prefix=metrics.STEADY)
 
@@ -552,11 +619,10 @@ def _steady_metrics(curve, turn, par, kinks, orbit, design):
     outside = (quad.positive_fraction(closed.v - hi, dv, closed.t, closed.dt_du, h)
                + quad.positive_fraction(lo - closed.v, -dv, closed.t, closed.dt_du, h))
     motor = loads.motor_torque(kin["torque"], turn.rho)
-    rpm = design.speed * _RPM
     out.update({
         "hull_accel_peak_m_s2": quad.periodic_peak(np.abs(mot.accel)),
-        "hull_speed_min_m_s": -quad.periodic_peak_hermite(-v, -mot.dv, h[:, :1]),
-        "hull_speed_max_m_s": quad.periodic_peak_hermite(v, mot.dv, h[:, :1]),
+        "hull_speed_min_m_s": -quad.periodic_peak_hermite(-v, -mot.dv, h[:, 0]),
+        "hull_speed_max_m_s": quad.periodic_peak_hermite(v, mot.dv, h[:, 0]),
         "time_outside_data_frac": outside,
         "crank_speed_peak_rpm": design.speed / gear_k(design.eccentricity) * _RPM,
         "motor_torque_peak_Nm": quad.periodic_peak(np.abs(motor)),
@@ -564,7 +630,8 @@ def _steady_metrics(curve, turn, par, kinks, orbit, design):
         "bearing_load_mean_N": np.sum(turn.weight * bearing, axis=1),
         "bearing_load_equivalent_N": equivalent,
         "bearing_static_safety": loads.static_safety(design.static_load_rating, peak),
-        "bearing_life_L10h": loads.rating_life_hours(design.dynamic_load_rating, equivalent, rpm),
+        "bearing_life_L10h": loads.rating_life_hours(design.dynamic_load_rating, equivalent,
+                                                     design.speed * _RPM),
     })
     return out
 
@@ -600,7 +667,7 @@ class _Drive:
         return tuple(np.where(sel, y, x) for x, y in zip(a, b))
 
 
-def _transient_metrics(curve, turn_fine, par, kinks, orbit, design):
+def _transient_metrics(curve, turn, par, kinks, orbit, design):
     """``distance_m`` and the window state from the turn-averaged run."""
     drive = _Drive.of(design)
     nd = design.n
@@ -609,189 +676,108 @@ def _transient_metrics(curve, turn_fine, par, kinks, orbit, design):
     t_a, t_b = design.window_start, design.window_end
     marks = np.stack([np.zeros(nd), up, up + hold, end, t_a, t_b], axis=1)
 
-    # step refinement per design: the hull's rate lambda = (d<F>/dV)/M_h at the steady orbit
-    # (the largest along the run) sets the RK4 step, h <= STIFF_STEP/lambda
+    # the RK4 step per design: the hull's rate lambda = (d<F>/dV)/M_h at the steady orbit
+    # (about the largest along the run): h <= STIFF_STEP/lambda, in halvings of MAX_STEP_S
     with np.errstate(invalid="ignore", divide="ignore"):
         lam = np.abs(orbit.slope) / par.inertia[:, 0]
         level = np.ceil(np.log2(np.maximum(MAX_STEP_S * lam / STIFF_STEP, 1.0)))
-    level = np.clip(np.nan_to_num(level, nan=0.0), 0, 6).astype(int)
-    at_p = np.zeros((nd, marks.shape[1]))
-    at_y = np.zeros((nd, marks.shape[1]))
-    for lev in np.unique(level):
-        rows = np.flatnonzero(level == lev)
-        at_p[rows], at_y[rows] = _run(curve, turn_fine, par, orbit, design, drive, marks, rows,
-                                      MAX_STEP_S / 2.0**lev)
-    p_a, p_b, y_a, y_b = at_p[:, 4], at_p[:, 5], at_y[:, 4], at_y[:, 5]
+    level = np.clip(np.nan_to_num(level, nan=0.0), 0, 8).astype(int)
+    at = np.zeros((3, nd, marks.shape[1]))  # P, int P dt, dP/dt at the marks
+    group = 2 * level + drive.cosine  # one step level and one ramp shape run together
+    for g in np.unique(group):
+        rows = np.flatnonzero(group == g)
+        at[:, rows] = _run(curve, turn, par, kinks, orbit, drive, marks, rows, MAX_STEP_S / 2.0 ** (g // 2))
+    p_at, y_at, r_at = at
 
-    c = lambda a: a[:, 0]
     th_end = crank_kinematics(drive(end)[0], 1.0, 0.0, design.eccentricity, design.gear_phase)[0]
-    th_0 = design.gear_phase
-    distance = hull_displacement(at_y[:, 3], th_end, th_0, c(par.m), c(par.r), c(par.delta),
-                                 c(par.inertia))
+    c = lambda a: a[:, 0]
+    distance = hull_displacement(y_at[:, 3], th_end, design.gear_phase, c(par.m), c(par.r),
+                                 c(par.delta), c(par.inertia))
     out = {"distance_m": distance}
-    out.update(_window_metrics(curve, par, kinks, design, drive, turn_fine.n, p_a, p_b, y_a, y_b))
+    # the window: rows of whole turns in the hold (the usual window) apart from the others
+    # and by their number of nodes (so that no row is padded and a row's result does not
+    # depend on its chunk), in blocks that bound the memory (~5 turns of nodes a row)
+    layout = _window_layout(par, design, drive, turn.n)
+    key = 2 * layout["cells"] + layout["tiled"]
+    window = {}
+    for k in np.unique(key):
+        group = np.flatnonzero(key == k)
+        for start in range(0, group.size, WINDOW_BLOCK):
+            rows = group[start:start + WINDOW_BLOCK]
+            sub = _rows_of(par, rows, nd), design.take(rows), _rows_of(drive, rows, nd)
+            res = _window_metrics(curve if curve.n_curves == 1 else curve.take(rows), sub[0],
+                                  _kinks_rows(kinks, rows, nd), sub[1], sub[2], turn.n,
+                                  p_at[rows, 4:6], y_at[rows, 4:6], r_at[rows, 4:6])
+            for name, val in res.items():
+                window.setdefault(name, np.full(nd, np.nan))[rows] = val
+    out.update(window)
     return out
 
 
-def _rows_of(obj, rows, n_all):
-    """A _Params, _Turn or _Drive-like object restricted to some rows."""
-    if rows.size == n_all:
-        return obj
-    if isinstance(obj, _Turn):
-        return turn_rows(obj, rows, n_all)
-    return type(obj)(**{k: (v[rows] if isinstance(v, np.ndarray) and v.ndim and v.shape[0] == n_all else v)
-                        for k, v in vars(obj).items()})
+def _run(curve, turn_fine, par, kinks, orbit, drive, marks, rows, max_step):
+    """RK4 on dP/dt = -<F>(P, omega_m(t)) and int P dt over the marks' pieces, for some rows.
 
-
-def _run(curve, turn_fine, par, orbit, design, drive, marks, rows, max_step):
-    """RK4 on dP/dt = -<F>(P, omega_m(t)), int P dt, over the marks' pieces, for some rows.
-
-    Returns P and int P dt at the marks (rows, n_marks).
+    Returns P, int P dt and dP/dt (at the start of the piece from each mark) at the marks,
+    (3, rows, n_marks).
     """
-    nd = design.n
-    k = max(turn_fine.n // N_TRANSIENT, 1)
-    turn = _rows_of(turn_fine.every(k), rows, nd)
+    nd = marks.shape[0]
+    turn = _rows_of(turn_fine.every(max(turn_fine.n // N_TRANSIENT, 1)), rows, nd)
     par = _rows_of(par, rows, nd)
     drv = _rows_of(drive, rows, nd)
     cv = curve.take(rows) if (curve.n_curves > 1 and rows.size < nd) else curve
+    kn = _kinks_rows(kinks, rows, nd, TRANSIENT_KINKS) if TRANSIENT_KINKS else None
     inertia = par.inertia
     omega_s = par.omega[:, 0]
     n = rows.size
 
-    # quadrature bias of the coarse transient turn: its <F> at the fine steady orbit, removed
-    # (scaled by omega^2) so that the transient settles on the fine (kink-corrected) orbit
-    y_s = orbit.speed[rows, None] + (orbit.ripple[rows, ::k] - par.omega * turn.q1) / inertia
-    bias = np.sum(turn.weight * cv(y_s), axis=1) if BIAS_CORRECTION else np.zeros(n)
-    state = {"pt": np.zeros_like(turn.q1)}
-
-    def rate(t, p):
-        """dP/dt = -<F> at time t (n,), turn-mean momentum p (n,)."""
-        _, om, _ = drv(t)
-        y = (p[:, None] + state["pt"] - om[:, None] * turn.q1) / inertia
+    def mean_drag(p, om, al):
+        """The node rule's <F> without p~ [N] (optionally kink-corrected)."""
+        y = (p[:, None] - om[:, None] * turn.q1) / inertia
         force = cv(y)
         mean = np.sum(turn.weight * force, axis=1)
-        # p~ for the next stage from this one's drag (one fixed-point step per stage)
-        state["pt"] = _ripple(force, mean, turn, om[:, None])
-        return -(mean - bias * (om / omega_s) ** 2)
+        if kn is not None:
+            mean = mean - _mean_drag_error(y, force, al[:, None], om[:, None], turn, inertia, kn)
+        return mean
+
+    # the bias: this rule's <F> at the steady orbit (where the full one is zero), scaled by
+    # omega_m^2 like <F> itself (and like p~'s effect: p~ ~ omega_m F T)
+    bias_rate = mean_drag(orbit.speed[rows] * inertia[:, 0], omega_s, np.zeros(n)) / omega_s**2
+
+    def rate(t, p):
+        _, om, al = drv(t)
+        return -(mean_drag(p, om, al) - bias_rate * om * om)
 
     mk = marks[rows]
     order = np.argsort(mk, axis=1, kind="stable")
     bp = np.take_along_axis(mk, order, axis=1)
     p = np.zeros(n)
     y_int = np.zeros(n)
-    at_p = np.zeros_like(bp)
-    at_y = np.zeros_like(bp)
-    up, hold = drv.up, drv.up + drv.hold
+    at = np.zeros((3,) + bp.shape)
+    hold_start, hold_end = drv.up, drv.up + drv.hold
     for seg in range(bp.shape[1] - 1):
         t0, t1 = bp[:, seg], bp[:, seg + 1]
         length = t1 - t0
-        # on a ramp omega_m changes: at least RAMP_STEPS steps per ramp
-        on_ramp = (t1 <= up + 1e-12) | (t0 >= hold - 1e-12)
-        ramp = np.where(t1 <= up + 1e-12, drv.up, drv.down)
-        h_seg = np.where(on_ramp, np.minimum(max_step, ramp / RAMP_STEPS), max_step)
+        # on a ramp omega_m changes: at least RAMP_STEPS steps a ramp
+        on_up, on_down = t1 <= hold_start + 1e-12, t0 >= hold_end - 1e-12
+        ramp = np.where(on_up, drv.up, drv.down)
+        h_seg = np.where(on_up | on_down, np.minimum(max_step, ramp / RAMP_STEPS), max_step)
         steps = max(int(np.ceil(np.max(length / h_seg) - 1e-9)), 1)
-        hstep = length / steps
+        h = length / steps
         t = t0.copy()
-        for _ in range(steps):
+        for step in range(steps):
             k1 = rate(t, p)
-            k2 = rate(t + 0.5 * hstep, p + 0.5 * hstep * k1)
-            k3 = rate(t + 0.5 * hstep, p + 0.5 * hstep * k2)
-            k4 = rate(t + hstep, p + hstep * k3)
-            y_int = y_int + hstep * (p + hstep * (k1 + k2 + k3) / 6.0)
-            p = p + hstep * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
-            t = t + hstep
-        at_p[:, seg + 1] = p
-        at_y[:, seg + 1] = y_int
+            if step == 0:
+                at[2, :, seg] = k1
+            k2 = rate(t + 0.5 * h, p + 0.5 * h * k1)
+            k3 = rate(t + 0.5 * h, p + 0.5 * h * k2)
+            k4 = rate(t + h, p + h * k3)
+            y_int = y_int + h * (p + h * (k1 + k2 + k3) / 6.0)
+            p = p + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
+            t = t + h
+        at[0, :, seg + 1] = p
+        at[1, :, seg + 1] = y_int
     inv = np.argsort(order, axis=1)
-    return np.take_along_axis(at_p, inv, axis=1), np.take_along_axis(at_y, inv, axis=1)
-
-
-BIAS_CORRECTION = True
-
-
-def _window_metrics(curve, par, kinks, design, drive, n, p_a, p_b, y_a, y_b):
-    """The window state on [t_a, t_b] from the transient's P(t_a), P(t_b) and int P dt.
-
-    Nodes: uniform in u from the window's phase u_a to u_b, about n per turn. On them
-    y' = (P(t) + p~ - q)/M_h with P linear in t between the RK4 states, p~ the ripple of
-    the periodic solution at the window's mean momentum and drive speed (scaled with
-    omega_m(t) if the window is on a ramp), and q, theta', theta'' from the drive at each
-    node's time.
-    """
-    nd = design.n
-    t_a, t_b = design.window_start, design.window_end
-    th_a, om_a, _ = drive(t_a)
-    th_b, _, _ = drive(t_b)
-    en = par.e_half[:, 0]
-    u_a = quad.phase_of(th_a, en)
-    u_b = quad.phase_of(th_b, en)
-    step = 2.0 * np.pi / n
-    cells = np.maximum(np.ceil((u_b - u_a) / step - 1e-6), 3).astype(int)
-    hw = (u_b - u_a) / cells
-    width = int(cells.max()) + 1
-    idx = np.arange(width)[None, :]
-    u = u_a[:, None] + np.minimum(idx, cells[:, None]) * hw[:, None]
-    turn = _turn(par, n, offset=u_a)
-    # rows of whole turns on the periodic nodes: tile the turn (theta_m advances 2 pi a turn);
-    # the other rows get their nodes' kinematics computed
-    aligned = (cells % n == 0) & np.isclose(hw * n, 2.0 * np.pi, rtol=1e-12, atol=0.0)
-    j = np.broadcast_to(np.minimum(idx, cells[:, None]) % n, u.shape)
-    wrap = np.minimum(idx, cells[:, None]) // n
-    rows = np.arange(nd)[:, None]
-    node = _NodeData(*(getattr(turn, f)[rows, j] for f in _NodeData.FIELDS))
-    theta_m = turn.theta_m[rows, j] + 2.0 * np.pi * wrap
-    dthm = turn.dthm[rows, j]
-    other = np.flatnonzero(~aligned)
-    if other.size:
-        po = _rows_of(par, other, nd)
-        tm = quad.drive_angle(u[other], po.e_half)
-        theta_m[other] = tm
-        dthm[other] = quad.drive_angle_rate(u[other], po.e_half)
-        th, rho, drho = crank_kinematics(tm, 1.0, 0.0, po.e, po.psi)
-        for f, val in zip(_NodeData.FIELDS, (th, rho, drho,
-                                              relative_momentum(th, rho, po.m, po.r, po.delta),
-                                              relative_momentum_rate(th, rho, drho, po.m, po.r, po.delta))):
-            getattr(node, f)[other] = val
-
-    # time of each node: invert theta_m(t) by Newton from the window's start
-    t = t_a[:, None] + (theta_m - th_a[:, None]) / om_a[:, None]
-    for _ in range(4):
-        th, om, _ = drive(t)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = np.where(om > 0, t - (th - theta_m) / om, t)
-        t = np.clip(t, t_a[:, None], t_b[:, None])
-    t[:, 0] = t_a
-    t = np.where(idx >= cells[:, None], t_b[:, None], t)
-    _, om, al = drive(t)
-
-    # the ripple: periodic solution at the window's mean state (mid speed of the drive)
-    p_mid = 0.5 * (p_a + p_b)
-    om_mid = drive(0.5 * (t_a + t_b))[1][:, None]
-    q_turn = om_mid * turn.q1
-    pt = np.zeros_like(turn.q1)
-    for _ in range(3):
-        y = (p_mid[:, None] + pt - q_turn) / par.inertia
-        force = curve(y)
-        pt = _ripple(force, np.sum(turn.weight * force, axis=1), turn, om_mid)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        scale = np.where(om_mid > 0, om / om_mid, 0.0)
-    pt_nodes = _periodic_interp(pt, (u - u_a[:, None]) / step) * scale
-
-    frac = (t - t_a[:, None]) / (t_b - t_a)[:, None]
-    p_t = p_a[:, None] + frac * (p_b - p_a)[:, None]
-    v = hull_velocity(p_t + pt_nodes, om * node.q1, par.inertia)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dt_du = np.where(om > 0, dthm / om, 0.0)
-    h = np.diff(u, axis=1)
-    mot, _ = _motion(curve, par, node, v, om, al, t, dt_du, h, last=cells)
-
-    # mean speed from the distance identity y = [int p dt - (s - s_0)]/M_h
-    int_pt = np.sum(0.5 * (pt_nodes[:, :-1] * dt_du[:, :-1] + pt_nodes[:, 1:] * dt_du[:, 1:]) * h, axis=1)
-    rows = np.arange(nd)
-    s_a = slider_offset(node.theta[:, 0], par.m[:, 0], par.r[:, 0], par.delta[:, 0])
-    s_b = slider_offset(node.theta[rows, cells], par.m[:, 0], par.r[:, 0], par.delta[:, 0])
-    speed_mean = (y_b - y_a + int_pt - (s_b - s_a)) / (par.inertia[:, 0] * (t_b - t_a))
-    return _state_metrics(curve, par, kinks, mot, speed_mean, periodic=False)
+    return np.stack([np.take_along_axis(a, inv, axis=1) for a in at])
 
 
 @dataclass
@@ -802,6 +788,116 @@ class _NodeData:
     drho: np.ndarray
     q1: np.ndarray
     dq2: np.ndarray
+
+
+def _window_metrics(curve, par, kinks, design, drive, n, p_ab, y_ab, r_ab):
+    """The window state on [t_a, t_b] from the transient's P, int P dt and dP/dt at t_a, t_b.
+
+    Nodes: uniform in u from the window's phase u_a to u_b, about n a turn (the periodic
+    nodes shifted to u_a when the window is whole turns). On them
+    y' = (P(t) + p~ - q)/M_h with P(t) the cubic Hermite through the RK4 states and rates
+    at the ends (the hull's acceleration changes over the window), p~ the ripple of the
+    periodic solution at the window's mean state (scaled with omega_m(t) on a ramp), and
+    q, theta', theta'' from the drive at each node's time.
+    """
+    nd = design.n
+    t_a, t_b = design.window_start, design.window_end
+    (p_a, p_b), (y_a, y_b), (r_a, r_b) = p_ab.T, y_ab.T, r_ab.T
+    lay = _window_layout(par, design, drive, n)
+    u_a, cells, aligned, th_a, om_a = lay["u_a"], lay["cells"], lay["aligned"], lay["th_a"], lay["om_a"]
+    step = 2.0 * np.pi / n
+    idx = np.arange(int(cells.max()) + 1)[None, :]
+    u = u_a[:, None] + np.minimum(idx, cells[:, None]) * lay["hw"][:, None]  # rows padded with u_b
+    turn = _turn(par, n, offset=u_a)
+    tiled = bool(lay["tiled"].all() and np.all(cells == cells[0]))
+    if tiled:
+        # the usual window, whole turns in the hold: tile the turn, constant speed
+        reps = int(cells[0]) // n
+        tile = lambda a: np.concatenate([np.tile(a, (1, reps)), a[:, :1]], axis=1)
+        node = _NodeData(*(tile(getattr(turn, f)) for f in _NodeData.FIELDS))
+        theta_m = tile(turn.theta_m) + 2.0 * np.pi * (idx // n)
+        dthm = tile(turn.dthm)
+        om = np.broadcast_to(design.speed[:, None], u.shape)
+        al = np.zeros(u.shape)
+        t = t_a[:, None] + (theta_m - th_a[:, None]) / om
+        t[:, 0], t[:, -1] = t_a, t_b
+    else:
+        # whole-turn rows take the turn's nodes (theta_m advances 2 pi a turn), the others
+        # get their nodes' kinematics computed
+        j = np.broadcast_to(np.minimum(idx, cells[:, None]) % n, u.shape)
+        rows = np.arange(nd)[:, None]
+        node = _NodeData(*(getattr(turn, f)[rows, j] for f in _NodeData.FIELDS))
+        theta_m = turn.theta_m[rows, j] + 2.0 * np.pi * (np.minimum(idx, cells[:, None]) // n)
+        dthm = turn.dthm[rows, j]
+        other = np.flatnonzero(~aligned)
+        if other.size:
+            po = _rows_of(par, other, nd)
+            tm = quad.drive_angle(u[other], po.e_node)
+            theta_m[other] = tm
+            dthm[other] = quad.drive_angle_rate(u[other], po.e_node)
+            th, rho, drho = crank_kinematics(tm, 1.0, 0.0, po.e, po.psi)
+            vals = (th, rho, drho, relative_momentum(th, rho, po.m, po.r, po.delta),
+                    relative_momentum_rate(th, rho, drho, po.m, po.r, po.delta))
+            for f, val in zip(_NodeData.FIELDS, vals):
+                getattr(node, f)[other] = val
+        # node times: theta_m(t) inverted by Newton steps from the window's start
+        t = t_a[:, None] + (theta_m - th_a[:, None]) / om_a[:, None]
+        for _ in range(8):
+            t = np.clip(t, t_a[:, None], t_b[:, None])
+            t[:, 0] = t_a
+            t = np.where(idx >= cells[:, None], t_b[:, None], t)
+            th, om, al = drive(t)
+            miss = np.abs(th - theta_m) > 1e-12 * (1.0 + np.abs(theta_m))
+            if not miss.any():
+                break
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = np.where(miss & (om > 0), t - (th - theta_m) / om, t)
+
+    # the ripple: periodic solution at the window's mean state
+    om_mid = drive(0.5 * (t_a + t_b))[1][:, None]
+    q_turn = om_mid * turn.q1
+    pt = np.zeros_like(turn.q1)
+    for _ in range(3):
+        y = (0.5 * (p_a + p_b)[:, None] + pt - q_turn) / par.inertia
+        force = curve(y)
+        pt = _ripple(force, np.sum(turn.weight * force, axis=1), turn, om_mid)
+    if tiled:
+        pt_nodes = tile(pt)
+    else:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            scale = np.where(om_mid > 0, om / om_mid, 0.0)
+        pt_nodes = _periodic_interp(pt, (u - u_a[:, None]) / step) * scale
+
+    span = t_b - t_a
+    frac = (t - t_a[:, None]) / span[:, None]
+    p_t = quad.hermite_value(frac, p_a[:, None], p_b[:, None], (r_a * span)[:, None], (r_b * span)[:, None])
+    v = hull_velocity(p_t + pt_nodes, om * node.q1, par.inertia)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dt_du = np.where(om > 0, dthm / om, 0.0)
+    h = np.diff(u, axis=1)
+    mot, _ = _motion(curve, par, node, v, om, al, t, dt_du, h, last=cells, wrap=aligned)
+
+    # mean speed from the distance identity y = [int p dt - (s - s_0)]/M_h
+    int_pt = np.sum(0.5 * (pt_nodes[:, :-1] * dt_du[:, :-1] + pt_nodes[:, 1:] * dt_du[:, 1:]) * h, axis=1)
+    s_a = slider_offset(node.theta[:, 0], par.m[:, 0], par.r[:, 0], par.delta[:, 0])
+    s_b = slider_offset(node.theta[np.arange(nd), cells], par.m[:, 0], par.r[:, 0], par.delta[:, 0])
+    speed_mean = (y_b - y_a + int_pt - (s_b - s_a)) / (par.inertia[:, 0] * span)
+    return _state_metrics(curve, par, kinks, mot, speed_mean, periodic=False)
+
+
+def _window_layout(par, design, drive, n):
+    """The window's phases and cells; which rows are whole turns, and in the hold as well."""
+    t_a, t_b = design.window_start, design.window_end
+    th_a, om_a, _ = drive(t_a)
+    th_b = drive(t_b)[0]
+    u_a = quad.phase_of(th_a, par.e_node[:, 0])
+    u_b = quad.phase_of(th_b, par.e_node[:, 0])
+    cells = np.maximum(np.ceil((u_b - u_a) / (2.0 * np.pi / n) - 1e-6), 3).astype(int)
+    hw = (u_b - u_a) / cells
+    aligned = (cells % n == 0) & np.isclose(hw * n, 2.0 * np.pi, rtol=1e-12, atol=0.0)
+    in_hold = (t_a >= drive.up) & (t_b <= drive.up + drive.hold)
+    return dict(u_a=u_a, cells=cells, hw=hw, aligned=aligned, tiled=aligned & in_hold,
+                th_a=th_a, om_a=om_a)
 
 
 def _periodic_interp(f, x):

@@ -187,6 +187,29 @@ def picked_drag(space, picks, references=()) -> Optional[pd.DataFrame]:
     return table
 
 
+ACTIVE_G = -0.02  # a front design with g > this is "at" the limit (g is normalised by it)
+
+
+def constraint_stats(history: pd.DataFrame, front: pd.DataFrame, problem) -> dict:
+    """Per constraint: its limit, the share of evaluated designs violating it, and the
+    share of the front at the limit (g > ACTIVE_G), which says which limits bind."""
+    out = {}
+    limits = dict(problem.constraints)
+    for name, limit in problem.constraints:
+        col = f"g:{name}"
+        g = history[col].to_numpy(dtype=float)
+        gf = front[col].to_numpy(dtype=float) if len(front) else np.array([])
+        active = gf > ACTIVE_G
+        if name == "time_outside_data_frac_max" and len(front):  # absolute form: at 0 means inside
+            active &= front["time_outside_data_frac"].to_numpy(dtype=float) > 0
+        out[name] = {"limit": limit, "violated_share": float((g > 0).mean()) if g.size else 0.0,
+                     "active_on_front_share": float(active.mean()) if gf.size else 0.0}
+    failed = history["g:simulation_ok"].to_numpy(dtype=float) > 0
+    out["simulation_ok"] = {"limit": True, "violated_share": float(failed.mean()) if failed.size else 0.0,
+                            "active_on_front_share": 0.0}
+    return out
+
+
 def plot_color(problem) -> str:
     """The quantity the front is coloured by: a third objective, else the mean power."""
     metrics = [m for m, _ in problem.objectives]
@@ -272,6 +295,7 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
         "knee_within_tolerance": bool(knee_ver["within_tolerance"].all()) if len(knee_ver) else None,
         "knee_max_rel_error": float(knee_ver["rel_error"].max()) if len(knee_ver) else None,
     }
+    summary["constraint_stats"] = constraint_stats(history, front, problem)
     meta = run_metadata(cfg.to_dict(), algo.seed)
 
     with run_folder(out) as run_dir:
@@ -320,6 +344,12 @@ def summary_text(result: OptimiseResult, space) -> str:
         + (", ".join(f"{k} = {_fmt(v)}" for k, v in s["hypervolume_reference_point"].items())
            if s["hypervolume_reference_point"] else "none: no feasible design") + ")",
     ]
+    stats = s.get("constraint_stats") or {}
+    if stats:
+        parts = [f"{name}{'' if (v['limit'] is True or name == 'simulation_ok') else ' ' + _fmt(float(v['limit']))}: "
+                 f"{100 * v['violated_share']:.1f} % / {100 * v['active_on_front_share']:.0f} %"
+                 for name, v in stats.items()]
+        lines.append("constraints (designs violating / front at the limit): " + "; ".join(parts))
     if result.front.empty:
         lines.append("no feasible design: nothing to pick or verify")
         return "\n".join(lines)
@@ -448,9 +478,12 @@ def batch_text(summary: pd.DataFrame) -> str:
         err = r["knee_max_rel_error"]
         line += f"  {err:>11.2e} {r['wall_time_s']:>8.1f}" if err == err and err is not None else f"  {'-':>11} {r['wall_time_s']:>8.1f}"
         lines.append(line)
-    objs = [f"objective {j + 1}: {summary[f'objective_{j + 1}'].iloc[0]}" for j in range(n_obj)] if len(summary) else []
-    if objs and all(summary[f"objective_{j + 1}"].nunique() == 1 for j in range(n_obj)):
-        lines.append("; ".join(objs))
+    if len(summary) and all(summary[f"objective_{j + 1}"].nunique() == 1 for j in range(n_obj)):
+        lines.append("; ".join(f"objective {j + 1}: {summary[f'objective_{j + 1}'].iloc[0]}" for j in range(n_obj)))
+    else:
+        for _, r in summary.iterrows():
+            lines.append(f"{Path(r['config']).name}: " + "; ".join(
+                f"objective {j + 1}: {r[f'objective_{j + 1}']}" for j in range(n_obj) if isinstance(r[f"objective_{j + 1}"], str)))
     return "\n".join(lines)
 
 

@@ -1,0 +1,165 @@
+"""Geometry -> drag curve surrogate for stern matching (phase 2 of the two-phase method).
+
+A drag curve sampled on a common velocity grid (K values) is reduced to a few weights
+on a curve basis: the principal components of the candidate curves (SVD of the curves
+less their mean, as many components as hold ``energy`` of the variance, or a fixed
+number). The geometry parameters, scaled to [0, 1] by the candidates' own ranges, are
+mapped to those weights by scipy's ``RBFInterpolator`` (thin-plate spline with a linear
+polynomial by default: it reproduces linear trends exactly and interpolates the
+candidates). ``leave_one_out`` refits basis and interpolator without each candidate in
+turn and predicts it: the honest error of the surrogate on a stern it has not seen.
+
+``match`` finds the geometry whose predicted curve is closest to a target in a weighted
+least-squares sense (scipy ``least_squares``, bounded to the candidates' box, multi-start).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class CurveBasis:
+    """mean (K,), components (r, K) orthonormal; curve = mean + weights @ components."""
+
+    mean: np.ndarray
+    components: np.ndarray
+    singular_values: np.ndarray
+    energy: float
+
+    @classmethod
+    def fit(cls, curves, energy=0.9999, components=None):
+        Y = np.asarray(curves, dtype=float)
+        mean = Y.mean(axis=0)
+        U, S, Vt = np.linalg.svd(Y - mean, full_matrices=False)
+        var = S**2
+        total = var.sum()
+        if components is None:
+            if total <= 0:
+                r = 1
+            else:
+                r = int(np.searchsorted(np.cumsum(var) / total, energy - 1e-15) + 1)
+        else:
+            r = int(components)
+        r = max(1, min(r, Vt.shape[0]))
+        kept = float(var[:r].sum() / total) if total > 0 else 1.0
+        return cls(mean, Vt[:r], S[:r], kept)
+
+    def weights(self, curves):
+        return (np.atleast_2d(curves) - self.mean) @ self.components.T
+
+    def curves(self, weights):
+        return self.mean + np.atleast_2d(weights) @ self.components
+
+    @property
+    def size(self):
+        return self.components.shape[0]
+
+
+@dataclass
+class CurveSurrogate:
+    """RBF from scaled geometry to basis weights. ``lo``/``hi``: the geometry box."""
+
+    basis: CurveBasis
+    rbf: object
+    lo: np.ndarray
+    hi: np.ndarray
+    options: dict = field(default_factory=dict)
+
+    @classmethod
+    def fit(cls, geometry, curves, lo=None, hi=None, energy=0.9999, components=None, kernel="thin_plate_spline",
+            smoothing=0.0, epsilon=None, degree=None):
+        from scipy.interpolate import RBFInterpolator
+
+        G = np.atleast_2d(np.asarray(geometry, dtype=float))
+        lo = G.min(axis=0) if lo is None else np.asarray(lo, dtype=float)
+        hi = G.max(axis=0) if hi is None else np.asarray(hi, dtype=float)
+        basis = CurveBasis.fit(curves, energy, components)
+        W = basis.weights(curves)
+        kw = dict(kernel=kernel, smoothing=smoothing)
+        if epsilon is not None:
+            kw["epsilon"] = epsilon
+        elif kernel in ("multiquadric", "gaussian", "inverse_multiquadric", "inverse_quadratic"):
+            kw["epsilon"] = 1.0
+        if degree is not None:
+            kw["degree"] = degree
+        rbf = RBFInterpolator((G - lo) / (hi - lo), W, **kw)
+        options = dict(energy=energy, components=components, kernel=kernel, smoothing=smoothing, epsilon=epsilon,
+                       degree=degree)
+        return cls(basis, rbf, lo, hi, options)
+
+    def scale(self, geometry):
+        return (np.atleast_2d(np.asarray(geometry, dtype=float)) - self.lo) / (self.hi - self.lo)
+
+    def unscale(self, x):
+        return self.lo + np.asarray(x, dtype=float) * (self.hi - self.lo)
+
+    def predict(self, geometry):
+        """Curves (m, K) at geometries (m, d) (config units)."""
+        return self.basis.curves(self.rbf(self.scale(geometry)))
+
+    def predict_scaled(self, x):
+        return self.basis.curves(self.rbf(np.atleast_2d(x)))
+
+
+def leave_one_out(geometry, curves, **options):
+    """Predictions (n, K) of each candidate by a surrogate fitted without it.
+
+    The geometry box stays that of all candidates (so scaling is the same in every fold).
+    """
+    G = np.atleast_2d(np.asarray(geometry, dtype=float))
+    Y = np.asarray(curves, dtype=float)
+    lo, hi = G.min(axis=0), G.max(axis=0)
+    out = np.empty_like(Y)
+    for i in range(G.shape[0]):
+        keep = np.arange(G.shape[0]) != i
+        s = CurveSurrogate.fit(G[keep], Y[keep], lo=lo, hi=hi, **options)
+        out[i] = s.predict(G[i:i + 1])[0]
+    return out
+
+
+def weighted_rms(residual, weights):
+    """sqrt(sum w r^2 / sum w) over the last axis [units of r]."""
+    w = np.asarray(weights, dtype=float)
+    return np.sqrt(np.sum(w * np.asarray(residual, dtype=float) ** 2, axis=-1) / np.sum(w))
+
+
+@dataclass
+class MatchResult:
+    geometry: np.ndarray        # (d,) config units
+    scaled: np.ndarray          # (d,) in [0, 1]
+    curve: np.ndarray           # (K,) predicted
+    mismatch: float             # weighted RMS [N]
+    starts: list
+    at_bound: np.ndarray        # (d,) bool: the optimum is on the box
+
+
+def match(surrogate: CurveSurrogate, target, weights, starts, scale=None) -> MatchResult:
+    """The geometry whose predicted curve best matches ``target`` (K,) in the weighted
+    least-squares sense, within the candidates' box; ``starts`` (m, d) scaled start points."""
+    from scipy.optimize import least_squares
+
+    t = np.asarray(target, dtype=float)
+    sw = np.sqrt(np.asarray(weights, dtype=float) / np.sum(weights))
+    ref = float(scale) if scale else max(float(np.sqrt(np.sum(sw**2 * t**2))), 1.0)
+
+    def residual(x):
+        return sw * (surrogate.predict_scaled(x)[0] - t) / ref
+
+    best = None
+    tried = []
+    for x0 in np.atleast_2d(starts):
+        x0 = np.clip(x0, 0.0, 1.0)
+        sol = least_squares(residual, x0, bounds=(0.0, 1.0), method="trf", x_scale=1.0, diff_step=1e-6,
+                            xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000)
+        tried.append({"start": x0.tolist(), "end": sol.x.tolist(), "cost": float(2 * sol.cost)})
+        if best is None or sol.cost < best.cost:
+            best = sol
+    x = best.x
+    curve = surrogate.predict_scaled(x)[0]
+    mis = float(np.sqrt(np.sum(sw**2 * (curve - t) ** 2)))
+    return MatchResult(surrogate.unscale(x), x, curve, mis, tried, (x <= 1e-6) | (x >= 1 - 1e-6))
+
+
+__all__ = ["CurveBasis", "CurveSurrogate", "leave_one_out", "weighted_rms", "match", "MatchResult"]

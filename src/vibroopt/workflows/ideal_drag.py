@@ -1,0 +1,743 @@
+"""Phase 1 of the paper's two-phase method: the ideal drag curve (``vibroopt ideal-drag``).
+
+Muscia (2016, section 3.3): "the first phase consists in finding a reasonable curve
+F_id(y) that maximizes the efficiency eta and/or the speed y_m". The backward branch is
+searched in the C2 cap-fraction family of ``search.casadi_steady.SmoothDrag`` (between
+the mirrored forward branch and the physical cap of the optimiser issue), with the free
+machine parameters of ``ideal_drag.machine`` beside it:
+
+1. NSGA-II (the search machinery of ``vibroopt.search``: ``DesignProblem``, ``run_search``,
+   ``front``, ``decision``) over (machine, c) with the fast steady-state simulator
+   (``simulate.steady.evaluate(transient=False)``) on the curve tabulated every
+   ``table_step_m_s``: the Pareto set of curves.
+2. Gradient-based refinement (casadi + IPOPT on the smooth turn-averaged equations,
+   ``TurnModel.refine``): for each target of the second objective (the epsilon-constraint
+   sweep), maximise the first one subject to "second >= target", started from the
+   NSGA-II front's best design that meets the target. Start and result are evaluated by
+   the same fast simulator with the same constraints; the result is kept only if it is
+   better (feasible and higher), else the start is returned: never worse than its start.
+3. Hypervolume of the NSGA-II front and of the epsilon-constraint front, normalised by the
+   same ideal and nadir (``search.front``).
+4. The refined designs' casadi figures beside the fast simulator's, and a few of them
+   re-simulated with the reference integrator (``search.verify.run_reference``).
+5. Each design of the epsilon-constraint front exported as a drag table (the physics
+   core's CSV format, ``DragCurve.to_csv``) and a design config that ``vibroopt simulate``
+   and ``vibroopt match-stern`` read.
+
+Run folder (``OUT``, replaced atomically; ``run.json`` marks it):
+
+    history.parquet  every design NSGA-II evaluated (decision vector, metrics, constraints)
+    pareto.csv       the NSGA-II front
+    refined.csv      one row per epsilon-constraint target: start, IPOPT result (model and
+                     fast figures), accepted or not, gains, solver status and time
+    eps_front.csv    the designs the refinement returned (non-dominated), fast figures
+    curves.csv       velocity grid; forward table, lower bound, cap; every front curve
+    verified.csv     reference against fast against casadi for the re-checked designs
+    targets/target_NN.csv, target_NN.yaml   the exported target curves and their designs
+    ideal_drag_curves.png, ideal_drag_fronts.png, run.json
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Optional
+
+import numpy as np
+import pandas as pd
+
+RUN_FILES = {
+    "history": "history.parquet",
+    "pareto": "pareto.csv",
+    "refined": "refined.csv",
+    "eps_front": "eps_front.csv",
+    "curves": "curves.csv",
+    "verified": "verified.csv",
+    "targets": "targets",
+}
+TOL_TARGET = 1e-9  # relative slack on the epsilon constraint when judging a result
+
+
+# ---------------------------------------------------------------------------------------
+# the decision vector
+
+
+def _label(speed):
+    return f"{speed:g}"
+
+
+class IdealDragSpace:
+    """Decision vectors <-> Designs: the free machine parameters (config units), then the
+    cap fractions c_1..c_J in [0, 1] at the knot speeds.
+
+    Duck-types ``search.variables.DesignSpace`` for ``DesignProblem`` and ``run_search``.
+    """
+
+    def __init__(self, template, cfg, window=None):
+        from ..search.casadi_steady import SmoothDrag, free_to_si
+
+        self.template = template
+        self.cfg = cfg
+        b = cfg.backward
+        cap = b.cap
+        k = 0.5 * cap.density_kg_m3 * cap.drag_coefficient * cap.area_m2
+        self.drag = SmoothDrag(template.drag, b.knot_speeds_m_s, k, cap.add_forward_resistance, b.lower,
+                               b.extend_to_m_s)
+        vm = b.extend_to_m_s
+        step = b.table_step_m_s
+        pos = np.unique(np.round(np.concatenate([np.arange(0.0, vm + 1e-9, step), [vm]]), 10))
+        self.grid = np.concatenate([-pos[:0:-1], pos])
+        self.free = cfg.free  # [(field, key, Bounds)]
+        self.machine_names = [key for _, key, _ in self.free]
+        self.fields = [f for f, _, _ in self.free]
+        self.knot_names = [f"drag.cap_fraction_{_label(s)}_m_s" for s in b.knot_speeds_m_s]
+        self.names = self.machine_names + self.knot_names
+        self.xl = np.array([bd.low for _, _, bd in self.free] + [0.0] * self.drag.J)
+        self.xu = np.array([bd.high for _, _, bd in self.free] + [1.0] * self.drag.J)
+        self._to_si = free_to_si
+        self.budget = b.cap_fraction_mean_max
+
+    @property
+    def n_var(self):
+        return len(self.names)
+
+    @property
+    def n_machine(self):
+        return len(self.free)
+
+    def x_columns(self):
+        return [f"x{i}:{name}" for i, name in enumerate(self.names)]
+
+    def split(self, X):
+        """(machine values in config units (N, nf), cap fractions (N, J))."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        return X[:, : self.n_machine], X[:, self.n_machine:]
+
+    def machine_si(self, M):
+        """(N, nf) config units -> SI (the TurnModel's free variables)."""
+        M = np.atleast_2d(M)
+        return np.column_stack([self._to_si(f, M[:, i]) for i, f in enumerate(self.fields)]) if self.fields \
+            else np.zeros((M.shape[0], 0))
+
+    def bounds_si(self):
+        lo = self.machine_si(self.xl[None, : self.n_machine])[0]
+        hi = self.machine_si(self.xu[None, : self.n_machine])[0]
+        return list(zip(np.minimum(lo, hi), np.maximum(lo, hi)))
+
+    def curve(self, C, source="ideal drag"):
+        return self.drag.curve(C, self.grid, source=source)
+
+    def decode(self, X):
+        """(Design of N rows, DataFrame of what each design is, config units)."""
+        from ..simulate.design import NUMERIC_FIELDS
+
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        n = X.shape[0]
+        M, C = self.split(X)
+        t = self.template
+        values = {f: np.repeat(getattr(t, f), n).astype(float) for f in NUMERIC_FIELDS}
+        ratio = None
+        for i, f in enumerate(self.fields):
+            if f == "mass_ratio":
+                ratio = M[:, i]
+            else:
+                values[f] = self._to_si(f, M[:, i])
+        if ratio is not None:
+            values["vessel_mass"] = ratio * values["rotor_mass"]
+        from ..simulate.design import Design
+
+        design = Design(drag=self.curve(C), ramp_shape=np.repeat(t.ramp_shape, n), **values)
+        table = {"mass_ratio": design.mass_ratio, "vessel.mass_kg": design.vessel_mass}
+        for i, key in enumerate(self.machine_names):
+            if key not in ("mass_ratio", "vessel.mass"):
+                table[key] = M[:, i]
+        for j, name in enumerate(self.knot_names):
+            table[name] = C[:, j]
+        table["drag.cap_fraction_mean"] = C.mean(axis=1)
+        table["drag.min_backward_slope"] = self.drag.min_slope(C)
+        frame = pd.DataFrame(table)
+        for i, name in enumerate(self.x_columns()):
+            frame[name] = X[:, i]
+        return design, frame
+
+    def sample(self, n, rng):
+        return self.xl + rng.random((n, self.n_var)) * (self.xu - self.xl)
+
+
+def _problem_class():
+    from ..search.problem import FAIL_G, DesignProblem
+
+    class IdealDragProblem(DesignProblem):
+        """``DesignProblem`` plus the constraints of the curve family: a monotone backward
+        branch, hull speeds inside the curve's range and, if set, the stern budget."""
+
+        EXTRA = ("drag_monotone", "hull_speed_in_curve_range")
+
+        def __init__(self, space, cfg, chunk_size=128):
+            search = SimpleNamespace(objectives=cfg.objectives, constraints=cfg.constraints, needs_transient=False)
+            super().__init__(space, search, chunk_size=chunk_size)
+            self.extra = list(self.EXTRA) + (["cap_fraction_budget"] if space.budget is not None else [])
+            self.constraint_names = self.constraint_names + self.extra
+            self.n_ieq_constr = len(self.constraint_names)
+
+        def objectives_and_constraints(self, table, design):
+            n_base = self.n_ieq_constr - len(self.extra)
+            self.n_ieq_constr = n_base
+            try:
+                F, G, reason = super().objectives_and_constraints(table, design)
+            finally:
+                self.n_ieq_constr = n_base + len(self.extra)
+            from ..search.casadi_steady import MIN_SLOPE
+
+            extra = []
+            slope = table["drag.min_backward_slope"].to_numpy(dtype=float)
+            extra.append((MIN_SLOPE - slope) / MIN_SLOPE * 1e-3)
+            vm = self.space.drag.v_max
+            with np.errstate(invalid="ignore"):
+                reach = np.maximum(np.abs(table["hull_speed_min_m_s"].to_numpy(dtype=float)),
+                                   np.abs(table["hull_speed_max_m_s"].to_numpy(dtype=float)))
+            g_reach = np.where(np.isfinite(reach), reach / vm - 1.0, FAIL_G)
+            extra.append(g_reach)
+            if self.space.budget is not None:
+                extra.append(table["drag.cap_fraction_mean"].to_numpy(dtype=float) - self.space.budget)
+            G = np.column_stack([G] + extra)
+            failed = reason != ""
+            G[failed, n_base:n_base + 1] = np.maximum(G[failed, n_base:n_base + 1], 0.0)  # keep the graded slope
+            return F, G, reason
+
+    return IdealDragProblem
+
+
+# ---------------------------------------------------------------------------------------
+# preparation
+
+
+@dataclass
+class Prepared:
+    path: Path
+    config: object
+    space: IdealDragSpace
+    problem: object
+    digest: str
+
+
+def prepare(config_path) -> Prepared:
+    """Load and check an ideal-drag config; ``ConfigError`` (one line) if it is not one."""
+    from ..config import ConfigError, load_config
+    from ..search.run import config_digest
+
+    path = Path(config_path)
+    cfg = load_config(path)
+    if cfg.ideal_drag is None:
+        raise ConfigError(f"{path}: ideal_drag: missing required key (ideal-drag needs an ideal_drag: section)")
+    try:
+        space = IdealDragSpace(cfg.to_design(), cfg.ideal_drag)
+    except ValueError as exc:
+        raise ConfigError(f"{path}: ideal_drag.backward: {exc}") from None
+    problem = _problem_class()(space, cfg.ideal_drag)
+    return Prepared(path, cfg, space, problem, config_digest(cfg.to_dict()))
+
+
+# ---------------------------------------------------------------------------------------
+# refinement
+
+
+def _objective_values(table, objectives):
+    from ..search import front as fr
+
+    return fr.minimised(table, objectives)
+
+
+def _judge(row, objectives, target):
+    """(feasible, first objective in maximisation form, violation) of one evaluated row
+    against the machine constraints and the epsilon constraint at ``target``."""
+    (m1, s1), (m2, s2) = objectives
+    v1 = float(row[m1]) if s1 == "max" else -float(row[m1])
+    val2 = float(row[m2])
+    cv = float(row["constraint_violation"]) if np.isfinite(row["constraint_violation"]) else np.inf
+    if target is not None and np.isfinite(target):
+        gap = (target - val2) if s2 == "max" else (val2 - target)
+        cv += max(gap - TOL_TARGET * max(abs(target), 1.0), 0.0) / max(abs(target), 1e-12)
+    ok = bool(row.get("feasible", False)) and cv <= 0.0 and np.isfinite(v1)
+    return ok, v1, cv
+
+
+def better(result_row, start_row, objectives, target):
+    """True if the result beats the start: feasible where the start is not, or both
+    feasible and a higher first objective (at the same epsilon target)."""
+    ok_r, v_r, cv_r = _judge(result_row, objectives, target)
+    ok_s, v_s, cv_s = _judge(start_row, objectives, target)
+    if not ok_r:
+        return False
+    if not ok_s:
+        return True
+    return v_r > v_s
+
+
+@dataclass
+class Refinement:
+    """The epsilon-constraint sweep's outcome."""
+
+    rows: pd.DataFrame          # one per target
+    designs: pd.DataFrame       # the returned designs, evaluated (fast), one per target
+    X: np.ndarray               # their decision vectors
+    model: object = None
+    wall_time_s: float = 0.0
+
+
+_MODEL_INDEX = {"steady_speed_mean_m_s": 0, "steady_power_mean_kW": 1, "steady_eta_effective": 2}
+
+
+def model_bias(model, space, x, row, metric):
+    """The symbolic model's value of ``metric`` over the fast simulator's at design x (1 if
+    either is unavailable)."""
+    M, C = space.split(x)
+    m_si = space.machine_si(M)[0]
+    z, ok = model.orbit(C[0], m_si)
+    if not ok:
+        return 1.0
+    val = model.metrics(z, C[0], m_si)[_MODEL_INDEX[metric]]
+    if metric == "steady_power_mean_kW":
+        val /= 1e3
+    fast = float(row[metric])
+    return val / fast if (np.isfinite(val) and np.isfinite(fast) and fast != 0) else 1.0
+
+
+def choose_start(front, objectives, target):
+    """Index (into ``front``) of the best first objective among designs meeting the target,
+    else the design nearest the target in the second objective."""
+    (m1, s1), (m2, s2) = objectives
+    v2 = front[m2].to_numpy(dtype=float)
+    meets = v2 >= target if s2 == "max" else v2 <= target
+    v1 = front[m1].to_numpy(dtype=float) * (1.0 if s1 == "max" else -1.0)
+    if meets.any():
+        idx = np.flatnonzero(meets)
+        return int(idx[np.argmax(v1[idx])])
+    return int(np.argmax(v2) if s2 == "max" else np.argmin(v2))
+
+
+def refine_front(prep: Prepared, front: pd.DataFrame, targets=None, progress=None,
+                 solve=None) -> Refinement:
+    """The epsilon-constraint sweep over the NSGA-II front (module docstring, step 2).
+
+    ``targets``: values of the second objective (default from the config); ``solve``
+    replaces ``TurnModel.refine`` (tests: a solver that returns a worse point).
+    """
+    from ..search.casadi_steady import TurnModel
+
+    started = time.perf_counter()
+    cfg = prep.config.ideal_drag
+    space, problem = prep.space, prep.problem
+    objectives = problem.objectives
+    (m1, s1), (m2, s2) = objectives
+    rc = cfg.refine
+    if targets is None:
+        if rc.target_values is not None:
+            targets = list(rc.target_values)
+        else:
+            v2 = front[m2].to_numpy(dtype=float)
+            targets = list(np.linspace(v2.min(), v2.max(), rc.targets))
+    free = space.fields
+    model = TurnModel(space.template, space.drag, free=free, bounds=space.bounds_si(), n=rc.nodes,
+                      constraints=cfg.constraints.active(), margin=rc.margin)
+    extra_budget = space.budget
+    if extra_budget is not None:
+        model.add_linear_constraint(np.full(space.drag.J, 1.0 / space.drag.J), -np.inf, extra_budget)
+    xcols = space.x_columns()
+    rows, chosen = [], []
+    # the sweep, and one solve for the second objective's own optimum (the front's end)
+    jobs = [(float(t), m1, s1) for t in targets] + [(None, m2, s2)]
+    for i, (target, metric, sense) in enumerate(jobs):
+        if target is None:
+            k = int(np.argmax(front[m2].to_numpy(dtype=float)) if s2 == "max"
+                    else np.argmin(front[m2].to_numpy(dtype=float)))
+        else:
+            k = choose_start(front, objectives, target)
+        start = front.iloc[k]
+        x0 = start[xcols].to_numpy(dtype=float)
+        eps = target if target is not None else -np.inf
+        runner = solve or model.refine
+        # a second start for a target: the front's fastest design below it (it does not meet
+        # the target, but IPOPT may move it there and find another local optimum)
+        starts = [k]
+        if target is not None:
+            below = np.flatnonzero(front[m2].to_numpy(dtype=float) < target)
+            if below.size:
+                k2 = int(below[np.argmax(front[m2].to_numpy(dtype=float)[below])])
+                if k2 != k:
+                    starts.append(k2)
+        candidates = []
+        for kk in starts:
+            xs = front.iloc[kk][xcols].to_numpy(dtype=float)
+            Ms, Cs = space.split(xs)
+            goal = -np.inf
+            if target is not None:
+                # the model's figure for "second objective = target": the fast simulator's
+                # target scaled by the model-to-fast ratio at this start, plus a small margin
+                bias = model_bias(model, space, xs, front.iloc[kk], m2)
+                goal = target * bias * (1.0 + rc.margin if target >= 0 else 1.0 - rc.margin)
+            res = runner(Cs[0], space.machine_si(Ms)[0], target=goal, objective=metric, max_iter=rc.max_iter,
+                         tol=rc.tol, speed0=None)
+            from ..search.casadi_steady import si_to_config
+
+            M1 = np.array([si_to_config(f, v) for f, v in zip(free, res.machine)])
+            x1 = np.clip(np.concatenate([M1, res.c]), space.xl, space.xu)
+            candidates.append((kk, res, x1))
+        table, _, _ = problem.evaluate_table(np.vstack([x0] + [x1 for _, _, x1 in candidates]))
+        objs = [(m2, s2), (m1, s1)] if target is None else objectives
+        best = 1
+        for j in range(2, len(candidates) + 1):
+            if better(table.iloc[j], table.iloc[best], objs, target):
+                best = j
+        k_used, res, x1 = candidates[best - 1]
+        table = table.iloc[[0, best]].reset_index(drop=True)
+        keep = better(table.iloc[1], table.iloc[0], objs, target)
+        ret = table.iloc[1] if keep else table.iloc[0]
+        chosen.append((x1 if keep else x0, ret))
+        row = {"job": i + 1, "kind": "epsilon" if target is not None else f"max {m2}",
+               "target": target if target is not None else np.nan, "start_index": k,
+               "ipopt_start_index": k_used, "ipopt_starts": len(candidates),
+               "start_" + m1: float(table.iloc[0][m1]), "start_" + m2: float(table.iloc[0][m2]),
+               "start_feasible": bool(table.iloc[0]["feasible"]),
+               "model_" + m1: res.eta if m1 == "steady_eta_effective" else np.nan,
+               "model_steady_speed_mean_m_s": res.speed, "model_steady_eta_effective": res.eta,
+               "model_steady_power_mean_kW": res.power_kW,
+               "model_start_steady_speed_mean_m_s": res.start_speed,
+               "model_start_steady_eta_effective": res.start_eta,
+               "result_" + m1: float(table.iloc[1][m1]), "result_" + m2: float(table.iloc[1][m2]),
+               "result_steady_power_mean_kW": float(table.iloc[1]["steady_power_mean_kW"]),
+               "result_feasible": bool(table.iloc[1]["feasible"]),
+               "result_status": str(table.iloc[1]["status"]),
+               "accepted": bool(keep), "returned_" + m1: float(ret[m1]), "returned_" + m2: float(ret[m2]),
+               "gain_" + m1: float(ret[m1]) - float(table.iloc[0][m1]),
+               "ipopt_status": res.status, "ipopt_success": res.success, "ipopt_iterations": res.iterations,
+               "ipopt_wall_time_s": res.wall_time_s}
+        for name in ("steady_speed_mean_m_s", "steady_eta_effective", "steady_power_mean_kW"):
+            fast = float(table.iloc[1][name])
+            mod = {"steady_speed_mean_m_s": res.speed, "steady_eta_effective": res.eta,
+                   "steady_power_mean_kW": res.power_kW}[name]
+            row[f"model_vs_fast_rel:{name}"] = (mod - fast) / abs(fast) if fast else np.nan
+        for j, name in enumerate(space.names):
+            row[f"result:{name}"] = x1[j]
+        rows.append(row)
+        if progress is not None:
+            progress(1)
+    X = np.vstack([x for x, _ in chosen])
+    designs = pd.DataFrame([r for _, r in chosen]).reset_index(drop=True)
+    designs.insert(0, "job", np.arange(1, len(designs) + 1))
+    return Refinement(pd.DataFrame(rows), designs, X, model, time.perf_counter() - started)
+
+
+# ---------------------------------------------------------------------------------------
+# exports
+
+
+def export_targets(run_dir, space, designs, X, config_dict, objectives):
+    """Write targets/target_NN.csv (drag table) and target_NN.yaml (its design) per design."""
+    import yaml
+
+    from ..search.casadi_steady import si_to_config
+
+    out = Path(run_dir) / RUN_FILES["targets"]
+    out.mkdir(parents=True, exist_ok=True)
+    M, C = space.split(X)
+    curves = space.curve(C)
+    base = {k: v for k, v in config_dict.items()
+            if k not in ("ideal_drag", "match_stern", "search", "algorithm", "calibration")}
+    files = []
+    (m1, _), (m2, _) = objectives
+    for i in range(len(designs)):
+        name = f"target_{i + 1:02d}"
+        row = designs.iloc[i]
+        cfg = yaml.safe_load(yaml.safe_dump(base))
+        for j, (f, key, _) in enumerate(space.free):
+            section, sub = (key.split(".") if "." in key else ("vessel", "mass"))
+            value = float(M[i, j])
+            if key == "mass_ratio":
+                value = value * float(cfg["rotor"]["mass"])
+            cfg.setdefault(section, {})[sub] = int(round(value)) if sub == "n_split" else value
+        cfg["drag"] = {"table": f"{name}.csv"}
+        header = (f"vibroopt ideal-drag target curve {name} ({space.drag.describe()})\n"
+                  f"parameters c = {', '.join(f'{c:.6g}' for c in C[i])}\n"
+                  f"{m1} = {float(row[m1]):.6g}, {m2} = {float(row[m2]):.6g} (fast steady-state simulator)\n"
+                  f"machine: " + ", ".join(f"{key} = {M[i, j]:.6g}" for j, key in enumerate(space.machine_names))
+                  + ("" if space.machine_names else "the config's, fixed") + "\n"
+                  "a design target, not measured data: tabulated from the C2 curve every "
+                  f"{space.cfg.backward.table_step_m_s:g} m/s over the hull's whole speed range")
+        curves.row(i).to_csv(out / f"{name}.csv", header=header)
+        text = (f"# vibroopt ideal-drag target {name}: the machine of this ideal-drag design and its\n"
+                f"# target curve; simulate it with `vibroopt simulate`, match sterns to it with match-stern.\n"
+                + yaml.safe_dump(cfg, sort_keys=False))
+        from ..results import atomic_path
+
+        with atomic_path(out / f"{name}.yaml") as tmp:
+            tmp.write_text(text, encoding="utf-8")
+        files.append(name)
+    return files
+
+
+def curves_table(space, pareto, designs, X_front, X_eps):
+    """Velocity grid, the forward table, lower bound and cap, and every front curve."""
+    v = space.grid
+    s = np.abs(v)
+    table = {"velocity_m_s": v}
+    tmpl = space.template.drag
+    inside = (v >= tmpl.velocity[0]) & (v <= tmpl.velocity[-1])
+    table["table_N"] = np.where(inside, tmpl(v), np.nan)
+    table["forward_fit_N"] = np.where(v >= 0, space.drag.forward(v), -space.drag.forward(s))
+    table["lower_N"] = np.where(v < 0, -space.drag.lower(s), np.nan)
+    table["cap_N"] = np.where(v < 0, -space.drag.cap(s), np.nan)
+    Cf = space.split(X_front)[1]
+    Ce = space.split(X_eps)[1]
+    ff = space.drag.tabulate(Cf, v)
+    fe = space.drag.tabulate(Ce, v)
+    for i in range(ff.shape[0]):
+        table[f"nsga2:{i + 1}"] = ff[i]
+    for i in range(fe.shape[0]):
+        table[f"eps:{i + 1}"] = fe[i]
+    return pd.DataFrame(table)
+
+
+# ---------------------------------------------------------------------------------------
+# the workflow
+
+
+@dataclass
+class IdealDragResult:
+    out: Path
+    front: pd.DataFrame
+    refinement: Refinement
+    verified: pd.DataFrame
+    summary: dict
+    text: str = ""
+    extra: dict = field(default_factory=dict)
+
+
+def default_out(config_path) -> Path:
+    return Path("results") / Path(config_path).stem
+
+
+def ideal_drag(config_path, out=None, *, progress: bool = True, executor=None) -> IdealDragResult:
+    """Run phase 1 on a config with an ``ideal_drag:`` section; write its run folder."""
+    from tqdm import tqdm
+
+    from .. import plots
+    from ..physics.metrics import METRIC_NAMES
+    from ..results import check_replaceable, run_folder, run_metadata, write_json, write_table
+    from ..search import decision
+    from ..search import front as fr
+    from ..search.run import run_search
+    from ..search.verify import run_reference
+
+    started = time.perf_counter()
+    prep = prepare(config_path)
+    cfg = prep.config.ideal_drag
+    out = Path(out) if out is not None else default_out(config_path)
+    check_replaceable(out)
+    space, problem = prep.space, prep.problem
+    objectives = problem.objectives
+    (m1, s1), (m2, s2) = objectives
+    if s2 != "max":
+        from ..config import ConfigError
+
+        raise ConfigError(f"{prep.path}: ideal_drag.objectives[1].sense: the epsilon-constraint sweep needs "
+                          "a maximised second objective")
+
+    algo = cfg.nsga2
+    with tqdm(total=algo.max_generations, desc="ideal-drag NSGA-II", unit="gen", file=sys.stderr, leave=False,
+              disable=(not progress) or None) as bar:
+        state = run_search(problem, algo, digest=prep.digest, on_generation=lambda row: bar.update(1))
+    nsga_time = state.elapsed_s
+    history = state.history_table()
+    front = fr.pareto_front(history, objectives, space.x_columns())
+    if front.empty:
+        raise RuntimeError("NSGA-II found no feasible design: widen the machine bounds or the constraints")
+    front = front.reset_index(drop=True)
+    picks = decision.pick(front, objectives, None, True)
+
+    n_jobs = (len(cfg.refine.target_values) if cfg.refine.target_values else cfg.refine.targets) + 1
+    with tqdm(total=n_jobs, desc="ideal-drag IPOPT", unit="solve", file=sys.stderr, leave=False,
+              disable=(not progress) or None) as bar:
+        ref = refine_front(prep, front, progress=bar.update)
+
+    # the epsilon-constraint front: the non-dominated returned designs
+    Fe = fr.minimised(ref.designs, objectives)
+    feas = ref.designs["feasible"].to_numpy(dtype=bool)
+    nd = np.zeros(len(Fe), dtype=bool)
+    if feas.any():
+        idx = np.flatnonzero(feas)
+        nd[idx[fr.nondominated_mask(Fe[idx])]] = True
+    # one row per distinct design
+    eps = ref.designs[nd].copy()
+    X_eps = ref.X[nd]
+    dup = pd.DataFrame(np.round(fr.minimised(eps, objectives), 12)).duplicated().to_numpy()
+    eps, X_eps = eps[~dup], X_eps[~dup]
+    order = np.argsort(eps[m2].to_numpy(dtype=float))
+    eps, X_eps = eps.iloc[order].reset_index(drop=True), X_eps[order]
+    eps.insert(0, "target_id", [f"target_{i + 1:02d}" for i in range(len(eps))])
+
+    # hypervolumes on the same normalisation
+    Fn = fr.minimised(front, objectives)
+    Fe_nd = fr.minimised(eps, objectives)
+    union = np.vstack([Fn, Fe_nd])
+    ideal, nadir = fr.bounds(union[fr.nondominated_mask(union)])
+    hv_nsga = fr.hypervolume(Fn, ideal, nadir)
+    hv_eps = fr.hypervolume(Fe_nd, ideal, nadir)
+    hv_union = fr.hypervolume(union, ideal, nadir)
+
+    # reference re-check
+    verified = pd.DataFrame()
+    mode = cfg.verify
+    if mode != "none" and len(eps):
+        Fk = fr.minimised(eps, objectives)
+        sel = [decision.knee_index(Fk)]
+        if mode in ("knee_and_extremes", "all"):
+            sel += [int(np.argmin(Fk[:, 0])), int(np.argmin(Fk[:, 1]))]
+        if mode == "all":
+            sel = list(range(len(eps)))
+        sel = list(dict.fromkeys(sel))
+        design, _ = space.decode(X_eps[sel])
+        refs = run_reference([design.row(i) for i in range(design.n)], executor)
+        vrows = []
+        model = ref.model
+        for k, i in enumerate(sel):
+            M, C = space.split(X_eps[i])
+            z, ok = model.orbit(C[0], space.machine_si(M)[0])
+            ms, mp, me = model.metrics(z, C[0], space.machine_si(M)[0]) if ok else (np.nan,) * 3
+            mod = {"steady_speed_mean_m_s": ms, "steady_power_mean_kW": mp / 1e3, "steady_eta_effective": me}
+            roles = []
+            if i == sel[0]:
+                roles.append("knee")
+            if i == int(np.argmin(Fk[:, 0])):
+                roles.append(f"best {m1}")
+            if i == int(np.argmin(Fk[:, 1])):
+                roles.append(f"best {m2}")
+            for name in ("steady_speed_mean_m_s", "steady_eta_effective", "steady_power_mean_kW",
+                         "hull_speed_min_m_s", "hull_speed_max_m_s", "distance_m", "eta_paper"):
+                r = float(refs[k].get(name, np.nan))
+                f = float(eps.iloc[i][name]) if name in eps and np.isfinite(eps.iloc[i][name]) else np.nan
+                mval = mod.get(name, np.nan)
+                vrows.append({"target_id": eps.iloc[i]["target_id"], "role": "; ".join(roles) or "-",
+                              "metric": name, "reference": r, "fast": f, "casadi": mval,
+                              "fast_rel_error": (f - r) / abs(r) if np.isfinite(f) and r else np.nan,
+                              "casadi_rel_error": (mval - r) / abs(r) if np.isfinite(mval) and r else np.nan,
+                              "reference_status": refs[k]["status"],
+                              "reference_wall_time_s": refs[k]["wall_time_s"]})
+        verified = pd.DataFrame(vrows)
+
+    acc = ref.rows["accepted"].to_numpy(dtype=bool)
+    gains = ref.rows.loc[acc, "gain_" + m1].to_numpy(dtype=float)
+    summary = {
+        "config": str(prep.path), "objectives": [{"metric": m, "sense": s} for m, s in objectives],
+        "free_machine": space.machine_names, "knot_speeds_m_s": list(cfg.backward.knot_speeds_m_s),
+        "curve_family": space.drag.describe(),
+        "forward_fit_error": space.drag.forward_fit_error,
+        "constraints": dict(problem.constraints), "extra_constraints": problem.extra,
+        "cap_fraction_mean_max": space.budget,
+        "nsga2": {"population": algo.population, "generations": state.generation, "n_eval": len(history),
+                  "feasible_share": float(history["feasible"].mean()), "front_size": len(front),
+                  "wall_time_s": nsga_time},
+        "refine": {"jobs": len(ref.rows), "accepted": int(acc.sum()),
+                   "ipopt_success": int(ref.rows["ipopt_success"].sum()),
+                   "mean_gain": float(gains.mean()) if gains.size else 0.0,
+                   "max_gain": float(gains.max()) if gains.size else 0.0,
+                   "max_abs_model_vs_fast_rel": {c.split(":", 1)[1]: float(np.nanmax(np.abs(ref.rows[c])))
+                                                 for c in ref.rows.columns if c.startswith("model_vs_fast_rel:")},
+                   "nodes": cfg.refine.nodes, "wall_time_s": ref.wall_time_s},
+        "eps_front_size": len(eps),
+        "hypervolume": {"nsga2": hv_nsga, "epsilon_constraint": hv_eps, "union": hv_union,
+                        "ideal": fr.to_metric(ideal, objectives)[0].tolist(),
+                        "nadir": fr.to_metric(nadir, objectives)[0].tolist(),
+                        "reference_point": fr.to_metric(fr.reference_point(ideal, nadir), objectives)[0].tolist()},
+        "verified": len(verified) > 0,
+    }
+    if len(verified):
+        summary["reference"] = {
+            "max_abs_casadi_rel_error": float(np.nanmax(np.abs(verified["casadi_rel_error"]))),
+            "max_abs_fast_rel_error": float(np.nanmax(np.abs(verified["fast_rel_error"]))),
+            "wall_time_s": float(verified.drop_duplicates("target_id")["reference_wall_time_s"].sum())}
+    meta = run_metadata(prep.config.to_dict(), algo.seed)
+    with run_folder(out) as run_dir:
+        write_table(run_dir / RUN_FILES["history"], history)
+        write_table(run_dir / RUN_FILES["pareto"], front.assign(pick=_pick_roles(front, picks)))
+        write_table(run_dir / RUN_FILES["refined"], ref.rows)
+        write_table(run_dir / RUN_FILES["eps_front"], eps)
+        write_table(run_dir / RUN_FILES["curves"], curves_table(space, front, eps,
+                                                                front[space.x_columns()].to_numpy(float), X_eps))
+        if len(verified):
+            write_table(run_dir / RUN_FILES["verified"], verified)
+        summary["targets"] = export_targets(run_dir, space, eps, X_eps, prep.config.to_dict(), objectives)
+        summary["wall_time_s"] = time.perf_counter() - started
+        write_json(run_dir / "run.json", dict(meta, summary=summary))
+        plots.plot_ideal_drag(run_dir, name=out.name)
+        summary["wall_time_s"] = time.perf_counter() - started
+        write_json(run_dir / "run.json", dict(meta, summary=summary))
+    result = IdealDragResult(out, front, ref, verified, summary)
+    result.text = summary_text(result, eps)
+    return result
+
+
+def _pick_roles(front, picks):
+    roles = [""] * len(front)
+    for _, p in picks.iterrows():
+        match = np.flatnonzero((front["eval_index"] == p["eval_index"]).to_numpy())
+        for i in match:
+            roles[i] = p["role"]
+    return roles
+
+
+def _fmt(v):
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    a = abs(v)
+    return f"{v:.4g}" if (a == 0 or 1e-3 <= a < 1e6) else f"{v:.3e}"
+
+
+def summary_text(result: IdealDragResult, eps: pd.DataFrame) -> str:
+    s = result.summary
+    (m1, _), (m2, _) = [(o["metric"], o["sense"]) for o in s["objectives"]]
+    n = s["nsga2"]
+    r = s["refine"]
+    hv = s["hypervolume"]
+    lines = [
+        f"{Path(s['config']).name}: ideal drag curve, objectives {m1} and {m2} (steady state, fast path)",
+        f"curve family: {s['curve_family']}",
+        f"free machine: {', '.join(s['free_machine']) or 'none (fixed)'}; "
+        f"stern budget (mean cap fraction): {_fmt(s['cap_fraction_mean_max']) if s['cap_fraction_mean_max'] is not None else 'none'}",
+        f"NSGA-II: {n['n_eval']} designs ({n['generations']} generations of {n['population']}), "
+        f"{100 * n['feasible_share']:.0f} % feasible, front of {n['front_size']}, {n['wall_time_s']:.1f} s",
+        f"IPOPT epsilon-constraint sweep: {r['jobs']} solves ({r['ipopt_success']} converged), "
+        f"{r['accepted']} better than their start and kept, the others returned their start; "
+        f"mean gain in {m1} {_fmt(r['mean_gain'])}, largest {_fmt(r['max_gain'])}; {r['wall_time_s']:.1f} s",
+        "casadi model against the fast simulator on the refined designs (largest relative difference): "
+        + ", ".join(f"{k} {v:.1e}" for k, v in r["max_abs_model_vs_fast_rel"].items()),
+        f"hypervolume (same normalisation): NSGA-II {hv['nsga2']:.4f}, epsilon-constraint {hv['epsilon_constraint']:.4f}, "
+        f"union {hv['union']:.4f}",
+        "",
+        f"{'target':<10} {m1:>22} {m2:>22} {'P_mav [kW]':>11}  machine",
+    ]
+    for _, row in eps.iterrows():
+        mach = ", ".join(f"{k} = {_fmt(float(row[k]))}" for k in s["free_machine"] if k in row)
+        lines.append(f"{row['target_id']:<10} {_fmt(float(row[m1])):>22} {_fmt(float(row[m2])):>22} "
+                     f"{_fmt(float(row['steady_power_mean_kW'])):>11}  {mach or '-'}")
+    v = result.verified
+    if len(v):
+        lines.append("")
+        lines.append("reference integrator re-check (relative errors of casadi and of the fast simulator):")
+        for tid, grp in v.groupby("target_id", sort=False):
+            parts = []
+            for _, g in grp.iterrows():
+                if g["metric"] in ("steady_speed_mean_m_s", "steady_eta_effective", "steady_power_mean_kW"):
+                    parts.append(f"{g['metric']} {_fmt(g['reference'])} (casadi {g['casadi_rel_error']:+.1e}, "
+                                 f"fast {g['fast_rel_error']:+.1e})")
+            lines.append(f"  {tid} [{grp['role'].iloc[0]}]: " + "; ".join(parts))
+    lines.append("")
+    lines.append(f"wall time {s['wall_time_s']:.1f} s; target curves in {result.out}/targets/")
+    return "\n".join(lines)
+
+
+__all__ = ["IdealDragSpace", "prepare", "refine_front", "better", "choose_start", "ideal_drag",
+           "export_targets", "curves_table", "IdealDragResult", "Refinement", "RUN_FILES", "summary_text"]
