@@ -8,6 +8,7 @@ A new subcommand is one more ``@app.command()`` function; errors need no handlin
 from __future__ import annotations
 
 import sys
+import time
 import traceback
 from pathlib import Path
 from typing import Annotated, Optional
@@ -15,6 +16,7 @@ from typing import Annotated, Optional
 import typer
 
 from . import __version__
+from .physics.metrics import METRIC_NAMES
 
 EXIT_ERROR = 1
 EXIT_USAGE = 2  # click's code for a bad command line; an invalid config is the same kind
@@ -72,17 +74,38 @@ def simulate(
                                            dir_okay=False, show_default=False)],
     out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Run folder (default: results/<config stem>/).",
                                                 file_okay=False, show_default=False)] = None,
+    method: Annotated[str, typer.Option("--method", help="reference (time-domain integrator: metrics, "
+                                        "time series and plots) or fast (vectorised steady-state "
+                                        "simulator: metrics.json only).")] = "reference",
 ):
-    """Simulate one design with the reference simulator; write metrics, tables and plots."""
+    """Simulate one design; write metrics, tables and plots."""
     from .config import load_config
     from .plots import plot_run
-    from .results import check_replaceable, run_folder, run_metadata, write_reference_run
+    from .results import check_replaceable, run_folder, run_metadata, write_fast_run, write_reference_run
     from .simulate.reference import simulate_reference
 
+    if method not in ("reference", "fast"):
+        raise typer.BadParameter(f"must be 'reference' or 'fast', got {method!r}", param_hint="--method")
     cfg = load_config(config)
     design = cfg.to_design()
     out = Path("results") / config.stem if out is None else out
     check_replaceable(out)  # before the run, not after it
+    if method == "fast":
+        from .simulate.steady import evaluate
+
+        start = time.perf_counter()
+        row = evaluate(design).iloc[0]
+        wall = time.perf_counter() - start
+        if row["status"] != "ok":
+            raise RuntimeError(f"simulation of {config} failed: {row['status']}")
+        metrics = {name: float(row[name]) for name in METRIC_NAMES}
+        with run_folder(out) as run_dir:
+            write_fast_run(run_dir, metrics, {"method": "fast", "status": "ok", "wall_time_s": wall},
+                           design.drag, run_metadata(cfg.to_dict()))
+        typer.echo(_metrics_table(metrics))
+        typer.echo(f"evaluated with the fast simulator in {wall:.3f} s; results in {out}/ "
+                   "(metrics only: the time series and plots come from --method reference)", err=True)
+        return
     bar, progress = _progress_bar(f"simulate {config.name}")
     with bar:
         result = simulate_reference(design, progress=progress)
@@ -95,6 +118,31 @@ def simulate(
     info = result.info
     typer.echo(f"simulated {design.duration[0]:g} s in {info['wall_time_s']:.1f} s "
                f"({info['n_rhs_calls']} right-hand-side calls); results in {out}/", err=True)
+
+
+@app.command("evaluate")
+def evaluate_designs(
+    designs: Annotated[Path, typer.Argument(help="CSV of designs: one per row, columns are dotted config keys "
+                                            "(gear.eccentricity, vessel.mass, ...) overriding the base config.",
+                                            dir_okay=False, show_default=False)],
+    config: Annotated[Path, typer.Option("--config", "-c", help="Base design config (YAML).", dir_okay=False,
+                                         show_default=False)],
+    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Metrics table [default: <designs>-metrics.csv].",
+                                                dir_okay=False, show_default=False)] = None,
+    steady_only: Annotated[bool, typer.Option("--steady-only", help="Only the steady_ metrics and loads "
+                                              "(no window metrics, no distance): several times faster.")] = False,
+):
+    """Evaluate a table of designs with the vectorised simulator; write inputs, metrics and status."""
+    from tqdm import tqdm
+
+    from .workflows.evaluate import read_designs, run_evaluate
+
+    n = len(read_designs(designs))  # checked before the bar starts; errors are one line
+    with tqdm(total=n, desc="designs", unit="design", file=sys.stderr, disable=None, leave=False) as bar:
+        table, path, wall = run_evaluate(designs, config, out, transient=not steady_only, progress=bar.update)
+    counts = table["status"].value_counts()
+    typer.echo(f"{len(table)} designs in {wall:.2f} s ({len(table) / wall:,.0f} designs/s); "
+               + ", ".join(f"{k}: {v}" for k, v in counts.items()) + f"; written {path}")
 
 
 @app.command()

@@ -21,6 +21,8 @@ import re
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, get_args
 
+import numpy as np
+import pandas as pd
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
 from pydantic_core import PydanticCustomError
@@ -248,6 +250,47 @@ class CalibrationConfig(Section):
                 raise PydanticCustomError("bounds", "{problem}", {
                     "problem": f"bounds must be [low, high] with low < high, got [{low:g}, {high:g}]", "key": name})
         return value
+
+
+_SECTION_MODELS = {"vessel": VesselConfig, "rotor": RotorConfig, "gear": GearConfig, "drive": DriveConfig,
+                   "window": WindowConfig, "drag": DragConfig, "bearing": BearingConfig}
+_BOUND_CHECKS = {"gt": (lambda a, b: a > b, ">"), "ge": (lambda a, b: a >= b, ">="),
+                 "lt": (lambda a, b: a < b, "<"), "le": (lambda a, b: a <= b, "<=")}
+
+
+def check_design_column(name: str, values, source: str = "designs") -> np.ndarray:
+    """Check one column of per-design values (dotted config key, config units) against the
+    schema's own bounds, vectorised; returns the values as an array.
+
+    The bounds are read from the field definitions above, so a table of designs obeys the
+    same ranges as a config file. Errors name the row (from 1) and the column.
+    """
+    if name not in FREE_PARAMETERS and name != "drive.ramp_shape":
+        raise ConfigError(f"{source}: column {name!r}: not a design key (e.g. gear.eccentricity, vessel.mass)")
+    section, key = name.split(".")
+    field = _SECTION_MODELS[section].model_fields[key]
+    raw = np.asarray(values, dtype=object)
+    if key == "ramp_shape":
+        bad = np.flatnonzero(~np.isin(raw.astype(str), RAMP_SHAPES))
+        if bad.size:
+            raise ConfigError(f"{source}: row {bad[0] + 1}, column {name!r}: must be one of {RAMP_SHAPES}, got {raw[bad[0]]!r}")
+        return raw.astype(str)
+    num = pd.to_numeric(pd.Series(raw), errors="coerce").to_numpy(dtype=float)
+    bad = np.flatnonzero(~np.isfinite(num))
+    if bad.size:
+        raise ConfigError(f"{source}: row {bad[0] + 1}, column {name!r}: must be a finite number, got {raw[bad[0]]!r}")
+    if field.annotation is int:
+        bad = np.flatnonzero(num != np.round(num))
+        if bad.size:
+            raise ConfigError(f"{source}: row {bad[0] + 1}, column {name!r}: must be an integer, got {raw[bad[0]]!r}")
+    for meta in field.metadata:
+        for attr, (ok, op) in _BOUND_CHECKS.items():
+            bound = getattr(meta, attr, None)
+            if bound is not None:
+                bad = np.flatnonzero(~ok(num, bound))
+                if bad.size:
+                    raise ConfigError(f"{source}: row {bad[0] + 1}, column {name!r}: must be {op} {bound:g}, got {num[bad[0]]:g}")
+    return num
 
 
 class Config(DesignConfig):

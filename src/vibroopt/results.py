@@ -187,6 +187,13 @@ def run_folder(out: Path | str) -> Iterator[Path]:
             shutil.rmtree(partial, ignore_errors=True)
 
 
+def write_fast_run(run_dir: Path | str, metrics: dict, info: dict, drag, metadata: dict) -> None:
+    """Write a fast-simulator result: the same metrics.json as the reference path, and drag.csv."""
+    run_dir = Path(run_dir)
+    write_json(run_dir / METRICS_FILE, {"metrics": metrics, "info": info, "metadata": metadata})
+    drag.to_csv(run_dir / DRAG_FILE, header=f"drag curve of this run; source: {drag.source}")
+
+
 def write_reference_run(run_dir: Path | str, result, drag, metadata: dict) -> None:
     """Write a ``ReferenceResult`` into ``run_dir``: metrics.json, the tables, drag.csv.
 
@@ -204,5 +211,5 @@ def write_reference_run(run_dir: Path | str, result, drag, metadata: dict) -> No
 __all__ = [
     "METRICS_FILE", "RUN_FILE", "RUN_MARKERS", "SERIES_FILE", "WINDOW_FILE", "STEADY_FILE", "DRAG_FILE", "PLOTS_DIR",
     "atomic_path", "write_json", "read_json", "write_table", "read_table", "run_metadata",
-    "check_replaceable", "run_folder", "write_reference_run",
+    "check_replaceable", "run_folder", "write_reference_run", "write_fast_run",
 ]

@@ -1,0 +1,98 @@
+"""``vibroopt evaluate``: a table of designs through the vectorised simulator.
+
+Each row of the designs table is one design: its columns are dotted config keys in config
+units (``gear.eccentricity``, ``vessel.mass``, ``drive.speed_rpm``, ``drag.backward_scale``
+...), each overriding the base config. Every column is checked against the schema's own
+ranges before anything runs; a design the physics cannot evaluate comes back with NaN
+metrics and a reason in ``status``, and the batch goes on.
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..config import ConfigError, check_design_column, load_config
+from ..physics.drag import scale_branches
+from ..physics.metrics import METRIC_NAMES
+from ..results import atomic_path, run_metadata, write_json
+from ..simulate.design import CONFIG_NAMES
+from ..simulate.steady import evaluate
+
+_FIELD_OF = {dotted: (name, factor) for name, (dotted, factor) in CONFIG_NAMES.items()}
+
+
+def read_designs(path) -> pd.DataFrame:
+    """Read a designs CSV (# comment lines allowed); checks every column and value."""
+    path = Path(path)
+    try:
+        table = pd.read_csv(path, comment="#", dtype=str, keep_default_na=False)
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such file") from None
+    except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        raise ConfigError(f"{path}: cannot be read as CSV ({' '.join(str(exc).split())})") from None
+    if table.empty:
+        raise ConfigError(f"{path}: no designs (a header and at least one row are needed)")
+    checked = {}
+    for col in table.columns:
+        checked[col] = check_design_column(col, table[col].str.strip().to_numpy(), source=str(path))
+    return pd.DataFrame(checked)
+
+
+def designs_from_table(cfg, table: pd.DataFrame, source="designs"):
+    """The base config's design broadcast to every row, the table's columns overriding it."""
+    base = cfg.to_design()
+    n = len(table)
+    changes = {"vessel_mass": np.repeat(base.vessel_mass, n)}  # N rows, whichever columns are given
+    for col in table.columns:
+        if col in _FIELD_OF:
+            field, factor = _FIELD_OF[col]
+            changes[field] = table[col].to_numpy(dtype=float) * factor
+        elif col == "drive.ramp_shape":
+            changes["ramp_shape"] = table[col].to_numpy(dtype=object)
+    forward = table["drag.forward_scale"].to_numpy(float) if "drag.forward_scale" in table else 1.0
+    backward = table["drag.backward_scale"].to_numpy(float) if "drag.backward_scale" in table else 1.0
+    if np.any(forward != 1.0) or np.any(backward != 1.0):
+        # factors multiply the config's curve (its own drag factors included)
+        curve = scale_branches(base.drag, np.broadcast_to(forward, n), np.broadcast_to(backward, n))
+        changes["drag"] = curve
+    design = base.replace(**changes)
+    if cfg.window is None or cfg.window.start_s is None:
+        design = design.replace(window_start=np.full(n, np.nan), window_end=np.full(n, np.nan))
+    start, end = design.window_start, design.window_end
+    hold_end = design.ramp_up + design.steady
+    bad = np.flatnonzero((start < design.ramp_up) | (end > hold_end * (1 + 1e-12)) | (end <= start))
+    if bad.size:
+        i = bad[0]
+        raise ConfigError(f"{source}: row {i + 1}: the window {start[i]:g}..{end[i]:g} s is not inside the hold "
+                          f"{design.ramp_up[i]:g}..{hold_end[i]:g} s")
+    return design
+
+
+def run_evaluate(designs_csv, config_path, out=None, transient=True, chunk_size=4096, progress=None):
+    """Evaluate every design of the table; write input columns, metrics and status.
+
+    Returns (table, out path, wall time). ``out`` defaults to ``<designs stem>-metrics.csv``
+    beside the designs; metadata (config, versions) go to ``<out>.meta.json``.
+    """
+    designs_csv = Path(designs_csv)
+    cfg = load_config(config_path)
+    table = read_designs(designs_csv)
+    design = designs_from_table(cfg, table, source=str(designs_csv))
+    out = designs_csv.with_name(f"{designs_csv.stem}-metrics.csv") if out is None else Path(out)
+    if out.suffix.lower() != ".csv":
+        raise ConfigError(f"--out {out}: the metrics table is written as .csv")
+    start = time.perf_counter()
+    metrics = evaluate(design, transient=transient, chunk_size=chunk_size, progress=progress)
+    wall = time.perf_counter() - start
+    result = pd.concat([table.reset_index(drop=True), metrics[list(METRIC_NAMES) + ["status"]]], axis=1)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(out) as tmp:
+        result.to_csv(tmp, index=False)
+    meta = run_metadata(cfg.to_dict())
+    meta.update({"designs": str(designs_csv.resolve()), "n_designs": len(result), "transient": transient,
+                 "wall_time_s": wall, "status_counts": result["status"].value_counts().to_dict()})
+    write_json(out.with_name(out.name + ".meta.json"), meta)
+    return result, out, wall
