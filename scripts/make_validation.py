@@ -23,6 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import accuracy  # noqa: E402  (benchmarks/accuracy.py: the design set and the error scales)
+from _docs import replace_block  # noqa: E402
 
 from vibroopt import __version__  # noqa: E402
 from vibroopt.data import data_path  # noqa: E402
@@ -274,7 +275,8 @@ standard uncertainty each):
 ![calibration](figures/calibration_table3.png)
 """
     (DOCS / "validation.md").write_text(text, encoding="utf-8")
-    print(f"written {DOCS / 'validation.md'} in {wall:.0f} s")
+    replace_block(ROOT / "README.md", "calibration", f"```\n{cal_text}\n```\n")
+    print(f"written {DOCS / 'validation.md'} and the README's calibration block in {wall:.0f} s")
 
 
 if __name__ == "__main__":

@@ -1,4 +1,5 @@
-"""Run the paper's 14 Table 3 cases with the reference integrator and write docs/table3.md.
+"""Run the paper's 14 Table 3 cases with the reference integrator; write docs/table3.md and
+the table in README.md (between its table3 markers).
 
 Usage: python scripts/paper_table3.py [--workers 2] [--method reference|fast]
 The table is computed from the shipped (reconstructed) drag curves and data/paper_base.yaml.
@@ -7,6 +8,7 @@ import argparse
 import time
 from pathlib import Path
 
+from _docs import replace_block
 from tqdm import tqdm
 
 from vibroopt import __version__
@@ -30,5 +32,6 @@ out = ROOT / "docs" / "table3.md"
 out.parent.mkdir(exist_ok=True)
 out.write_text(text, encoding="utf-8")
 table.to_csv(ROOT / "docs" / "table3.csv", index=False, float_format="%.6g")
+replace_block(ROOT / "README.md", "table3", text)  # the README shows the same table
 print(md)
-print(f"\nwritten {out} in {wall:.0f} s")
+print(f"\nwritten {out} and the README's table in {wall:.0f} s")
