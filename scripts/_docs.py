@@ -15,3 +15,12 @@ def replace_block(path: Path, name: str, text: str) -> bool:
     _, tail = rest.split(end_tag, 1)
     path.write_text(f"{head}{start_tag}\n{text}{end_tag}{tail}", encoding="utf-8")
     return True
+
+
+def table3_text(table, method: str, wall: float, script: str) -> str:
+    """The generated Table 3 block (docs/table3.md and the README) from ``compare_table3``."""
+    from vibroopt import __version__
+    from vibroopt.workflows.paper import markdown_table
+
+    return (f"<!-- written by {script} (method {method}, vibroopt {__version__}, {wall:.0f} s); "
+            f"do not edit by hand -->\n{markdown_table(table)}\n")

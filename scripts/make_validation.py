@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import accuracy  # noqa: E402  (benchmarks/accuracy.py: the design set and the error scales)
-from _docs import replace_block  # noqa: E402
+from _docs import replace_block, table3_text  # noqa: E402
 
 from vibroopt import __version__  # noqa: E402
 from vibroopt.data import data_path  # noqa: E402
@@ -164,7 +164,12 @@ def main():
     cons, pi, odd = conservation_checks()
     trend = trend_check()
     acc, n_ok = accuracy_table(args.accuracy_n, args.processes)
+    t0 = time.perf_counter()
     table3 = compare_table3(method="reference", workers=args.processes)
+    block = table3_text(table3, "reference", time.perf_counter() - t0, "scripts/make_validation.py")
+    (DOCS / "table3.md").write_text(block, encoding="utf-8")
+    table3.to_csv(DOCS / "table3.csv", index=False, float_format="%.6g")
+    replace_block(ROOT / "README.md", "table3", block)
     plot_table3(table3, FIG / "table3.png", method="reference")
     cal_dir = ROOT / "results" / "calibration-table3"
     cal, cal_text = run_calibration(ROOT / "configs" / "calibration" / "table3.yaml", cal_dir)

@@ -8,10 +8,9 @@ import argparse
 import time
 from pathlib import Path
 
-from _docs import replace_block
+from _docs import replace_block, table3_text
 from tqdm import tqdm
 
-from vibroopt import __version__
 from vibroopt.workflows.paper import compare_table3, markdown_table
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,8 +25,7 @@ with tqdm(total=14, desc="Table 3 cases") as bar:
     table = compare_table3(method=args.method, workers=args.workers, progress=bar.update)
 wall = time.perf_counter() - start
 md = markdown_table(table)
-text = (f"<!-- written by scripts/paper_table3.py --method {args.method} (vibroopt {__version__}, "
-        f"{wall:.0f} s); do not edit by hand -->\n{md}\n")
+text = table3_text(table, args.method, wall, "scripts/paper_table3.py")
 out = ROOT / "docs" / "table3.md"
 out.parent.mkdir(exist_ok=True)
 out.write_text(text, encoding="utf-8")
