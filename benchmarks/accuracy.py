@@ -126,6 +126,7 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=2016)
     ap.add_argument("--processes", type=int, default=2)
     ap.add_argument("--no-cache", action="store_true")
+    ap.add_argument("--markdown", action="store_true", help="print the table as markdown")
     args = ap.parse_args(argv)
 
     design = random_designs(args.n, args.seed)
@@ -136,9 +137,9 @@ def main(argv=None):
     ok = (ref["status"] == "ok") & (fast["status"] == "ok")
     err = errors(fast, ref, design)[ok.to_numpy()]
     print(f"{args.n} designs (seed {args.seed}); reference ok {int((ref['status'] == 'ok').sum())}, "
-          f"fast ok {int((fast['status'] == 'ok').sum())}; reference {ref['wall_time_s'].sum():.0f} s CPU, "
+          f"fast ok {int((fast['status'] == 'ok').sum())}; reference {ref['wall_time_s'].sum():.0f} s summed over designs, "
           f"fast {t_fast:.3f} s")
-    print(f"{'metric':34s} {'worst':>9s} {'median':>9s} {'design':>6s}  bar")
+    rows = []
     worst_bar = 0.0
     for name in metrics.METRIC_NAMES:
         e = err[name]
@@ -147,7 +148,15 @@ def main(argv=None):
         flag = ("ok" if e.max() <= BAR else "FAIL") if in_bar else ""
         if in_bar:
             worst_bar = max(worst_bar, float(e.max()))
-        print(f"{name:34s} {e.max():9.1e} {e.median():9.1e} {i:6d}  {flag}")
+        rows.append((name, e.max(), e.median(), i, flag))
+    if args.markdown:
+        print("| metric | worst | median | worst design | bar 1e-3 |\n|---|---|---|---|---|")
+        for name, w, med, i, flag in rows:
+            print(f"| `{name}` | {w:.1e} | {med:.1e} | {i} | {flag} |")
+    else:
+        print(f"{'metric':34s} {'worst':>9s} {'median':>9s} {'design':>6s}  bar")
+        for name, w, med, i, flag in rows:
+            print(f"{name:34s} {w:9.1e} {med:9.1e} {i:6d}  {flag}")
     print(f"worst error over the bar metrics: {worst_bar:.2e} (bar {BAR:g})")
     return 0 if worst_bar <= BAR else 1
 

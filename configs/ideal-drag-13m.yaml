@@ -1,6 +1,6 @@
 # Phase 1 of the paper's two-phase design method (Muscia 2016, section 3.3): find the drag
 # curve F_id(v) that maximises efficiency and speed, before any stern is shaped.
-#   vibroopt ideal-drag configs/ideal-drag-13m.yaml      (about a minute and a half)
+#   vibroopt ideal-drag configs/ideal-drag-13m.yaml      (under two minutes on 2 cores)
 #
 # The paper's 13 m boat with m_A = 7000 kg (its F_id4 cases), m = 500 kg, r = 0.1 m, the
 # 10/20/10 s profile. The forward branch is the semi-empirical one of F_id4 ... F_id7

@@ -146,12 +146,12 @@ def evaluate_designs(
 
 
 @app.command()
-def plot(run_dir: Annotated[Path, typer.Argument(help="A run folder written by 'vibroopt simulate'.",
+def plot(run_dir: Annotated[Path, typer.Argument(help="A run folder written by any vibroopt command.",
                                                  file_okay=False, exists=True, show_default=False)]):
     """Redraw the plots of a run folder from its tables."""
-    from .plots import plot_run
+    from .plots import plot_folder
 
-    for path in plot_run(run_dir):
+    for path in plot_folder(run_dir):
         typer.echo(path)
 
 

@@ -122,6 +122,9 @@ def test_calibrate_command_end_to_end(calibration_setup, write_config, tmp_path)
     from vibroopt.config import load_config
 
     assert load_config(out / "calibrated.yaml").gear.eccentricity == pytest.approx(0.35, abs=1e-3)
+    # the figure is redrawn from the folder's tables alone
+    (out / "calibration.png").unlink()
+    assert main(["plot", str(out)]) == 0 and (out / "calibration.png").is_file()
 
 
 @pytest.mark.parametrize("change,message", [

@@ -70,3 +70,11 @@ def test_simulate_fast_writes_the_reference_metrics_json(tiny_config_path, tmp_p
     assert list(a["metrics"]) == list(b["metrics"]) == list(METRIC_NAMES)
     for name in ("distance_m", "speed_mean_m_s", "steady_speed_mean_m_s", "power_mean_kW", "steady_eta_paper"):
         assert a["metrics"][name] == pytest.approx(b["metrics"][name], rel=1e-3), name
+
+
+def test_plot_of_a_fast_run_says_why_there_is_nothing_to_draw(tiny_config_path, tmp_path, capsys):
+    fast = tmp_path / "fast"
+    assert main(["simulate", str(tiny_config_path), "--method", "fast", "--out", str(fast)]) == 0
+    capsys.readouterr()
+    assert main(["plot", str(fast)]) == 1
+    assert "holds metrics only" in capsys.readouterr().err

@@ -23,7 +23,7 @@ so that the same formula evaluates on numpy arrays and on casadi symbols:
      and beyond s_J it is constant c_J, joined C2. The c_j in [0, 1] are the free
      parameters, one per knot speed. By the B-spline convex-hull property 0 <= mu <= 1
      everywhere, so L <= B <= U holds at every speed, not only at the knots; c = 0 is the
-     lower bound, c = 1 the cap.
+     lower bound, c = 1 the cap from s_1 on (below s_1, mu rises from mu(0) = 0).
    - C2 at v = 0: B''(0) = L''(0) = 0 because mu(0) = 0 and U - L = O(s^2).
    - Monotonicity of B is not automatic when mu falls with s; B'(s) is linear in c and is
      a constraint (``slope_rows``), checked on a fine grid.
@@ -62,7 +62,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from types import SimpleNamespace
-from typing import Callable, Optional
+from typing import Callable
 
 import numpy as np
 
@@ -353,7 +353,13 @@ class SmoothDrag:
         return self.cap(s, xp) - self.lower(s, xp)
 
     def mu(self, s, c, xp=NUMPY):
-        """Cap fraction mu(s; c); c (J,) numbers or a casadi vector."""
+        """Cap fraction mu(s; c); c (J,) numbers or a casadi vector.
+
+        Evaluated at min(s, s_J): mu is constant beyond s_J with zero slope and curvature
+        there, so this is the same C2 function, without the rounding of the truncated
+        powers' cancellation at large s.
+        """
+        s = xp.minimum(s, float(self.knot_speeds[-1]))
         if xp is NUMPY:
             c = np.asarray(c, dtype=float)
             tc = TruncatedCubic(self._mu_knots, (self._mu_A @ c.T).T, (self._mu_P @ c.T).T)
@@ -421,7 +427,7 @@ class SmoothDrag:
 
     def _mu_deriv(self, s, c):
         tc = TruncatedCubic(self._mu_knots, self._mu_A @ c, self._mu_P @ c)
-        return tc.derivative(s)
+        return np.where(s < self.knot_speeds[-1], tc.derivative(np.minimum(s, self.knot_speeds[-1])), 0.0)
 
     def check_speeds(self, step=0.05):
         """The monotonicity check grid: (0, v_max] every ``step`` m/s, and the knots."""

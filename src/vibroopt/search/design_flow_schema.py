@@ -133,6 +133,9 @@ class IdealDragConfig(Section):
                             f"got {o.metric!r}", kind="ideal_drag")
         if self.objectives[0].metric == self.objectives[1].metric:
             raise _fail("objectives[1].metric", "the two objectives must differ", kind="ideal_drag")
+        if self.objectives[1].sense != "max":
+            raise _fail("objectives[1].sense", "the epsilon-constraint sweep (second objective >= target) needs a "
+                                               "maximised second objective", kind="ideal_drag")
         return self
 
     @property

@@ -162,4 +162,50 @@ def match(surrogate: CurveSurrogate, target, weights, starts, scale=None) -> Mat
     return MatchResult(surrogate.unscale(x), x, curve, mis, tried, (x <= 1e-6) | (x >= 1 - 1e-6))
 
 
-__all__ = ["CurveBasis", "CurveSurrogate", "leave_one_out", "weighted_rms", "match", "MatchResult"]
+def geometry_sigma(surrogate: CurveSurrogate, x, weights, sigma, step=1e-5):
+    """Standard uncertainty (d,) of a matched scaled geometry x when the curve is known only
+    to ``sigma`` (a weighted RMS, e.g. the surrogate's leave-one-out error): the Gauss-Newton
+    covariance sigma^2 (J^T J)^-1 of the weighted least squares, J the surrogate's
+    sensitivity. Infinite where the curve does not depend on a parameter."""
+    sw = np.sqrt(np.asarray(weights, dtype=float) / np.sum(weights))
+    x = np.asarray(x, dtype=float)
+    base = surrogate.predict_scaled(x)[0]
+    cols = []
+    for e in np.eye(x.size):
+        h = step if x @ e + step <= 1.0 else -step
+        cols.append((surrogate.predict_scaled(x + h * e)[0] - base) / h)
+    J = np.column_stack(cols) * sw[:, None]
+    try:
+        cov = sigma**2 * np.linalg.inv(J.T @ J)
+    except np.linalg.LinAlgError:
+        return np.full(x.size, np.inf)
+    return np.sqrt(np.maximum(np.diag(cov), 0.0))
+
+
+def holdout_recovery(geometry, curves, weights, starts=5, **options):
+    """Hold out each candidate, fit on the rest, match its own curve: the recovered
+    geometry against the true one, in units of the range and of the geometry uncertainty
+    the held-out's LOO error implies (``geometry_sigma``).
+
+    Returns (recovered (n, d), error / range (n, d), z = error / sigma (n, d), LOO RMS (n,)).
+    """
+    G = np.atleast_2d(np.asarray(geometry, dtype=float))
+    Y = np.asarray(curves, dtype=float)
+    lo, hi = G.min(axis=0), G.max(axis=0)
+    n, d = G.shape
+    rec, z, loo_err = np.empty((n, d)), np.empty((n, d)), np.empty(n)
+    for i in range(n):
+        keep = np.arange(n) != i
+        s = CurveSurrogate.fit(G[keep], Y[keep], lo=lo, hi=hi, **options)
+        loo_err[i] = weighted_rms(s.predict(G[i:i + 1])[0] - Y[i], weights)
+        order = np.argsort(weighted_rms(Y[keep] - Y[i], weights))
+        x0 = np.vstack([s.scale(G[keep][order[:starts]]), np.full((1, d), 0.5)])
+        r = match(s, Y[i], weights, x0, scale=1.0)
+        rec[i] = r.geometry
+        sig = geometry_sigma(s, r.scaled, weights, loo_err[i])
+        z[i] = (r.scaled - s.scale(G[i])[0]) / sig
+    return rec, (rec - G) / (hi - lo), z, loo_err
+
+
+__all__ = ["CurveBasis", "CurveSurrogate", "leave_one_out", "weighted_rms", "match", "MatchResult",
+           "geometry_sigma", "holdout_recovery"]

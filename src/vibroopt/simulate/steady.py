@@ -53,6 +53,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import threading
 from dataclasses import dataclass
 from typing import Callable
 
@@ -126,7 +127,8 @@ def evaluate(design: Design, *, transient: bool = True, chunk_size: int = 4096,
     that are not "ok" are NaN. Never raises for a bad design.
 
     Batches of at least ``PARALLEL_MIN`` designs run on ``workers()`` forked processes
-    (environment variable VIBROOPT_WORKERS, default the CPU count; 1 = in process).
+    (environment variable VIBROOPT_WORKERS, default the CPU count; 1 = in process), unless
+    the caller has other threads running or is itself a daemonic worker (then in process).
     """
     n = design.n
     out = {name: np.full(n, np.nan) for name in metrics.METRIC_NAMES}
@@ -169,7 +171,10 @@ def _chunk_job(bounds):
 
 def _chunks(design, bounds, transient, n_workers):
     """(values, status) of each chunk in order: in process, or on forked workers."""
-    if n_workers > 1 and len(bounds) > 1 and "fork" in mp.get_all_start_methods():
+    # forking a process with other threads running is unsafe (their locks are copied in
+    # whatever state): then, and inside daemonic workers, the chunks run in process
+    if (n_workers > 1 and len(bounds) > 1 and "fork" in mp.get_all_start_methods()
+            and threading.active_count() == 1):
         _SHARED["job"] = (design, transient)
         try:
             pool = mp.get_context("fork").Pool(min(n_workers, len(bounds)))
@@ -853,23 +858,28 @@ def _window_metrics(curve, par, kinks, design, drive, n, p_ab, y_ab, r_ab):
             with np.errstate(divide="ignore", invalid="ignore"):
                 t = np.where(miss & (om > 0), t - (th - theta_m) / om, t)
 
-    # the ripple: periodic solution at the window's mean state
-    om_mid = drive(0.5 * (t_a + t_b))[1][:, None]
-    q_turn = om_mid * turn.q1
-    pt = np.zeros_like(turn.q1)
-    for _ in range(3):
-        y = (0.5 * (p_a + p_b)[:, None] + pt - q_turn) / par.inertia
-        force = curve(y)
-        pt = _ripple(force, np.sum(turn.weight * force, axis=1), turn, om_mid)
-    if tiled:
-        pt_nodes = tile(pt)
-    else:
-        with np.errstate(divide="ignore", invalid="ignore"):
-            scale = np.where(om_mid > 0, om / om_mid, 0.0)
-        pt_nodes = _periodic_interp(pt, (u - u_a[:, None]) / step) * scale
-
+    # the ripple: periodic solutions at the window's states at t_a and t_b (the ripple
+    # follows the state: with the hull still accelerating, it changes over the window),
+    # interpolated linearly in time
     span = t_b - t_a
     frac = (t - t_a[:, None]) / span[:, None]
+    pt_nodes = 0.0
+    for p_end, t_end, weight in ((p_a, t_a, 1.0 - frac), (p_b, t_b, frac)):
+        om_end = drive(t_end)[1][:, None]
+        q_turn = om_end * turn.q1
+        pt = np.zeros_like(turn.q1)
+        for _ in range(3):
+            y = (p_end[:, None] + pt - q_turn) / par.inertia
+            force = curve(y)
+            pt = _ripple(force, np.sum(turn.weight * force, axis=1), turn, om_end)
+        if tiled:
+            pt_end = tile(pt)
+        else:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                scale = np.where(om_end > 0, om / om_end, 0.0)
+            pt_end = _periodic_interp(pt, (u - u_a[:, None]) / step) * scale
+        pt_nodes = pt_nodes + weight * pt_end
+
     p_t = quad.hermite_value(frac, p_a[:, None], p_b[:, None], (r_a * span)[:, None], (r_b * span)[:, None])
     v = hull_velocity(p_t + pt_nodes, om * node.q1, par.inertia)
     with np.errstate(divide="ignore", invalid="ignore"):

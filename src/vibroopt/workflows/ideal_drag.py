@@ -44,7 +44,6 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Optional
 
 import numpy as np
 import pandas as pd
@@ -358,7 +357,6 @@ def refine_front(prep: Prepared, front: pd.DataFrame, targets=None, progress=Non
             k = choose_start(front, objectives, target)
         start = front.iloc[k]
         x0 = start[xcols].to_numpy(dtype=float)
-        eps = target if target is not None else -np.inf
         runner = solve or model.refine
         # a second start for a target: the front's fastest design below it (it does not meet
         # the target, but IPOPT may move it there and find another local optimum)
@@ -437,9 +435,9 @@ def refine_front(prep: Prepared, front: pd.DataFrame, targets=None, progress=Non
 
 def export_targets(run_dir, space, designs, X, config_dict, objectives):
     """Write targets/target_NN.csv (drag table) and target_NN.yaml (its design) per design."""
-    import yaml
+    import copy
 
-    from ..search.casadi_steady import si_to_config
+    import yaml
 
     out = Path(run_dir) / RUN_FILES["targets"]
     out.mkdir(parents=True, exist_ok=True)
@@ -452,12 +450,13 @@ def export_targets(run_dir, space, designs, X, config_dict, objectives):
     for i in range(len(designs)):
         name = f"target_{i + 1:02d}"
         row = designs.iloc[i]
-        cfg = yaml.safe_load(yaml.safe_dump(base))
+        cfg = copy.deepcopy(base)
         for j, (f, key, _) in enumerate(space.free):
             section, sub = (key.split(".") if "." in key else ("vessel", "mass"))
             value = float(M[i, j])
             if key == "mass_ratio":
                 value = value * float(cfg["rotor"]["mass"])
+            value = float(f"{value:.8g}")
             cfg.setdefault(section, {})[sub] = int(round(value)) if sub == "n_split" else value
         cfg["drag"] = {"table": f"{name}.csv"}
         header = (f"vibroopt ideal-drag target curve {name} ({space.drag.describe()})\n"
@@ -525,7 +524,6 @@ def ideal_drag(config_path, out=None, *, progress: bool = True, executor=None) -
     from tqdm import tqdm
 
     from .. import plots
-    from ..physics.metrics import METRIC_NAMES
     from ..results import check_replaceable, run_folder, run_metadata, write_json, write_table
     from ..search import decision
     from ..search import front as fr
@@ -540,12 +538,6 @@ def ideal_drag(config_path, out=None, *, progress: bool = True, executor=None) -
     space, problem = prep.space, prep.problem
     objectives = problem.objectives
     (m1, s1), (m2, s2) = objectives
-    if s2 != "max":
-        from ..config import ConfigError
-
-        raise ConfigError(f"{prep.path}: ideal_drag.objectives[1].sense: the epsilon-constraint sweep needs "
-                          "a maximised second objective")
-
     algo = cfg.nsga2
     with tqdm(total=algo.max_generations, desc="ideal-drag NSGA-II", unit="gen", file=sys.stderr, leave=False,
               disable=(not progress) or None) as bar:
@@ -709,8 +701,8 @@ def summary_text(result: IdealDragResult, eps: pd.DataFrame) -> str:
         f"stern budget (mean cap fraction): {_fmt(s['cap_fraction_mean_max']) if s['cap_fraction_mean_max'] is not None else 'none'}",
         f"NSGA-II: {n['n_eval']} designs ({n['generations']} generations of {n['population']}), "
         f"{100 * n['feasible_share']:.0f} % feasible, front of {n['front_size']}, {n['wall_time_s']:.1f} s",
-        f"IPOPT epsilon-constraint sweep: {r['jobs']} solves ({r['ipopt_success']} converged), "
-        f"{r['accepted']} better than their start and kept, the others returned their start; "
+        f"IPOPT epsilon-constraint sweep: {r['jobs']} targets ({r['ipopt_success']} converged): "
+        f"{r['accepted']} results better than their start and kept, {r['jobs'] - r['accepted']} returned their start; "
         f"mean gain in {m1} {_fmt(r['mean_gain'])}, largest {_fmt(r['max_gain'])}; {r['wall_time_s']:.1f} s",
         "casadi model against the fast simulator on the refined designs (largest relative difference): "
         + ", ".join(f"{k} {v:.1e}" for k, v in r["max_abs_model_vs_fast_rel"].items()),

@@ -323,8 +323,9 @@ def match_stern(config_path, out=None) -> MatchSternResult:
         table[m] = sims[m].to_numpy()
     for m in PERF:
         table[f"{m}_minus_target"] = table[m] - float(tgt[m])
-    table["rank_eta"] = table["steady_eta_effective"].rank(ascending=False, method="min").astype(int)
-    table["rank_match"] = table["mismatch_N"].rank(ascending=True, method="min").astype(int)
+    # a stern the simulator cannot follow (status not "ok", NaN metrics) ranks last
+    table["rank_eta"] = table["steady_eta_effective"].rank(ascending=False, method="min", na_option="bottom").astype(int)
+    table["rank_match"] = table["mismatch_N"].rank(ascending=True, method="min", na_option="bottom").astype(int)
     table = table.sort_values(["rank_eta", "rank_match"]).reset_index(drop=True)
 
     # (b) the surrogate, its leave-one-out error, the recommended geometry
@@ -346,6 +347,15 @@ def match_stern(config_path, out=None) -> MatchSternResult:
         loo_table[f"{m}_own"] = own_sim[m].to_numpy()
         loo_table[f"{m}_loo"] = loo_sim[m].to_numpy()
         loo_table[f"{m}_loo_error"] = loo_table[f"{m}_loo"] - loo_table[f"{m}_own"]
+
+    # self-check: each candidate held out and recovered from its own curve
+    from ..search.surrogate import holdout_recovery
+
+    recovered, rel_err, zscore, _ = holdout_recovery(cand.geometry, cand.on_grid, W, starts=min(5, ms.starts), **opts)
+    for j, g in enumerate(cand.names):
+        loo_table[f"{g}_recovered"] = recovered[:, j]
+        loo_table[f"{g}_recovery_error_rel_range"] = rel_err[:, j]
+        loo_table[f"{g}_recovery_z"] = zscore[:, j]
 
     order = np.argsort(mis)
     starts = np.vstack([sur.scale(cand.geometry[order[: ms.starts]]), np.full((1, len(cand.names)), 0.5)])
@@ -395,6 +405,10 @@ def match_stern(config_path, out=None) -> MatchSternResult:
                       "loo_eta_abs_error_max": float(np.nanmax(np.abs(loo_table["steady_eta_effective_loo_error"]))),
                       "loo_distance_abs_error_mean_m": float(np.nanmean(np.abs(loo_table["distance_m_loo_error"]))),
                       "loo_distance_abs_error_max_m": float(np.nanmax(np.abs(loo_table["distance_m_loo_error"])))},
+        "holdout_recovery": {g: {"max_abs_error_rel_range": float(np.max(np.abs(rel_err[:, j]))),
+                                 "median_abs_error_rel_range": float(np.median(np.abs(rel_err[:, j]))),
+                                 "max_abs_z": float(np.max(np.abs(zscore[:, j])))}
+                             for j, g in enumerate(cand.names)},
         "recommendation": {k: v for k, v in recommendation.items() if k != "starts"},
         "transient": ms.transient,
     }
@@ -464,6 +478,11 @@ def summary_text(res: MatchSternResult) -> str:
         f"{100 * sur['loo_mismatch_rel_max']:.2f} % of the target); in eta_E {_fmt(sur['loo_eta_abs_error_mean'])} mean, "
         f"{_fmt(sur['loo_eta_abs_error_max'])} max; in distance {_fmt(sur['loo_distance_abs_error_mean_m'])} m mean, "
         f"{_fmt(sur['loo_distance_abs_error_max_m'])} m max",
+        "held-out check (each candidate left out, its geometry recovered from its own curve): error / range "
+        + ", ".join(f"{g} median {_fmt(h['median_abs_error_rel_range'], 2)} max {_fmt(h['max_abs_error_rel_range'], 2)}"
+                    for g, h in s["holdout_recovery"].items())
+        + "; largest error in units of the uncertainty the LOO error implies: "
+        + f"{max(h['max_abs_z'] for h in s['holdout_recovery'].values()):.2f} sigma",
         "recommended geometry: " + ", ".join(
             f"{g} = {_fmt(v)}" + (" (at the candidates' bound)" if rec["at_box_bound"][g] else "")
             for g, v in rec["geometry"].items())
