@@ -110,6 +110,34 @@ def validate_drag_table(velocity, force, where="drag table"):
     return v, f
 
 
+def read_commented_csv(path, error=DragTableError, label=None):
+    """A CSV whose lines starting with # are comments: (header line, columns, rows).
+
+    ``rows`` is a list of (line number, stripped cells), each checked to have as many
+    fields as the header. Problems raise ``error`` with one line naming ``label`` (default:
+    the path) and the line.
+    """
+    path = Path(path)
+    label = label or str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise error(f"{label}: cannot be read ({exc.strerror or exc})") from None
+    lines = [(n, line) for n, line in enumerate(text.splitlines(), start=1)
+             if line.strip() and not line.lstrip().startswith("#")]
+    if not lines:
+        raise error(f"{label}: no header and no data")
+    header_line, header = lines[0]
+    cols = [c.strip() for c in next(csv.reader([header]))]
+    rows = []
+    for n, line in lines[1:]:
+        cells = [c.strip() for c in next(csv.reader([line]))]
+        if len(cells) != len(cols):
+            raise error(f"{label}: line {n}: expected {len(cols)} fields, got {len(cells)}")
+        rows.append((n, cells))
+    return header_line, cols, rows
+
+
 class DragCurve:
     """One drag curve, or N curves on a shared velocity grid.
 
@@ -156,30 +184,18 @@ class DragCurve:
         """
         path = Path(path)
         name = str(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise DragTableError(f"drag table {name}: cannot be read ({exc.strerror or exc})") from None
-        rows = [(n, line) for n, line in enumerate(text.splitlines(), start=1)
-                if line.strip() and not line.lstrip().startswith("#")]
-        if not rows:
-            raise DragTableError(f"drag table {name}: no header and no data")
-        header_line, header = rows[0]
-        cols = [c.strip() for c in next(csv.reader([header]))]
+        header_line, cols, rows = read_commented_csv(path, DragTableError, f"drag table {name}")
         missing = [c for c in COLUMNS if c not in cols]
         if missing:
             raise DragTableError(f"drag table {name}: line {header_line}: header must have columns {','.join(COLUMNS)}, missing {','.join(missing)}")
         iv, jf = cols.index(COLUMNS[0]), cols.index(COLUMNS[1])
         v, f, lines = [], [], []
-        for n, line in rows[1:]:
-            cells = next(csv.reader([line]))
-            if len(cells) != len(cols):
-                raise DragTableError(f"drag table {name}: line {n}: expected {len(cols)} fields, got {len(cells)}")
+        for n, cells in rows:
             try:
                 v.append(float(cells[iv]))
                 f.append(float(cells[jf]))
             except ValueError:
-                raise DragTableError(f"drag table {name}: line {n}: not a number in {line.strip()!r}") from None
+                raise DragTableError(f"drag table {name}: line {n}: not a number in {','.join(cells)!r}") from None
             lines.append(n)
         try:
             validate_drag_table(v, f, where=f"drag table {name}")

@@ -48,6 +48,8 @@ from types import SimpleNamespace
 import numpy as np
 import pandas as pd
 
+from .optimise import format_number
+
 RUN_FILES = {
     "history": "history.parquet",
     "pareto": "pareto.csv",
@@ -681,13 +683,6 @@ def _pick_roles(front, picks):
     return roles
 
 
-def _fmt(v):
-    if v is None or (isinstance(v, float) and not math.isfinite(v)):
-        return "-"
-    a = abs(v)
-    return f"{v:.4g}" if (a == 0 or 1e-3 <= a < 1e6) else f"{v:.3e}"
-
-
 def summary_text(result: IdealDragResult, eps: pd.DataFrame) -> str:
     s = result.summary
     (m1, _), (m2, _) = [(o["metric"], o["sense"]) for o in s["objectives"]]
@@ -698,12 +693,12 @@ def summary_text(result: IdealDragResult, eps: pd.DataFrame) -> str:
         f"{Path(s['config']).name}: ideal drag curve, objectives {m1} and {m2} (steady state, fast path)",
         f"curve family: {s['curve_family']}",
         f"free machine: {', '.join(s['free_machine']) or 'none (fixed)'}; "
-        f"stern budget (mean cap fraction): {_fmt(s['cap_fraction_mean_max']) if s['cap_fraction_mean_max'] is not None else 'none'}",
+        f"stern budget (mean cap fraction): {format_number(s['cap_fraction_mean_max']) if s['cap_fraction_mean_max'] is not None else 'none'}",
         f"NSGA-II: {n['n_eval']} designs ({n['generations']} generations of {n['population']}), "
         f"{100 * n['feasible_share']:.0f} % feasible, front of {n['front_size']}, {n['wall_time_s']:.1f} s",
         f"IPOPT epsilon-constraint sweep: {r['jobs']} targets ({r['ipopt_success']} converged): "
         f"{r['accepted']} results better than their start and kept, {r['jobs'] - r['accepted']} returned their start; "
-        f"mean gain in {m1} {_fmt(r['mean_gain'])}, largest {_fmt(r['max_gain'])}; {r['wall_time_s']:.1f} s",
+        f"mean gain in {m1} {format_number(r['mean_gain'])}, largest {format_number(r['max_gain'])}; {r['wall_time_s']:.1f} s",
         "casadi model against the fast simulator on the refined designs (largest relative difference): "
         + ", ".join(f"{k} {v:.1e}" for k, v in r["max_abs_model_vs_fast_rel"].items()),
         f"hypervolume (same normalisation): NSGA-II {hv['nsga2']:.4f}, epsilon-constraint {hv['epsilon_constraint']:.4f}, "
@@ -712,9 +707,9 @@ def summary_text(result: IdealDragResult, eps: pd.DataFrame) -> str:
         f"{'target':<10} {m1:>22} {m2:>22} {'P_mav [kW]':>11}  machine",
     ]
     for _, row in eps.iterrows():
-        mach = ", ".join(f"{k} = {_fmt(float(row[k]))}" for k in s["free_machine"] if k in row)
-        lines.append(f"{row['target_id']:<10} {_fmt(float(row[m1])):>22} {_fmt(float(row[m2])):>22} "
-                     f"{_fmt(float(row['steady_power_mean_kW'])):>11}  {mach or '-'}")
+        mach = ", ".join(f"{k} = {format_number(float(row[k]))}" for k in s["free_machine"] if k in row)
+        lines.append(f"{row['target_id']:<10} {format_number(float(row[m1])):>22} {format_number(float(row[m2])):>22} "
+                     f"{format_number(float(row['steady_power_mean_kW'])):>11}  {mach or '-'}")
     v = result.verified
     if len(v):
         lines.append("")
@@ -723,7 +718,7 @@ def summary_text(result: IdealDragResult, eps: pd.DataFrame) -> str:
             parts = []
             for _, g in grp.iterrows():
                 if g["metric"] in ("steady_speed_mean_m_s", "steady_eta_effective", "steady_power_mean_kW"):
-                    parts.append(f"{g['metric']} {_fmt(g['reference'])} (casadi {g['casadi_rel_error']:+.1e}, "
+                    parts.append(f"{g['metric']} {format_number(g['reference'])} (casadi {g['casadi_rel_error']:+.1e}, "
                                  f"fast {g['fast_rel_error']:+.1e})")
             lines.append(f"  {tid} [{grp['role'].iloc[0]}]: " + "; ".join(parts))
     lines.append("")

@@ -35,7 +35,6 @@ Run folder (``OUT``, replaced atomically; ``run.json`` marks it):
 """
 from __future__ import annotations
 
-import csv
 import math
 import time
 from dataclasses import dataclass, field
@@ -84,33 +83,21 @@ def read_candidates(path, geometry, id_column="stern", table_column="table", gri
     folder. Every table must cover the grid's range; one on another grid is resampled
     (PCHIP, ``physics.drag.resample``) with ``policy="resample"``, rejected otherwise.
     """
-    from ..physics.drag import DragCurve, DragTableError, resample
+    from ..physics.drag import DragCurve, DragTableError, read_commented_csv, resample
 
     path = Path(path)
     name = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise CandidateError(f"{name}: cannot be read ({exc.strerror or exc})") from None
-    lines = [(n, line) for n, line in enumerate(text.splitlines(), start=1)
-             if line.strip() and not line.lstrip().startswith("#")]
-    if not lines:
-        raise CandidateError(f"{name}: no header and no rows")
-    head_n, head = lines[0]
-    cols = [c.strip() for c in next(csv.reader([head]))]
+    head_n, cols, body = read_commented_csv(path, CandidateError, name)
     need = [id_column, table_column] + list(geometry)
     missing = [c for c in need if c not in cols]
     if missing:
         kind = "geometry column" if all(m in geometry for m in missing) else "column"
         raise CandidateError(f"{name}: line {head_n}: missing {kind}{'s' if len(missing) > 1 else ''} "
                              f"{', '.join(missing)} (the header has {', '.join(cols)})")
-    if len(lines) < 2:
+    if not body:
         raise CandidateError(f"{name}: no candidate rows")
     rows, ids, geo, tables, line_of = [], [], [], [], []
-    for n, line in lines[1:]:
-        cells = [c.strip() for c in next(csv.reader([line]))]
-        if len(cells) != len(cols):
-            raise CandidateError(f"{name}: line {n}: expected {len(cols)} fields, got {len(cells)}")
+    for n, cells in body:
         row = dict(zip(cols, cells))
         sid = row[id_column]
         where = f"{name}: line {n} ({id_column} {sid!r})" if sid else f"{name}: line {n}"

@@ -327,7 +327,8 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
     return result
 
 
-def _fmt(value):
+def format_number(value):
+    """A number for a printed summary: 4 significant digits, '-' for None or non-finite."""
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "-"
     a = abs(value)
@@ -341,12 +342,12 @@ def summary_text(result: OptimiseResult, space) -> str:
         f"{Path(s['config']).name}: {s['algorithm']}, population {s['population']}, {s['generations']} generations: "
         f"{s['n_eval']} designs evaluated, {s['n_feasible']} feasible ({100 * s['feasible_share']:.1f} %)",
         f"Pareto front: {s['front_size']} designs; hypervolume {s['hypervolume']:.4f} (normalised; reference point "
-        + (", ".join(f"{k} = {_fmt(v)}" for k, v in s["hypervolume_reference_point"].items())
+        + (", ".join(f"{k} = {format_number(v)}" for k, v in s["hypervolume_reference_point"].items())
            if s["hypervolume_reference_point"] else "none: no feasible design") + ")",
     ]
     stats = s.get("constraint_stats") or {}
     if stats:
-        parts = [f"{name}{'' if (v['limit'] is True or name == 'simulation_ok') else ' ' + _fmt(float(v['limit']))}: "
+        parts = [f"{name}{'' if (v['limit'] is True or name == 'simulation_ok') else ' ' + format_number(float(v['limit']))}: "
                  f"{100 * v['violated_share']:.1f} % / {100 * v['active_on_front_share']:.0f} %"
                  for name, v in stats.items()]
         lines.append("constraints (designs violating / front at the limit): " + "; ".join(parts))
@@ -360,7 +361,7 @@ def summary_text(result: OptimiseResult, space) -> str:
     for _, pick in result.picks.iterrows():
         lines.append("")
         lines.append(f"{pick['role']} design (eval {int(pick['eval_index'])}): "
-                     + ", ".join(f"{p} = {_fmt(float(pick[p]))}" for p in params))
+                     + ", ".join(f"{p} = {format_number(float(pick[p]))}" for p in params))
         rows = ver[ver["role"] == pick["role"]] if len(ver) else None
         cons = [m for m in ("bearing_static_safety", "bearing_life_L10h", "crank_speed_peak_rpm",
                             "hull_accel_peak_m_s2", "steady_power_mean_kW", "motor_torque_peak_Nm",
@@ -371,7 +372,7 @@ def summary_text(result: OptimiseResult, space) -> str:
         width = max(len(m) for m in show)
         if rows is None or rows.empty:
             lines.append(f"  {'metric':<{width}}  {'fast':>12}   (not re-simulated: search.decision.verify is false)")
-            lines += [f"  {m:<{width}}  {_fmt(float(pick[m])):>12}" for m in show]
+            lines += [f"  {m:<{width}}  {format_number(float(pick[m])):>12}" for m in show]
             continue
         lines.append(f"  {'metric':<{width}}  {'fast':>12}  {'reference':>12}  {'rel. error':>10}")
         for m in show:
@@ -379,7 +380,7 @@ def summary_text(result: OptimiseResult, space) -> str:
             if r.empty:
                 continue
             r = r.iloc[0]
-            lines.append(f"  {m:<{width}}  {_fmt(r['fast']):>12}  {_fmt(r['reference']):>12}  {r['rel_error']:>10.2e}")
+            lines.append(f"  {m:<{width}}  {format_number(r['fast']):>12}  {format_number(r['reference']):>12}  {r['rel_error']:>10.2e}")
         worst = rows.loc[rows["rel_error"].idxmax()]
         ok = bool(rows["within_tolerance"].all())
         lines.append(f"  all {len(rows)} metrics {'agree' if ok else 'DO NOT all agree'} within the fast simulator's "
@@ -473,7 +474,7 @@ def batch_text(summary: pd.DataFrame) -> str:
         line = (f"{Path(r['config']).name:<32} {int(r['n_eval']):>6} {100 * r['feasible_share']:>7.1f}% "
                 f"{int(r['front_size']):>5} {r['hypervolume']:>6.3f}")
         for j in range(n_obj):
-            pair = f"{_fmt(r[f'knee_objective_{j + 1}_fast'])}/{_fmt(r[f'knee_objective_{j + 1}_reference'])}"
+            pair = f"{format_number(r[f'knee_objective_{j + 1}_fast'])}/{format_number(r[f'knee_objective_{j + 1}_reference'])}"
             line += f"  {pair:>26}"
         err = r["knee_max_rel_error"]
         line += f"  {err:>11.2e} {r['wall_time_s']:>8.1f}" if err == err and err is not None else f"  {'-':>11} {r['wall_time_s']:>8.1f}"
