@@ -1,6 +1,6 @@
 """Accuracy of the vectorised steady-state simulator against the time-domain reference.
 
-    python benchmarks/accuracy.py [--n 50] [--seed 2016] [--processes 2] [--no-cache]
+    python benchmarks/accuracy.py [--n 100] [--seed 2016] [--processes 2] [--no-cache] [--markdown]
 
 Draws random designs over the default search space (``random_designs``, the one place
 that defines the set), runs ``simulate_reference`` on each (2 processes, a few minutes for
@@ -96,10 +96,14 @@ def reference_table(design, processes=2, use_cache=True, label=""):
     return table
 
 
-def errors(fast, ref, design):
-    """Per-design error of every metric (see the module docstring for the scales)."""
+def errors(fast, ref, design=None):
+    """Per-design error of every metric (see the module docstring for the scales).
+
+    ``design`` gives each profile's duration for the distance's floor (default: 40 s, the
+    default profile).
+    """
     out = {}
-    duration = design.duration
+    duration = design.duration if design is not None else 40.0
     for name in metrics.METRIC_NAMES:
         a = fast[name].to_numpy(dtype=float)
         b = ref[name].to_numpy(dtype=float)
@@ -122,7 +126,7 @@ def errors(fast, ref, design):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n", type=int, default=50)
+    ap.add_argument("--n", type=int, default=100)
     ap.add_argument("--seed", type=int, default=2016)
     ap.add_argument("--processes", type=int, default=2)
     ap.add_argument("--no-cache", action="store_true")

@@ -70,14 +70,25 @@ def with_workers(n, fn, *args):
             os.environ["VIBROOPT_WORKERS"] = old
 
 
+def _status_kb(field, pid="self"):
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith(field + ":"):
+            return int(line.split()[1])
+    return 0
+
+
 def memory_child(n, transient):
-    """Run in a fresh process: peak RSS of N designs, and one chunk's traced peak."""
+    """Run in a fresh process: the resident memory of N designs and one chunk's traced peak."""
     design = random_designs(n, seed=11)
-    rss_inputs = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    rss_inputs = _status_kb("VmRSS")
+    try:  # reset the peak (VmHWM), so that it measures the evaluation alone
+        Path("/proc/self/clear_refs").write_text("5")
+    except OSError:
+        pass
     start = time.perf_counter()
     df = steady.evaluate(design, transient=transient)
     wall = time.perf_counter() - start
-    self_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    peak = _status_kb("VmHWM")
     child_kb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     chunk = design.take(slice(0, 4096))
     tracemalloc.start()
@@ -85,7 +96,7 @@ def memory_child(n, transient):
     traced = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     print(json.dumps({"n": n, "transient": transient, "wall_s": wall, "ok": float((df["status"] == "ok").mean()),
-                      "rss_after_inputs_MB": rss_inputs / 1024, "rss_parent_MB": self_kb / 1024,
+                      "rss_inputs_MB": rss_inputs / 1024, "rss_peak_MB": peak / 1024,
                       "rss_worker_MB": child_kb / 1024, "chunk_traced_MB": traced / 1e6,
                       "table_MB": df.memory_usage(deep=False).sum() / 1e6}))
 
@@ -132,14 +143,14 @@ def main(argv=None):
     d_steady = random_designs(args.n_steady, seed=1)
     d_trans = random_designs(args.n_transient, seed=2)
     results = {}
-    for label, n_workers in (("all workers", steady.workers()), ("1 process", 1)):
+    for label, n_workers in (("all workers", steady.workers()), ("1 process", 1)) if args.n_steady > 0 else ():
         s_rate, s_ok = with_workers(n_workers, rate, d_steady, False)
         t_rate, t_ok = with_workers(n_workers, rate, d_trans, True)
         results[label] = (s_rate, t_rate)
         print(f"{label:12s}: steady metrics {s_rate:9.0f} designs/s ({d_steady.n} designs, ok {s_ok:.4f}); "
               f"with distance {t_rate:8.0f} designs/s ({d_trans.n} designs, ok {t_ok:.4f})")
 
-    if args.n_reference > 0:
+    if args.n_reference > 0 and results:
         d_ref = random_designs(args.n_reference, seed=3)
         start = time.perf_counter()
         for i in range(d_ref.n):
@@ -158,9 +169,10 @@ def main(argv=None):
                                  capture_output=True, text=True, check=True).stdout
             m = json.loads(out.strip().splitlines()[-1])
             print(f"memory, N = {m['n']:,} ({'with distance' if transient else 'steady metrics'}; {m['wall_s']:.0f} s, "
-                  f"ok {m['ok']:.4f}): peak RSS parent {m['rss_parent_MB']:.0f} MB (inputs alone "
-                  f"{m['rss_after_inputs_MB']:.0f} MB, result table {m['table_MB']:.0f} MB), largest worker "
-                  f"{m['rss_worker_MB']:.0f} MB; one chunk of 4096 traces {m['chunk_traced_MB']:.0f} MB")
+                  f"ok {m['ok']:.4f}): resident before {m['rss_inputs_MB']:.0f} MB (Python, libraries, the "
+                  f"N designs), peak during the evaluation {m['rss_peak_MB']:.0f} MB (with the result table, "
+                  f"{m['table_MB']:.0f} MB); largest worker {m['rss_worker_MB']:.0f} MB resident (shares the "
+                  f"parent's pages); one chunk of 4096 designs traces {m['chunk_traced_MB']:.0f} MB")
 
     if args.profile:
         for transient in (False, True):

@@ -215,7 +215,9 @@ def test_chunking_gives_identical_results():
     start[[4, 11]] += 0.0013
     end[[4, 11]] += 0.0021
     start[17], end[17] = 2.6, 2.7
-    d = d.replace(window_start=start, window_end=end)
+    ramp = d.ramp_up.copy()
+    ramp[7] = 1.6  # another profile: other RK4 steps
+    d = d.replace(window_start=start, window_end=end, ramp_up=ramp)
     calls = []
     one = evaluate(d)
     many = evaluate(d, chunk_size=5, progress=calls.append)

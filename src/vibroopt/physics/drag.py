@@ -350,7 +350,9 @@ def scale_branches(curve, forward=1.0, backward=1.0, source=None):
 
 def scale_backward(curve, factor, source=None):
     """Backward branch (v < 0) multiplied by a constant factor > 0 (the paper's F_id2)."""
-    return scale_branches(curve, backward=factor, source=source or f"{curve.source} x{factor:g} backward")
+    if source is None and np.size(factor) == 1:
+        source = f"{curve.source} x{float(np.ravel(factor)[0]):g} backward"
+    return scale_branches(curve, backward=factor, source=source)
 
 
 def scale_backward_by(curve, multiplier, source=None):

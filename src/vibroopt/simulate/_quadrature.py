@@ -281,7 +281,43 @@ def _cell_integrals_uniform(g, h, a, b, wrap):
     return out * h
 
 
-def forward_power(v, dv, g, t, d, h, energy_error, periodic, last=None):
+_GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(4)
+
+
+def _partial_energy(curve, v, dv, t, d, h, r, c, lo, hi):
+    """Drag energy int F y' dt over [lo, hi] of the intervals (r, c) (flat), by Gauss points.
+
+    y'(s) is the cubic Hermite of the interval (nodes and slopes), dt/du the derivative of
+    the Hermite of t(u): the part of an interval next to a root of y', where F y' has its
+    double zero, is integrated to the accuracy of that Hermite (a local cubic of F y' over
+    four nodes would not be: the pieces cut at a window's end can be tiny).
+    """
+    n_rows = v.shape[0]
+    if r.size == 0:
+        return np.zeros(0)
+    hh = h[r, c]
+    v0, v1, d0, d1 = v[r, c], v[r, c + 1], dv[r, c] * hh, dv[r, c + 1] * hh
+    t0, t1, e0, e1 = t[r, c], t[r, c + 1], d[r, c] * hh, d[r, c + 1] * hh
+    s = lo[:, None] + (hi - lo)[:, None] * 0.5 * (1.0 + _GAUSS_X[None, :])  # (k, 4)
+    vs = hermite_value(s, v0[:, None], v1[:, None], d0[:, None], d1[:, None])
+    ts = hermite_slope(s, t0[:, None], t1[:, None], e0[:, None], e1[:, None])  # dt/ds
+    # the curve of each row: a (rows, slots) layout for a batch of curves
+    if curve.n_curves > 1:
+        slot = np.zeros(r.size, dtype=int)
+        order = np.argsort(r, kind="stable")
+        rs = r[order]
+        first = np.searchsorted(rs, rs)
+        slot[order] = np.arange(r.size) - first
+        width = int(slot.max()) + 1
+        grid = np.zeros((n_rows, width, _GAUSS_X.size))
+        grid[r, slot] = vs
+        force = curve(grid)[r, slot]
+    else:
+        force = curve(vs)
+    return 0.5 * (hi - lo) * np.sum(_GAUSS_W[None, :] * force * vs * ts, axis=1)
+
+
+def forward_power(v, dv, g, t, d, h, energy_error, periodic, last=None, curve=None):
     """P_md [W] (paper Eq. 7) from node samples over a turn or a window; and the piece count.
 
     Parameters
@@ -302,12 +338,15 @@ def forward_power(v, dv, g, t, d, h, energy_error, periodic, last=None):
         interval), else the window with pieces cut at its ends (spec section 5).
     last : (N,), for a window
         Index of the window's last node (rows are padded with zero-length intervals).
+    curve : DragCurve, optional
+        F_id: the parts of intervals next to a root are then integrated by Gauss points on
+        the Hermite of y' (``_partial_energy``), else by the local cubic of g.
 
     The forward pieces are those of ``metrics.forward_pieces``: the spans where y' > 0
     between its sign changes, located per interval as the cubic Hermite root of y'. Each
-    piece's drag energy is the integral of the local cubic of g over the forward part of
-    each of its intervals (``cell_integrals``), its duration follows from the node times
-    and, at a root, from the cubic Hermite of t(u). The plain mean of their ratios is
+    piece's drag energy is the integral of the local cubic of g over each of its whole
+    intervals (``cell_integrals``) and over the forward part of an interval with a root,
+    its duration follows from the node times and, at a root, from the cubic Hermite of t(u). The plain mean of their ratios is
     ``metrics.power_forward``.
     """
     n_rows, n = h.shape
@@ -322,7 +361,24 @@ def forward_power(v, dv, g, t, d, h, energy_error, periodic, last=None):
     root[cross] = s
     lo = np.where(cross & ~p0, root, np.where(p0, 0.0, 1.0))
     hi = np.maximum(np.where(cross & p0, root, np.where(p0 | p1, 1.0, 0.0)), lo)
-    energy = cell_integrals(g, h, lo, hi, periodic, last) - np.where(p0 | p1, energy_error, 0.0)
+    part = cross & (hi > lo)
+    energy = cell_integrals(g, h, np.where(part, 0.0, lo), np.where(part, 0.0, hi), periodic, last)
+    energy = energy - np.where(p0 | p1, energy_error, 0.0)
+    if curve is not None:
+        # intervals with a root and their neighbours (whose local cubics would reach over
+        # the root, where F y' is only C2): Gauss points on the Hermite of y'
+        near = cross.copy()
+        if periodic:
+            near |= np.roll(cross, 1, axis=1) | np.roll(cross, -1, axis=1)
+        else:
+            near[:, 1:] |= cross[:, :-1]
+            near[:, :-1] |= cross[:, 1:]
+        near &= (hi > lo) & (h > 0)
+        r, c = np.nonzero(near)
+        energy[r, c] = (_partial_energy(curve, v, dv, t, d, h, r, c, lo[r, c], hi[r, c])
+                        - np.where((p0 | p1)[r, c], energy_error[r, c], 0.0))
+    else:
+        energy[part] = cell_integrals(g, h, lo, hi, periodic, last)[part]
 
     # piece labels: a piece starts where y' turns positive (and, in a window, at t_a)
     starts = cross & p1

@@ -226,8 +226,11 @@ def _state_metrics(model, sol, t0, t1, steady):
     speed_mean = (s1[1] - s0[1]) / span
     v0 = model.frame([t0], s0[0], s0[1], steady)["hull_speed_m_s"].iloc[0]
     v1 = model.frame([t1], s1[0], s1[1], steady)["hull_speed_m_s"].iloc[0]
-    # Eq. 3/6: mean of M_h y' y'' + F y' = kinetic-energy change plus drag work, exactly
-    power_mean = model.inertia * (0.5 * (v1 * v1 - v0 * v0) + s1[3] - s0[3]) / span
+    # Eq. 3/6: mean of M_h y' y'' + F y' = kinetic-energy change plus drag work, exactly; on
+    # the periodic orbit the change is zero by definition (what is left is the shooting
+    # residual, ~1e-7 m/s, which must not leak into a low-power design's P_mav)
+    ke = 0.0 if steady else 0.5 * (v1 * v1 - v0 * v0)
+    power_mean = model.inertia * (ke + s1[3] - s0[3]) / span
     power_input = model.inertia * (s1[4] - s0[4]) / span
     roots, start_positive, _, _ = _speed_roots(model, sol, t0, t1, steady)
     pieces = metrics.forward_pieces(roots, start_positive, t0, t1, periodic=steady)

@@ -21,16 +21,17 @@ with <.> the time mean over the turn.
   dP/dt = -<F_id>(P, omega_m(t)), frozen omega_m inside a turn, integrated by classical
   RK4 on each smooth piece of the profile (breaks at the ramp corners and at the window's
   ends), with a step set per design by the hull's rate lambda = (d<F>/dV)/M_h. Its <F> is
-  the plain node rule without p~; the difference to the steady orbit's <F> (kink-corrected,
-  with p~) is removed as a bias scaled by omega_m^2, so that the run settles on the steady
-  orbit. The hull is usually still accelerating at the window: the window state comes
+  the node rule without p~ (kink-corrected only for designs whose velocity leaves the drag
+  table); the difference to the steady orbit's <F> (kink-corrected, with p~) is removed as
+  a bias scaled by omega_m^2, so that the run settles on the steady orbit. The hull is usually still accelerating at the window: the window state comes
   from this transient, not from the steady state.
 - ``distance_m`` = y(t_end) = [int P dt - (s(t_end) - s(0))]/M_h, ``motion.hull_displacement``
   (the exact identity; int p~ dt over the run is O(p~ T), negligible). The drive's stop is
   included; the coasting after t_end is not (spec: y at the end of the profile).
 - Window metrics (Eq. 7 literally on [t_a, t_b]): the motion is rebuilt on phase nodes over
-  the window: P(t) the cubic Hermite through the RK4 states and rates at t_a and t_b, p~ the
-  ripple at the window's mean state, q, theta', theta'' from the drive at each node's time.
+  the window: P(t) the cubic Hermite through the RK4 states and rates at t_a and t_b, p~
+  the ripples of the states at t_a and t_b interpolated in time, q, theta', theta'' from
+  the drive at each node's time.
 - Every metric uses the formulas of ``physics`` (q, the gear law, Eq. 2 and 3, loads, eta)
   on node samples; the means of P_av (Eq. 3) are the kinetic-energy change plus the drag
   work, as in the reference.
@@ -86,9 +87,13 @@ TOL = 1e-6
 #: the same for the coarse start
 COARSE_TOL = 1e-3
 MAX_ITER = 50
-#: kink correction in the transient's <F> too: off (the bias does it near the steady
-#: state; costs 2.7x), "ends" (v = 0 and the table's ends) or "all" (short, fast profiles)
+#: kink correction in the transient's <F> for every row: off (the bias does it near the
+#: steady state; it costs 2.7x), "ends" (v = 0 and the table's ends) or "all"
 TRANSIENT_KINKS = False
+#: the same for the rows whose steady orbit leaves the drag table (the extension's kink)
+OUTSIDE_KINKS = "ends"
+#: transient groups at least this large run each ramp shape apart (one drive evaluation)
+SHAPE_SPLIT = 512
 #: rows per block of the window's reconstruction (~140 kB a row)
 WINDOW_BLOCK = 512
 #: batches smaller than this run in process (a pool costs ~0.1 s to start)
@@ -114,10 +119,9 @@ def evaluate(design: Design, *, transient: bool = True, chunk_size: int = 4096,
         window state). False: only the ``steady_`` metrics and the loads (window metrics
         and ``distance_m`` are NaN): the fast path.
     chunk_size : int
-        Most designs per vectorised block; bounds the working memory (about 20 kB a
-        design with the transient, ~80 MB at the default, per worker). Large batches are
-        cut into smaller chunks so that every worker gets some; results do not depend on
-        the chunking.
+        Most designs per vectorised block; bounds the working memory (about 26 kB a
+        design, ~105 MB at the default, per worker). Large batches are cut into smaller
+        chunks so that every worker gets some; results do not depend on the chunking.
     progress : callable(int), optional
         Called after each chunk (in order) with the number of designs it held.
 
@@ -429,6 +433,7 @@ class _Orbit:
     converged: np.ndarray  # (N,) bool
     slope: np.ndarray      # d<F>/dV at the solution [N s/m], (N,)
     iterations: int
+    outside: np.ndarray = None  # (N,) bool: y' leaves the drag table somewhere
 
 
 def _solve_orbit(curve, turn, par, kinks=None, speed0=None, ripple0=None, tol=None):
@@ -513,7 +518,9 @@ def _solve_orbit(curve, turn, par, kinks=None, speed0=None, ripple0=None, tol=No
         err = _mean_drag_error(y_all, force_all, 0.0, omega, turn, inertia, kinks)
         with np.errstate(divide="ignore", invalid="ignore"):
             v = v + err / slope_all
-    return _Orbit(v, pt_all, converged, slope_all, it)
+    lo_v, hi_v = curve.velocity_range
+    outside = (y_all.min(axis=1) < lo_v) | (y_all.max(axis=1) > hi_v)
+    return _Orbit(v, pt_all, converged, slope_all, it, outside)
 
 
 # ----------------------------------------------------------------------------------------
@@ -587,7 +594,7 @@ def _state_metrics(curve, par, kinks, mot, speed_mean, periodic, prefix=""):
     p_in = e_in / span
     p_fwd, _ = quad.forward_power(v, dv, drag_power, mot.t, d, h,
                                   cross.kink_error(d, kinks.forward1, kinks.forward2),
-                                  periodic, mot.last)
+                                  periodic, mot.last, curve)
     drag_at_mean = curve(speed_mean)
     return {
         prefix + "speed_mean_m_s": speed_mean,
@@ -687,11 +694,23 @@ def _transient_metrics(curve, turn, par, kinks, orbit, design):
         lam = np.abs(orbit.slope) / par.inertia[:, 0]
         level = np.ceil(np.log2(np.maximum(MAX_STEP_S * lam / STIFF_STEP, 1.0)))
     level = np.clip(np.nan_to_num(level, nan=0.0), 0, 8).astype(int)
+    # rows whose steady orbit leaves the drag table: the v|v| extension's kink in F' costs
+    # the node rule O(h^2) and moves with the state, so their transient <F> is corrected too
+    outside = orbit.outside if TRANSIENT_KINKS is False else np.ones(nd, dtype=bool)
     at = np.zeros((3, nd, marks.shape[1]))  # P, int P dt, dP/dt at the marks
-    group = 2 * level + drive.cosine  # one step level and one ramp shape run together
+    # rows with the same RK4 steps and kink choice run together (and of one ramp shape when
+    # there are many: the drive is then evaluated once); a row's result does not depend on
+    # the others in its group
+    steps = _rk_steps(marks, drive, MAX_STEP_S / 2.0**level)
+    key = np.concatenate([level[:, None], outside[:, None], steps], axis=1)
+    _, group = np.unique(key, axis=0, return_inverse=True)
     for g in np.unique(group):
         rows = np.flatnonzero(group == g)
-        at[:, rows] = _run(curve, turn, par, kinks, orbit, drive, marks, rows, MAX_STEP_S / 2.0 ** (g // 2))
+        which = (TRANSIENT_KINKS or OUTSIDE_KINKS) if outside[rows[0]] else False
+        parts = [rows] if rows.size < SHAPE_SPLIT else [rows[~drive.cosine[rows]], rows[drive.cosine[rows]]]
+        for part in parts:
+            if part.size:
+                at[:, part] = _run(curve, turn, par, kinks, orbit, drive, marks, part, steps[part[0]], which)
     p_at, y_at, r_at = at
 
     th_end = crank_kinematics(drive(end)[0], 1.0, 0.0, design.eccentricity, design.gear_phase)[0]
@@ -719,10 +738,26 @@ def _transient_metrics(curve, turn, par, kinks, orbit, design):
     return out
 
 
-def _run(curve, turn_fine, par, kinks, orbit, drive, marks, rows, max_step):
+def _rk_steps(marks, drive, max_step):
+    """RK4 steps on each piece between the sorted marks, per row (N, n_marks - 1).
+
+    At most ``max_step`` [s] (per row), and at least RAMP_STEPS a ramp, where omega_m changes.
+    """
+    bp = np.sort(marks, axis=1)
+    t0, t1 = bp[:, :-1], bp[:, 1:]
+    hold_start, hold_end = (drive.up)[:, None], (drive.up + drive.hold)[:, None]
+    on_up, on_down = t1 <= hold_start + 1e-12, t0 >= hold_end - 1e-12
+    ramp = np.where(on_up, drive.up[:, None], drive.down[:, None])
+    cap = np.broadcast_to(np.asarray(max_step, dtype=float).reshape(-1, 1), t0.shape)
+    h = np.where(on_up | on_down, np.minimum(cap, ramp / RAMP_STEPS), cap)
+    return np.maximum(np.ceil((t1 - t0) / h - 1e-9), 1).astype(int)
+
+
+def _run(curve, turn_fine, par, kinks, orbit, drive, marks, rows, steps, which=False):
     """RK4 on dP/dt = -<F>(P, omega_m(t)) and int P dt over the marks' pieces, for some rows.
 
-    Returns P, int P dt and dP/dt (at the start of the piece from each mark) at the marks,
+    ``steps``: the RK4 steps of each piece (the same for all these rows). Returns P,
+    int P dt and dP/dt (at the start of the piece from each mark) at the marks,
     (3, rows, n_marks).
     """
     nd = marks.shape[0]
@@ -730,7 +765,7 @@ def _run(curve, turn_fine, par, kinks, orbit, drive, marks, rows, max_step):
     par = _rows_of(par, rows, nd)
     drv = _rows_of(drive, rows, nd)
     cv = curve.take(rows) if (curve.n_curves > 1 and rows.size < nd) else curve
-    kn = _kinks_rows(kinks, rows, nd, TRANSIENT_KINKS) if TRANSIENT_KINKS else None
+    kn = _kinks_rows(kinks, rows, nd, which) if which else None
     inertia = par.inertia
     omega_s = par.omega[:, 0]
     n = rows.size
@@ -748,8 +783,7 @@ def _run(curve, turn_fine, par, kinks, orbit, drive, marks, rows, max_step):
     # omega_m^2 like <F> itself (and like p~'s effect: p~ ~ omega_m F T)
     bias_rate = mean_drag(orbit.speed[rows] * inertia[:, 0], omega_s, np.zeros(n)) / omega_s**2
 
-    def rate(t, p):
-        _, om, al = drv(t)
+    def rate(om, al, p):
         return -(mean_drag(p, om, al) - bias_rate * om * om)
 
     mk = marks[rows]
@@ -758,27 +792,22 @@ def _run(curve, turn_fine, par, kinks, orbit, drive, marks, rows, max_step):
     p = np.zeros(n)
     y_int = np.zeros(n)
     at = np.zeros((3,) + bp.shape)
-    hold_start, hold_end = drv.up, drv.up + drv.hold
     for seg in range(bp.shape[1] - 1):
         t0, t1 = bp[:, seg], bp[:, seg + 1]
-        length = t1 - t0
-        # on a ramp omega_m changes: at least RAMP_STEPS steps a ramp
-        on_up, on_down = t1 <= hold_start + 1e-12, t0 >= hold_end - 1e-12
-        ramp = np.where(on_up, drv.up, drv.down)
-        h_seg = np.where(on_up | on_down, np.minimum(max_step, ramp / RAMP_STEPS), max_step)
-        steps = max(int(np.ceil(np.max(length / h_seg) - 1e-9)), 1)
-        h = length / steps
-        t = t0.copy()
-        for step in range(steps):
-            k1 = rate(t, p)
+        n_steps = int(steps[seg])
+        h = (t1 - t0) / n_steps
+        # the drive at every stage time of the piece at once: t0 + k h/2, k = 0 .. 2 steps
+        _, om_k, al_k = drv(t0[:, None] + (0.5 * h)[:, None] * np.arange(2 * n_steps + 1)[None, :])
+        for step in range(n_steps):
+            i = 2 * step
+            k1 = rate(om_k[:, i], al_k[:, i], p)
             if step == 0:
                 at[2, :, seg] = k1
-            k2 = rate(t + 0.5 * h, p + 0.5 * h * k1)
-            k3 = rate(t + 0.5 * h, p + 0.5 * h * k2)
-            k4 = rate(t + h, p + h * k3)
+            k2 = rate(om_k[:, i + 1], al_k[:, i + 1], p + 0.5 * h * k1)
+            k3 = rate(om_k[:, i + 1], al_k[:, i + 1], p + 0.5 * h * k2)
+            k4 = rate(om_k[:, i + 2], al_k[:, i + 2], p + h * k3)
             y_int = y_int + h * (p + h * (k1 + k2 + k3) / 6.0)
             p = p + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
-            t = t + h
         at[0, :, seg + 1] = p
         at[1, :, seg + 1] = y_int
     inv = np.argsort(order, axis=1)
@@ -801,9 +830,9 @@ def _window_metrics(curve, par, kinks, design, drive, n, p_ab, y_ab, r_ab):
     Nodes: uniform in u from the window's phase u_a to u_b, about n a turn (the periodic
     nodes shifted to u_a when the window is whole turns). On them
     y' = (P(t) + p~ - q)/M_h with P(t) the cubic Hermite through the RK4 states and rates
-    at the ends (the hull's acceleration changes over the window), p~ the ripple of the
-    periodic solution at the window's mean state (scaled with omega_m(t) on a ramp), and
-    q, theta', theta'' from the drive at each node's time.
+    at the ends (the hull's acceleration changes over the window), p~ the ripples of the
+    periodic solutions at the states at t_a and t_b, linear in time between them (scaled
+    with omega_m(t) on a ramp), and q, theta', theta'' from the drive at each node's time.
     """
     nd = design.n
     t_a, t_b = design.window_start, design.window_end
