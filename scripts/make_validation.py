@@ -109,8 +109,8 @@ def conservation_checks():
         rows.append({
             "e": e,
             "mean drag / peak drag": abs(r.info["steady_mean_drag_N"]) / peak,
-            "|P_in - P_drag| / P_drag": abs(m["steady_power_input_mean_kW"] - m["steady_power_mean_kW"]) / m["steady_power_mean_kW"],
-            "|y(identity) - y(integrated)| / y": abs(r.info["distance_identity_m"] - m["distance_m"]) / abs(m["distance_m"]),
+            "abs(P_in − P_drag) / P_drag": abs(m["steady_power_input_mean_kW"] - m["steady_power_mean_kW"]) / m["steady_power_mean_kW"],
+            "abs(y_identity − y_integrated) / y": abs(r.info["distance_identity_m"] - m["distance_m"]) / abs(m["distance_m"]),
             "steady speed [m/s]": m["steady_speed_mean_m_s"],
         })
     pi = simulate_reference(test_design(phase_delta=np.pi)).metrics
@@ -239,7 +239,7 @@ reference within the 1e-3 bar (section 2).
 distance fall as m_A grows, as in the paper. The paper also reports η falling; the model gives
 (fast simulator, the paper's 40 s profile, e = 0.5, ψ = 180°):
 
-{md(trend)}
+{md(trend, "{:.4g}")}
 
 ## 2. Fast simulator against the reference
 

@@ -76,13 +76,15 @@ def power_forward(piece_energy, piece_duration):
     """P_md [W] (paper Eq. 7): the plain mean over the forward pieces of their mean power.
 
     ``piece_energy`` [J] is the integral of P_d = F_id y' over each piece, ``piece_duration``
-    [s] its length. With no forward piece the hull never moves ahead and P_md = 0.
+    [s] its length; pieces of zero length are left out. With no forward piece the hull
+    never moves ahead and P_md = 0.
     """
     e = np.asarray(piece_energy, dtype=float)
     d = np.asarray(piece_duration, dtype=float)
-    if e.size == 0:
+    keep = d > 0  # a piece of zero length (a touching root) carries no power
+    if not keep.any():
         return 0.0
-    return float(np.mean(e / d))
+    return float(np.mean(e[keep] / d[keep]))
 
 
 def eta_paper(power_forward_w, power_mean_w):
