@@ -385,6 +385,14 @@ def _save_as(fig, path, fmt):
     return path
 
 
+def _set_limits(ax, lim_x, lim_y):
+    """Apply axis limits from ``_limits`` (None leaves matplotlib's own)."""
+    if lim_x:
+        ax.set_xlim(*lim_x)
+    if lim_y:
+        ax.set_ylim(*lim_y)
+
+
 def _limits(values, pad=0.06):
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]
@@ -479,11 +487,7 @@ def plot_pareto(run_dir, paths=None, name=None):
             key.append(f"{k} {str(r['case']).replace('-mA', ' m_A ')}")
         ax.text(1.0, -0.11, "Table 3 cases: " + ", ".join(key), transform=ax.transAxes, fontsize=6, ha="right",
                 va="top", wrap=True, color="0.25")
-    lim_x, lim_y = _limits(pd.concat(xs_all)), _limits(pd.concat(ys_all))
-    if lim_x:
-        ax.set_xlim(*lim_x)
-    if lim_y:
-        ax.set_ylim(*lim_y)
+    _set_limits(ax, _limits(pd.concat(xs_all)), _limits(pd.concat(ys_all)))
     ax.set_xlabel(_label(xm, xs))
     ax.set_ylabel(_label(ym, ys))
     ax.grid(alpha=0.3)
@@ -804,11 +808,7 @@ def plot_ideal_drag_fronts(run_dir, path=None, name=None):
     ax.plot([], [], color="tab:red", lw=0.4, ls="--", alpha=0.5, label="epsilon targets")
     xs = pd.concat([front[m2], eps[m2]])
     ys = pd.concat([front[m1], eps[m1]])
-    lx, ly = _limits(xs, 0.08), _limits(ys, 0.1)
-    if lx:
-        ax.set_xlim(*lx)
-    if ly:
-        ax.set_ylim(*ly)
+    _set_limits(ax, _limits(xs, 0.08), _limits(ys, 0.1))
     ax.set_xlabel(_label(m2, s2))
     ax.set_ylabel(_label(m1, s1))
     ax.grid(alpha=0.3)

@@ -35,6 +35,8 @@ CONFIG_NAMES = {
     "limiting_speed": ("bearing.limiting_speed_rpm", 2.0 * np.pi / 60.0),
 }
 NUMERIC_FIELDS = tuple(CONFIG_NAMES)
+#: dotted config name -> (Design field, factor from config units to SI): CONFIG_NAMES inverted
+FIELD_OF_CONFIG_NAME = {dotted: (name, factor) for name, (dotted, factor) in CONFIG_NAMES.items()}
 
 
 @dataclass(frozen=True)

@@ -35,11 +35,10 @@ from ..results import RUN_FILE, check_replaceable, run_folder, run_metadata, wri
 from ..simulate.steady import evaluate
 from ..physics.drag import scale_branches
 from ..physics.metrics import METRIC_NAMES, STATE_METRICS
-from ..simulate.design import CONFIG_NAMES, Design, concat_designs
+from ..simulate.design import FIELD_OF_CONFIG_NAME, Design, concat_designs
 
 #: free parameters that are not Design fields: factors on the case's drag table branches
 DRAG_SCALES = ("drag.forward_scale", "drag.backward_scale")
-_FIELD_OF = {dotted: (name, factor) for name, (dotted, factor) in CONFIG_NAMES.items()}
 SIGMA_SUFFIX = "_sigma"
 #: residual of a case the simulator cannot evaluate (in units of sigma)
 FAILED_RESIDUAL = 1e3
@@ -149,7 +148,7 @@ def apply_parameters(design: Design, names, values) -> Design:
         elif name == "drag.backward_scale":
             backward = value
         else:
-            field_name, factor = _FIELD_OF[name]
+            field_name, factor = FIELD_OF_CONFIG_NAME[name]
             changes[field_name] = value * factor
     if forward != 1.0 or backward != 1.0:
         changes["drag"] = scale_branches(design.drag, forward, backward)

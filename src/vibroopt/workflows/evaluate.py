@@ -18,10 +18,9 @@ from ..config import ConfigError, check_design_column, load_config
 from ..physics.drag import scale_branches
 from ..physics.metrics import METRIC_NAMES
 from ..results import atomic_path, run_metadata, write_json
-from ..simulate.design import CONFIG_NAMES
+from ..simulate.design import FIELD_OF_CONFIG_NAME
 from ..simulate.steady import evaluate
 
-_FIELD_OF = {dotted: (name, factor) for name, (dotted, factor) in CONFIG_NAMES.items()}
 
 
 def read_designs(path) -> pd.DataFrame:
@@ -47,8 +46,8 @@ def designs_from_table(cfg, table: pd.DataFrame, source="designs"):
     n = len(table)
     changes = {"vessel_mass": np.repeat(base.vessel_mass, n)}  # N rows, whichever columns are given
     for col in table.columns:
-        if col in _FIELD_OF:
-            field, factor = _FIELD_OF[col]
+        if col in FIELD_OF_CONFIG_NAME:
+            field, factor = FIELD_OF_CONFIG_NAME[col]
             changes[field] = table[col].to_numpy(dtype=float) * factor
         elif col == "drive.ramp_shape":
             changes["ramp_shape"] = table[col].to_numpy(dtype=object)
