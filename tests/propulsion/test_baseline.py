@@ -40,7 +40,10 @@ def test_baseline_meets_the_thrust_and_power_identity(boat):
     n = b.rpm / 60.0
     kt, _ = bseries.open_water(b.advance_ratio, b.pitch_ratio, prop["area_ratio"], prop["blades"])
     np.testing.assert_allclose(kt * water.density_kg_m3 * n ** 2 * b.diameter_m ** 4, b.thrust_N, rtol=1e-6)
-    assert b.diameter_m == pytest.approx(0.7 * hull.draught_m)
+    assert b.diameter_m == pytest.approx(prop["diameter_m"])
+    # without a given diameter, the draught rule D = 0.7 T
+    rest = {k: x for k, x in prop.items() if k != "diameter_m"}
+    assert pr.propeller(hull, water, v[:1], method="holtrop_1984", **rest).diameter_m == pytest.approx(0.7 * hull.draught_m)
     assert np.all((b.eta_D > 0.4) & (b.eta_D < 0.85))
     assert np.all(b.eta_open_water < bseries.ideal_efficiency(kt, b.advance_ratio))
     assert list(b.table()) == [*pr.PROPELLER_COLUMNS, "valid"]
