@@ -76,6 +76,21 @@ Force = Annotated[bool, typer.Option("--force", help="Replace an existing output
                                      "until the new one is complete; an input is never replaced).")]
 
 
+def _config_arg(help: str):
+    """The positional config file of a command."""
+    return typer.Argument(help=help, dir_okay=False, show_default=False)
+
+
+def _out_option(default: str = "results/<config stem>/", what: str = "Run folder", **kw):
+    """--out/-o with its default in the help (typer cannot show a computed default)."""
+    return typer.Option("--out", "-o", help=f"{what} [default: {default}].", show_default=False, **kw)
+
+
+def _run_folder(out, config: Path, *, suffix: str = "", force: bool = False) -> Path:
+    """A command's run folder, results/<config stem><suffix>/ by default, checked before computing."""
+    return _outputs(Path("results") / f"{config.stem}{suffix}" if out is None else out, force=force, inputs=[config])
+
+
 def _outputs(out, *, kind: str = "folder", force: bool = False, inputs=()) -> Path:
     """Where the command writes, checked before it computes (one line, exit 2, if it may
     not: see ``results.check_output``); also the replace policy for the whole command."""
@@ -93,10 +108,8 @@ def _metrics_table(metrics: dict) -> str:
 
 @app.command()
 def simulate(
-    config: Annotated[Path, typer.Argument(help="Design config (YAML; README, section Configs).",
-                                           dir_okay=False, show_default=False)],
-    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Run folder [default: results/<config stem>/].",
-                                                show_default=False)] = None,
+    config: Annotated[Path, _config_arg("Design config (YAML; README, section Configs).")],
+    out: Annotated[Optional[Path], _out_option()] = None,
     method: Annotated[Method, typer.Option("--method", help="reference: time-domain integrator (metrics, "
                                            "time series and plots); fast: vectorised steady-state "
                                            "simulator (metrics.json only).")] = "reference",
@@ -111,7 +124,7 @@ def simulate(
     from .simulate.reference import simulate_reference
     from .workflows.propulsion import add_comparison, forward_warning
 
-    out = _outputs(Path("results") / config.stem if out is None else out, force=force, inputs=[config])
+    out = _run_folder(out, config, force=force)
     cfg = load_config(config)
     design = cfg.to_design()
     if method == "fast":
@@ -191,9 +204,8 @@ def evaluate_designs(
                                             dir_okay=False, show_default=False)],
     config: Annotated[Path, typer.Option("--config", "-c", help="Base design config (YAML).", dir_okay=False,
                                          show_default=False)],
-    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Metrics table (.csv) "
-                                                "[default: results/<designs stem>-metrics.csv].",
-                                                dir_okay=False, show_default=False)] = None,
+    out: Annotated[Optional[Path], _out_option("results/<designs stem>-metrics.csv", "Metrics table (.csv)",
+                                               dir_okay=False)] = None,
     steady_only: Annotated[bool, typer.Option("--steady-only", help="Only the steady_ metrics and loads "
                                               "(no window metrics, no distance): several times faster.")] = False,
     workers: Workers = None,
@@ -251,10 +263,8 @@ def explore(
 
 @app.command()
 def optimise(
-    config: Annotated[Path, typer.Argument(help="Search config (YAML with search: and algorithm: sections).",
-                                           dir_okay=False, show_default=False)],
-    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Run folder [default: results/<config stem>/].",
-                                                show_default=False)] = None,
+    config: Annotated[Path, _config_arg("Search config (YAML with search: and algorithm: sections).")],
+    out: Annotated[Optional[Path], _out_option()] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Continue from the run's checkpoint "
                                          "(OUT.checkpoint.pkl, beside the run folder).")] = False,
     workers: Workers = None,
@@ -277,8 +287,7 @@ def batch(
                                                    help="Local worker processes [default: CPU count].")] = None,
     scheduler: Annotated[Optional[str], typer.Option("--scheduler", help="Dask scheduler address (tcp://host:port) "
                                                      "[default: local workers].")] = None,
-    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Folder of the run folders [default: results/].",
-                                                show_default=False)] = None,
+    out: Annotated[Optional[Path], _out_option("results/", "Folder of the run folders")] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Continue each run from its checkpoint.")] = False,
     force: Force = False,
 ):
@@ -300,10 +309,8 @@ def batch(
 
 @app.command()
 def calibrate(
-    config: Annotated[Path, typer.Argument(help="Config with a calibration: section (observations, free parameters).",
-                                           dir_okay=False, show_default=False)],
-    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Run folder [default: results/<config stem>/].",
-                                                show_default=False)] = None,
+    config: Annotated[Path, _config_arg("Config with a calibration: section (observations, free parameters).")],
+    out: Annotated[Optional[Path], _out_option()] = None,
     workers: Workers = None,
     force: Force = False,
 ):
@@ -313,7 +320,7 @@ def calibrate(
     from .results import stage
     from .workflows.calibrate import run_calibration
 
-    out = _outputs(Path("results") / config.stem if out is None else out, force=force, inputs=[config])
+    out = _run_folder(out, config, force=force)
     cal = load_config(config).calibration
     with stage("calibration starts", total=cal.starts if cal else None, unit="starts") as st:
         _, text = run_calibration(config, out, progress=st.update)
@@ -326,8 +333,7 @@ app.add_typer(reproduce_app, name="reproduce")
 
 @reproduce_app.command("table3")
 def reproduce_table3(
-    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Run folder [default: results/table3/].",
-                                                show_default=False)] = None,
+    out: Annotated[Optional[Path], _out_option("results/table3/")] = None,
     method: Annotated[Method, typer.Option("--method", help="reference: time-domain integrator; "
                                            "fast: vectorised steady-state simulator.")] = "reference",
     workers: Annotated[int, typer.Option("--workers", "-j", min=1, help="Processes for the reference runs.")] = 2,
@@ -363,14 +369,12 @@ def _speeds(text: Optional[str]):
 
 @app.command()
 def resistance(
-    config: Annotated[Path, typer.Argument(help="Config with a hull: section (hull: and water: are enough; "
-                                           "planing: adds Savitsky 1964).", dir_okay=False, show_default=False)],
+    config: Annotated[Path, _config_arg("Config with a hull: section (hull: and water: are enough; "
+                                           "planing: adds Savitsky 1964).")],
     speeds: Annotated[Optional[str], typer.Option("--speeds", help="Speeds [m/s]: START:STOP:STEP or V1,V2,... "
                                                   "[default: propeller.speeds_m_s, else 0.5:10.75:0.25].",
                                                   show_default=False)] = None,
-    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Run folder "
-                                                "[default: results/<config stem>-resistance/].",
-                                                show_default=False)] = None,
+    out: Annotated[Optional[Path], _out_option("results/<config stem>-resistance/")] = None,
     force: Force = False,
 ):
     """The hull's resistance by every cited method, the astern band, drag tables and the figure."""
@@ -378,8 +382,7 @@ def resistance(
     from .workflows.propulsion import run_resistance
 
     v = _speeds(speeds)
-    out = _outputs(Path("results") / f"{config.stem}-resistance" if out is None else out, force=force,
-                   inputs=[config])
+    out = _run_folder(out, config, suffix="-resistance", force=force)
     with stage("resistance", total=3, unit="stages") as st:
         _, text = run_resistance(config, v, out, progress=st.update)
     typer.echo(text)
@@ -387,19 +390,15 @@ def resistance(
 
 @app.command()
 def propeller(
-    config: Annotated[Path, typer.Argument(help="Config with a hull: section (propeller: sets the screws).",
-                                           dir_okay=False, show_default=False)],
-    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Run folder "
-                                                "[default: results/<config stem>-propeller/].",
-                                                show_default=False)] = None,
+    config: Annotated[Path, _config_arg("Config with a hull: section (propeller: sets the screws).")],
+    out: Annotated[Optional[Path], _out_option("results/<config stem>-propeller/")] = None,
     force: Force = False,
 ):
     """The twin-screw B-series baseline: propeller.csv, the open-water chart, eta_D(V) and P_D(V)."""
     from .results import stage
     from .workflows.propulsion import run_propeller
 
-    out = _outputs(Path("results") / f"{config.stem}-propeller" if out is None else out, force=force,
-                   inputs=[config])
+    out = _run_folder(out, config, suffix="-propeller", force=force)
     with stage("propeller", total=2, unit="stages") as st:
         _, text = run_propeller(config, out, progress=st.update)
     typer.echo(text)
@@ -407,19 +406,16 @@ def propeller(
 
 @app.command()
 def resonance(
-    config: Annotated[Path, typer.Argument(help="Config with an isolator: section (its device_mass_kg; its stiffness "
-                                           "and damping are marked).", dir_okay=False, show_default=False)],
-    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Run folder "
-                                                "[default: results/<config stem>-resonance/].",
-                                                show_default=False)] = None,
+    config: Annotated[Path, _config_arg("Config with an isolator: section (its device_mass_kg; its stiffness "
+                                           "and damping are marked).")],
+    out: Annotated[Optional[Path], _out_option("results/<config stem>-resonance/")] = None,
     force: Force = False,
 ):
     """The mount swept through the drive's resonances: resonance.csv and resonance.png (steady state)."""
     from .results import stage
     from .workflows.resonance import run_resonance
 
-    out = _outputs(Path("results") / f"{config.stem}-resonance" if out is None else out, force=force,
-                   inputs=[config])
+    out = _run_folder(out, config, suffix="-resonance", force=force)
     with stage("resonance", total=2, unit="stages") as st:
         _, text = run_resonance(config, out, progress=st.update)
     typer.echo(text)
@@ -427,10 +423,8 @@ def resonance(
 
 @app.command("ideal-drag")
 def ideal_drag(
-    config: Annotated[Path, typer.Argument(help="Config with an ideal_drag: section (phase 1 of the two-phase method).",
-                                           dir_okay=False, show_default=False)],
-    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Run folder [default: results/<config stem>/].",
-                                                show_default=False)] = None,
+    config: Annotated[Path, _config_arg("Config with an ideal_drag: section (phase 1 of the two-phase method).")],
+    out: Annotated[Optional[Path], _out_option()] = None,
     workers: Workers = None,
     force: Force = False,
 ):
@@ -438,23 +432,21 @@ def ideal_drag(
     _use_workers(workers)
     from .workflows.ideal_drag import ideal_drag as run
 
-    out = _outputs(Path("results") / config.stem if out is None else out, force=force, inputs=[config])
+    out = _run_folder(out, config, force=force)
     typer.echo(run(config, out).text)
 
 
 @app.command("match-stern")
 def match_stern(
-    config: Annotated[Path, typer.Argument(help="Config with a match_stern: section; its drag: table is the target.",
-                                           dir_okay=False, show_default=False)],
-    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Run folder [default: results/<config stem>/].",
-                                                show_default=False)] = None,
+    config: Annotated[Path, _config_arg("Config with a match_stern: section; its drag: table is the target.")],
+    out: Annotated[Optional[Path], _out_option()] = None,
     force: Force = False,
 ):
     """Phase 2: rank candidate sterns against the target curve; fit a surrogate and recommend a geometry."""
     from .results import stage
     from .workflows.match_stern import match_stern as run
 
-    out = _outputs(Path("results") / config.stem if out is None else out, force=force, inputs=[config])
+    out = _run_folder(out, config, force=force)
     with stage(f"match-stern {config.name}"):
         text = run(config, out).text
     typer.echo(text)

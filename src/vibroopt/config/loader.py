@@ -110,33 +110,34 @@ def _read_yaml(path: Path):
         raise ConfigError(f"{path}: YAML syntax error: {' '.join(str(exc).split())}") from None
 
 
+#: pydantic's bound errors: (operator, context key)
+_BOUNDS = {"less_than": ("<", "lt"), "less_than_equal": ("<=", "le"),
+           "greater_than": (">", "gt"), "greater_than_equal": (">=", "ge")}
+#: the other pydantic error kinds, in config words
+_PROBLEMS = {
+    "extra_forbidden": "unknown key",
+    "missing": "missing required key",
+    **dict.fromkeys(("float_type", "float_parsing"), "must be a number, got {value!r}"),
+    **dict.fromkeys(("int_type", "int_parsing", "int_from_float"), "must be an integer, got {value!r}"),
+    "finite_number": "must be a finite number, got {value!r}",
+    "string_type": "must be a string, got {value!r}",
+    "list_type": "must be a list, got {value!r}",
+    **dict.fromkeys(("model_type", "dict_type", "model_attributes_type"), "must be a mapping of keys, got {value!r}"),
+    "literal_error": "must be one of {expected}, got {value!r}",
+}
+
+
 def _describe(error) -> tuple[str, str]:
     """(dotted key path, problem) of one pydantic error, in config words."""
     kind, ctx, value = error["type"], error.get("ctx") or {}, error.get("input")
     loc = ".".join(str(p) if isinstance(p, str) else f"[{p}]" for p in error["loc"]).replace(".[", "[")
     if "key" in ctx:  # our own errors name the key below the model that raised them
         loc = f"{loc}.{ctx['key']}" if loc else ctx["key"]
-    bounds = {"less_than": ("<", "lt"), "less_than_equal": ("<=", "le"),
-              "greater_than": (">", "gt"), "greater_than_equal": (">=", "ge")}
-    if kind in bounds:
-        op, name = bounds[kind]
+    if kind in _BOUNDS:
+        op, name = _BOUNDS[kind]
         problem = f"must be {op} {ctx[name]:g}, got {value:g}"
-    elif kind == "extra_forbidden":
-        problem = "unknown key"
-    elif kind == "missing":
-        problem = "missing required key"
-    elif kind in ("float_type", "float_parsing"):
-        problem = f"must be a number, got {value!r}"
-    elif kind in ("int_type", "int_parsing", "int_from_float"):
-        problem = f"must be an integer, got {value!r}"
-    elif kind == "finite_number":
-        problem = f"must be a finite number, got {value!r}"
-    elif kind in ("string_type", "list_type"):
-        problem = f"must be a {'string' if kind == 'string_type' else 'list'}, got {value!r}"
-    elif kind in ("model_type", "dict_type", "model_attributes_type"):
-        problem = f"must be a mapping of keys, got {value!r}"
-    elif kind == "literal_error":
-        problem = f"must be one of {ctx['expected']}, got {value!r}"
+    elif kind in _PROBLEMS:
+        problem = _PROBLEMS[kind].format(value=value, expected=ctx.get("expected"))
     else:
         problem = error["msg"]
     return loc, problem
