@@ -1,6 +1,7 @@
 # NSGA-II design search on the paper's 13 m boat under the machine's limits.
 #
-# The same boat, drive profile and drag assumptions as configs/nsga2-13m.yaml, but the
+# The same boat, drive profile and drag assumptions as configs/nsga2-13m.yaml (the forward
+# branch Holtrop's 1984 resistance of configs/hull-13m.yaml), but the
 # figures of merit an engineer would use: the effective-power ratio of the converged state
 # eta_E = F_id(ydot_m) ydot_m / P_mav (comparable with a propeller's propulsive efficiency;
 # spec section 5) against the distance covered in the 40 s profile; and the machine's
@@ -38,7 +39,8 @@ drive:
   ramp_shape: linear
 # no window: section: each design's window is five of its own periods from mid-hold
 drag:
-  table: fid4.csv         # forward branch: semi-empirical (its backward branch is replaced)
+  table: fid4.csv         # the grid and a valid curve only: both branches are replaced
+  forward: {method: holtrop_1984}  # v > 0: Holtrop (1984) on hull-13m, at fid4's 1..8 m/s
 hull: hull-13m.yaml       # the conventional side (vibroopt resistance / propeller): beside this config, else shipped
 bearing:                  # SKF C 2137 CARB toroidal roller bearing (paper Fig. 19)
   dynamic_load_rating_N: 540000

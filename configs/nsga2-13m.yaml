@@ -10,9 +10,11 @@
 # backward branch of the drag curve: the paper's F_id3/F_id7 idea, a multiplier of the
 # mirrored forward branch that falls with |v| through five knots, capped by the drag a bluff
 # body of the hull's immersed section can make (search.backward_drag.cap; docs/optimisation.md).
-# The forward branch is the semi-empirical one of F_id4-F_id7 (fid4.csv, a reconstruction:
-# src/vibroopt/data/README.md), so the front and the paper's F_id4-F_id7 designs share their
-# forward drag.
+# The forward branch is Holtrop's (1984) resistance of the hull (configs/hull-13m.yaml), the
+# cited method the propeller baseline runs on too, so that the front's eta_E and the
+# propellers' eta_D share one resistance (docs/propulsion.md: the hull is outside the
+# method's L/B and B/T ranges, flagged in the summary). Until 2026-12-15 it was the
+# semi-empirical reconstruction of F_id4-F_id7 (fid4.csv, src/vibroopt/data/README.md).
 vessel:
   mass: 7000              # kg, m_A (free: search.variables.mass_ratio)
   added_mass_coeff: 0.0   # -, the paper ignores added mass
@@ -34,7 +36,8 @@ window:
   start_s: 20.0           # the paper's window, 5 periods at 50 Hz
   end_s: 20.1
 drag:
-  table: fid4.csv         # forward branch: semi-empirical (its backward branch is replaced)
+  table: fid4.csv         # the grid and a valid curve only: both branches are replaced
+  forward: {method: holtrop_1984}  # v > 0: Holtrop (1984) on hull-13m, at fid4's 1..8 m/s
 hull: hull-13m.yaml       # the conventional side (vibroopt resistance / propeller): beside this config, else shipped
 bearing:                  # SKF C 2137 CARB toroidal roller bearing (paper Fig. 19)
   dynamic_load_rating_N: 540000

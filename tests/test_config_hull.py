@@ -119,6 +119,39 @@ def test_drag_forward_by_method(write_config, config_dict):
     assert "outside the method's validity" in curve.source
 
 
+def test_forward_branch_follows_each_designs_mass(write_config, config_dict):
+    """Two vessel masses in one Design: each row's forward branch is the single-design
+    computation at that mass; the backward branch stays the table's."""
+    data = hull_13m()
+    del data["hull"]["displacement_m3"]
+    data["hull"]["displacement_follows_mass"] = True
+    config_dict.update(copy.deepcopy(data))
+    config_dict["drag"] = {"table": "fid4.csv", "forward": {"method": "holtrop_1984"}, "forward_scale": 1.1}
+
+    def single(mass, name):
+        cfg = load_config(write_config(dict(config_dict, vessel=dict(config_dict["vessel"], mass=mass)), name))
+        return cfg.to_design()
+
+    light, heavy = single(5000.0, "light.yaml"), single(11000.0, "heavy.yaml")
+    both = light.replace(vessel_mass=np.array([5000.0, 11000.0]))
+    assert both.drag.n_curves == 2
+    fwd = both.drag.velocity > 0
+    np.testing.assert_allclose(both.drag.force[0], light.drag.force[0], rtol=1e-12)
+    np.testing.assert_allclose(both.drag.force[1], heavy.drag.force[0], rtol=1e-12)
+    assert np.all(np.abs(both.drag.force[1][fwd] / both.drag.force[0][fwd] - 1.0) > 0.01)
+    np.testing.assert_array_equal(both.drag.force[:, ~fwd], np.vstack([light.drag.force[0][~fwd]] * 2))
+    # by hand: Holtrop 1984 at V = 11000 / rho, times forward_scale
+    h = load_propulsion(write_config(dict(config_dict, vessel={"mass": 11000.0}), "byhand.yaml"))
+    expected = 1.1 * resistance("holtrop_1984", h.hull, h.water, both.drag.velocity[fwd])["total_N"]
+    np.testing.assert_allclose(both.drag.force[1][fwd], expected, rtol=1e-12)
+    # rows taken, and equal masses, keep one shared curve's values
+    np.testing.assert_allclose(both.row(1).drag.force[0], heavy.drag.force[0], rtol=1e-12)
+    assert light.replace(vessel_mass=np.array([5000.0, 5000.0])).drag.n_curves == 1
+    # without displacement_follows_mass the curve is the base mass's for every design
+    fixed = load_config(write_config(dict(config_dict, hull=hull_13m()["hull"]), "fixed.yaml"))
+    assert fixed.to_design().replace(vessel_mass=np.array([5000.0, 11000.0])).drag.n_curves == 1
+
+
 def test_drag_forward_on_a_stated_grid_and_errors(write_config, config_dict):
     config_dict.update(hull_13m())
     config_dict["drag"] = {"table": "fid4.csv", "forward": {"method": "holtrop_mennen_1982",

@@ -9,7 +9,7 @@ from pydantic_core import PydanticCustomError
 from ..simulate.design import Design
 from .base import Section
 from .hull import (HullConfig, PlaningConfig, PropellerConfig, WaterConfig, check_sections, expand_hull_file,
-                   hull_objects)
+                   forward_by_mass, hull_objects)
 from .isolator import IsolatorConfig
 from .parameters import design_values
 from .sections import BearingConfig, DragConfig, DriveConfig, GearConfig, RotorConfig, VesselConfig, WindowConfig
@@ -95,7 +95,8 @@ class DesignConfig(Section):
         values = design_values(lambda section, key: getattr(getattr(self, section) or WindowConfig(), key))
         values["isolator"] = None if self.isolator is None else self.isolator.to_isolator()
         return Design(drag=self.drag.curve, ramp_shape=self.drive.ramp_shape,
-                      bearing_life_exponent=self.bearing.life_exponent, **values)
+                      bearing_life_exponent=self.bearing.life_exponent, drag_from_mass=forward_by_mass(self),
+                      **values)
 
     def to_dict(self) -> dict:
         """The resolved config, JSON-ready: defaults filled in, the window the run uses,

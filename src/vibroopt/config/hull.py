@@ -7,6 +7,7 @@ the forward branch of the drag curve from the hull (``forward_drag``).
 """
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Literal, Optional
 
@@ -228,6 +229,69 @@ def forward_drag(drag_curve, forward: ForwardMethodConfig, hull, water, planing)
     return curve, validity
 
 
+@dataclass(eq=False)
+class ForwardByMass:
+    """The forward branch by a resistance method at each design's vessel mass.
+
+    ``hull.displacement_follows_mass`` with ``drag.forward: {method: ...}``: design i's
+    forward forces (v > 0) are ``forward_scale`` x the method's total resistance of the hull
+    with V = m_A,i / rho (draught and form coefficients as given); the backward branch
+    stays each row's. A ``Design.drag_from_mass``: called with the N vessel masses [kg]
+    and the drag curve, it returns one curve when the masses are equal, else N rows (the
+    resistance computed once per distinct mass, cached).
+    """
+
+    method: str
+    hull: Hull
+    water: Water
+    planing: Optional[Planing]
+    speeds: np.ndarray  # the curve's forward velocities [m/s]
+    forward_scale: float = 1.0
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    #: distinct masses kept (a search draws a new m_A per design; a row is K floats)
+    CACHE_SIZE = 65536
+
+    def forces(self, mass_kg: float) -> np.ndarray:
+        """Forward forces [N] at ``speeds`` for vessel mass ``mass_kg`` [kg]."""
+        key = float(mass_kg)
+        f = self._cache.get(key)
+        if f is None:
+            if len(self._cache) >= self.CACHE_SIZE:
+                self._cache.clear()
+            r = _resistance(self.method, self.hull.with_mass(key, self.water), self.water, self.speeds,
+                            self.planing)
+            f = self._cache[key] = self.forward_scale * np.asarray(r["total_N"], dtype=float)
+        return f
+
+    def __call__(self, vessel_mass, curve):
+        from ..physics.drag import DragCurve
+
+        v = curve.velocity
+        ahead = v > 0
+        if not np.array_equal(v[ahead], self.speeds):
+            raise ValueError(f"the drag curve's forward velocities {v[ahead].tolist()} are not the method's "
+                             f"{self.speeds.tolist()}")
+        masses, inverse = np.unique(np.asarray(vessel_mass, dtype=float), return_inverse=True)
+        rows = np.vstack([self.forces(m) for m in masses])
+        n = 1 if masses.size == 1 and curve.n_curves == 1 else inverse.size
+        force = np.array(np.broadcast_to(curve.force, (n, v.size)), dtype=float)
+        force[:, ahead] = rows[inverse[:n]] if n > 1 else rows[0]
+        # no validation: a row the method cannot make increasing is the simulator's no_bracket
+        return DragCurve(v, force, source=curve.source, validate=False)
+
+
+def forward_by_mass(cfg) -> Optional[ForwardByMass]:
+    """The ``Design.drag_from_mass`` of a design config, None unless its forward branch is
+    a method and ``hull.displacement_follows_mass`` is true."""
+    drag, h = cfg.drag, cfg.hull
+    if drag.forward is None or h is None or not h.displacement_follows_mass:
+        return None
+    hull, water, planing = hull_objects(cfg)
+    v = drag.curve.velocity
+    return ForwardByMass(drag.forward.method, hull, water, planing, v[v > 0].copy(), drag.forward_scale)
+
+
 def _resistance(method, hull, water, speeds, planing):
     from ..propulsion import resistance
 
@@ -251,4 +315,4 @@ def validity_note(validity: dict | None) -> str | None:
 
 __all__ = ["HullConfig", "WaterConfig", "PlaningConfig", "PropellerConfig", "ForwardMethodConfig",
            "DEFAULT_SPEEDS", "HULL_FILE_SECTIONS", "expand_hull_file", "hull_objects",
-           "forward_drag", "validity_note", "check_sections"]
+           "forward_drag", "validity_note", "check_sections", "ForwardByMass", "forward_by_mass"]

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Optional
+from typing import Callable, Optional
 
 import numpy as np
 
@@ -24,6 +24,12 @@ class Design:
     ``ramp_shape`` is an array of "linear"/"cosine" of shape (N,); ``drag`` holds one curve
     shared by all designs or N curves on a shared grid; ``isolator`` the mounts of the drive
     (``isolated_design.Isolator``, N rows) or None for the rigid model.
+
+    ``drag_from_mass``, when given, makes the drag follow each design's vessel mass:
+    ``drag_from_mass(vessel_mass, drag) -> DragCurve`` (one curve when all masses are
+    equal, else N rows) is applied on construction, so ``replace(vessel_mass=...)`` and
+    ``take`` keep the curves right (``config.hull.ForwardByMass``: the forward branch of a
+    resistance method whose displacement is the vessel mass). It must be idempotent.
     """
 
     vessel_mass: np.ndarray
@@ -47,10 +53,14 @@ class Design:
     limiting_speed: np.ndarray = field(default=3200.0 * 2.0 * np.pi / 60.0)
     bearing_life_exponent: np.ndarray = field(default=10.0 / 3.0)  # ISO 281 p: 10/3 roller, 3 ball
     isolator: Optional[Isolator] = None
+    drag_from_mass: Optional[Callable] = field(default=None, compare=False)
 
     def __post_init__(self):
         n = max(np.size(getattr(self, f)) for f in NUMERIC_FIELDS + ("ramp_shape",))
         n = n if self.isolator is None else max(n, self.isolator.n)
+        if self.drag_from_mass is not None:
+            mass = np.broadcast_to(np.asarray(self.vessel_mass, dtype=float), (n,))
+            object.__setattr__(self, "drag", self.drag_from_mass(mass, self.drag))
         if self.drag.n_curves not in (1, n):
             if n == 1:
                 n = self.drag.n_curves
@@ -109,6 +119,7 @@ class Design:
         kw["ramp_shape"] = self.ramp_shape[idx]
         kw["drag"] = self.drag if self.drag.n_curves == 1 else self.drag.take(idx)
         kw["isolator"] = None if self.isolator is None else self.isolator.take(idx)
+        kw["drag_from_mass"] = self.drag_from_mass
         return Design(**kw)
 
     def row(self, i):
@@ -134,7 +145,8 @@ class Design:
 
 
 #: the numeric (per-design array) fields of a Design
-NUMERIC_FIELDS = tuple(f.name for f in dataclasses.fields(Design) if f.name not in ("drag", "ramp_shape", "isolator"))
+NUMERIC_FIELDS = tuple(f.name for f in dataclasses.fields(Design)
+                       if f.name not in ("drag", "ramp_shape", "isolator", "drag_from_mass"))
 
 
 def concat_designs(designs):
@@ -155,4 +167,6 @@ def concat_designs(designs):
     sources = "; ".join(dict.fromkeys(d.drag.source for d in designs))
     kw["drag"] = DragCurve(grid, np.vstack(forces), source=sources, validate=False)
     kw["isolator"] = concat_isolators([d.isolator for d in designs])
+    hooks = {id(d.drag_from_mass): d.drag_from_mass for d in designs}
+    kw["drag_from_mass"] = next(iter(hooks.values())) if len(hooks) == 1 else None  # rows already follow
     return Design(**kw)
