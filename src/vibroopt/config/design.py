@@ -7,16 +7,15 @@ from pydantic import model_validator
 from pydantic_core import PydanticCustomError
 
 from ..simulate.design import Design
-from .base import Section
-from .hull import (HullConfig, PlaningConfig, PropellerConfig, WaterConfig, check_sections, expand_hull_file,
-                   forward_by_mass, hull_objects)
+from .hull import PropulsionSections, forward_by_mass, hull_objects
 from .isolator import IsolatorConfig
 from .parameters import design_values
 from .sections import BearingConfig, DragConfig, DriveConfig, GearConfig, RotorConfig, VesselConfig, WindowConfig
 
 
-class DesignConfig(Section):
-    """Every section that defines one design (docs/model.md)."""
+class DesignConfig(PropulsionSections):
+    """Every section that defines one design (docs/model.md), and the conventional side's
+    (``PropulsionSections``: the hull's resistance, the propeller baseline)."""
 
     vessel: VesselConfig
     rotor: RotorConfig
@@ -26,21 +25,6 @@ class DesignConfig(Section):
     drag: DragConfig
     bearing: BearingConfig = BearingConfig()
     isolator: Optional[IsolatorConfig] = None  # absent: the rigid model (docs/isolator.md)
-    # the conventional side (config.hull): the hull's resistance, the propeller baseline
-    hull: Optional[HullConfig] = None
-    water: Optional[WaterConfig] = None
-    planing: Optional[PlaningConfig] = None
-    propeller: Optional[PropellerConfig] = None
-
-    @model_validator(mode="before")
-    @classmethod
-    def _hull_file(cls, data, info):
-        return expand_hull_file(data, info)
-
-    @model_validator(mode="after")
-    def _propulsion_sections(self):
-        check_sections(self)
-        return self
 
     @model_validator(mode="after")
     def _forward_drag(self):

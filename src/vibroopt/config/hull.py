@@ -132,6 +132,27 @@ class ForwardMethodConfig(Section):
     velocity_m_s: Optional[list[Positive]] = Field(default=None, min_length=1)
 
 
+class PropulsionSections(Section):
+    """The conventional side's sections of a config, and their checks, once for every model
+    that carries them (``DesignConfig``, ``PropulsionConfig``): ``hull:`` inline or as a
+    file name, ``water:``, ``planing:``, ``propeller:``."""
+
+    hull: Optional[HullConfig] = None
+    water: Optional[WaterConfig] = None
+    planing: Optional[PlaningConfig] = None
+    propeller: Optional[PropellerConfig] = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _hull_file(cls, data, info):
+        return expand_hull_file(data, info)
+
+    @model_validator(mode="after")
+    def _propulsion_sections(self):
+        check_sections(self)
+        return self
+
+
 def check_sections(cfg) -> None:
     """Checks across the sections: the propeller's resistance method must be computable."""
     prop = getattr(cfg, "propeller", None)
@@ -313,6 +334,6 @@ def validity_note(validity: dict | None) -> str | None:
             f"({v.min():g}-{v.max():g} m/s): the forward branch there is an extrapolation")
 
 
-__all__ = ["HullConfig", "WaterConfig", "PlaningConfig", "PropellerConfig", "ForwardMethodConfig",
+__all__ = ["HullConfig", "WaterConfig", "PlaningConfig", "PropellerConfig", "ForwardMethodConfig", "PropulsionSections",
            "DEFAULT_SPEEDS", "HULL_FILE_SECTIONS", "expand_hull_file", "hull_objects",
            "forward_drag", "validity_note", "check_sections", "ForwardByMass", "forward_by_mass"]
