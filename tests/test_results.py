@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from datetime import datetime
 
 import numpy as np
@@ -129,6 +130,34 @@ def test_failing_run_keeps_the_previous_run(tmp_path):
         results.write_json(run / results.METRICS_FILE, {"run": 3})
     assert json.loads((out / results.METRICS_FILE).read_text()) == {"run": 3}
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r1"]
+
+
+def test_finish_run_writes_run_json_for_the_figures_and_again_with_their_time(tmp_path):
+    seen = {}
+
+    def figures():  # the figures read run.json: it must be there already
+        seen.update(results.read_json(tmp_path / results.RUN_FILE))
+        time.sleep(0.05)
+
+    started = time.perf_counter()
+    results.finish_run(tmp_path, {"seed": 7}, {"front_size": 3}, started, figures)
+    final = results.read_json(tmp_path / results.RUN_FILE)
+    assert seen["seed"] == 7 and seen["summary"]["front_size"] == 3
+    assert final["summary"]["wall_time_s"] >= seen["summary"]["wall_time_s"] + 0.05
+    assert final["summary"]["wall_time_s"] <= time.perf_counter() - started
+    assert leftovers(tmp_path) == []
+
+
+def test_warnings_line_counts_each_code_in_each_table():
+    evaluated = pd.DataFrame({"warnings": ["", "outside_drag_data;static_overload", "static_overload", ""]})
+    front = evaluated.iloc[[0, 2]]
+    counts = results.warning_counts_of(evaluated=evaluated, front=front, other=pd.DataFrame({"x": [1]}))
+    assert counts == {"evaluated": {"outside_drag_data": 1, "static_overload": 2},
+                      "front": {"static_overload": 1}, "other": {}}
+    assert results.warnings_line(counts) == ("warnings (evaluated / front / other): "
+                                             "outside_drag_data: 1 / 0 / 0; static_overload: 2 / 1 / 0")
+    clean = results.warning_counts_of(evaluated=evaluated.iloc[[0, 3]])
+    assert results.warnings_line(clean) == "warnings (evaluated): none"
 
 
 def test_run_folder_refuses_to_replace_other_folders(tmp_path):

@@ -285,6 +285,42 @@ def write_reference_run(run_dir: Path | str, result, drag, metadata: dict) -> No
     drag.to_csv(run_dir / DRAG_FILE, header=f"drag curve of this run; source: {drag.source}")
 
 
+def _write_run_json(run_dir: Path, meta: dict, summary: dict, started: float) -> None:
+    summary["wall_time_s"] = time.perf_counter() - started
+    write_json(run_dir / RUN_FILE, dict(meta, summary=summary))
+
+
+def finish_run(run_dir: Path | str, meta: dict, summary: dict, started: float, figures) -> None:
+    """The last steps of a run folder: run.json (the figures read it), ``figures()``, and
+    run.json again so that its ``wall_time_s`` (from ``started``, ``time.perf_counter``)
+    includes them."""
+    run_dir = Path(run_dir)
+    _write_run_json(run_dir, meta, summary, started)
+    figures()
+    _write_run_json(run_dir, meta, summary, started)
+
+
+# ---------------------------------------------------------------------------------------
+# the warnings line of a summary
+
+
+def warning_counts_of(**tables: pd.DataFrame) -> dict:
+    """{label: {code: designs}} of each table's ``warnings`` column ({} without one);
+    run.json's ``warning_counts``."""
+    from .physics.metrics import warning_counts
+
+    return {label: warning_counts(t["warnings"]) if t is not None and "warnings" in t else {}
+            for label, t in tables.items()}
+
+
+def warnings_line(counts: dict) -> str:
+    """A summary's warnings line from ``warning_counts_of``: ``warnings (a / b): code: n / m;
+    ...`` (designs of each table with the code), or ``none``."""
+    codes = dict.fromkeys(c for group in counts.values() for c in group)
+    return f"warnings ({' / '.join(counts)}): " + ("; ".join(
+        f"{c}: " + " / ".join(str(group.get(c, 0)) for group in counts.values()) for c in codes) or "none")
+
+
 # ---------------------------------------------------------------------------------------
 # where a command writes: checked before it computes
 
@@ -602,4 +638,5 @@ __all__ = [
     "check_replaceable", "check_output", "output_policy", "OutputError", "run_folder",
     "Interrupted", "INTERRUPTED", "check_interrupted", "note_kept", "kept", "abandon",
     "versions_against_constraints", "Stage", "stage", "quiet", "on_terminal", "wait_all", "write_reference_run", "write_fast_run",
+    "finish_run", "warning_counts_of", "warnings_line",
 ]

@@ -13,6 +13,7 @@ from vibroopt.cli import main
 from vibroopt.config import ConfigError, load_config
 from vibroopt.data import data_path
 from vibroopt.physics.drag import DragCurve
+from vibroopt.physics.metrics import warning_counts
 from vibroopt.design_flow.smooth_drag import MIN_SLOPE, SmoothDrag
 from vibroopt.design_flow.turn import solve_orbit
 from vibroopt.design_flow.turn_model import RefineResult, TurnModel
@@ -180,6 +181,15 @@ def test_ideal_drag_command_writes_targets_that_simulate(ideal_config, write_con
     for name in ("run.json", "history.parquet", "pareto.csv", "refined.csv", "eps_front.csv", "curves.csv",
                  "ideal_drag_curves.png", "ideal_drag_fronts.png"):
         assert (out / name).is_file(), name
+    # the warnings line counts the codes of every evaluated design, of the front and of the targets
+    [line] = [row for row in text.splitlines() if row.startswith("warnings (")]
+    tables = [pd.read_parquet(out / "history.parquet"), pd.read_csv(out / "pareto.csv", keep_default_na=False),
+              pd.read_csv(out / "eps_front.csv", keep_default_na=False)]
+    counts = [warning_counts(t["warnings"]) for t in tables]
+    assert line.startswith("warnings (evaluated / front / eps_front): ")
+    assert line.endswith("none") == (not counts[0])
+    for code in counts[0]:
+        assert f"{code}: " + " / ".join(str(c.get(code, 0)) for c in counts) in line
     eps = pd.read_csv(out / "eps_front.csv")
     target = out / "targets" / f"{eps['target_id'].iloc[0]}.yaml"
     cfg = load_config(target)  # the exported design config, with its exported drag table

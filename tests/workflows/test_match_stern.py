@@ -5,16 +5,19 @@ from __future__ import annotations
 
 import copy
 import importlib.util
+import json
 import shutil
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 import yaml
 
 from vibroopt.cli import main
 from vibroopt.data import DATA_DIR
 from vibroopt.physics.drag import DragCurve, resample
+from vibroopt.physics.metrics import warning_counts
 from vibroopt.design_flow.surrogate import (CurveSurrogate, geometry_sigma, holdout_recovery, leave_one_out, match,
                                        weighted_rms)
 from vibroopt.workflows.match_stern import CandidateError, comparison_grid, read_candidates
@@ -160,6 +163,15 @@ def test_match_stern_command_on_the_shipped_config(tmp_path, capsys):
     for name in ("run.json", "candidates.csv", "curves.csv", "weights.csv", "surrogate_loo.csv", "propagation.csv",
                  "recommendation.json", "stern_candidates.png", "stern_surrogate.png"):
         assert (out / name).is_file(), name
+    # the warnings line: the target, every candidate and the recommended stern
+    [line] = [row for row in text.splitlines() if row.startswith("warnings (")]
+    candidates = warning_counts(pd.read_csv(out / "candidates.csv", keep_default_na=False)["warnings"])
+    recommended = warning_counts([json.loads((out / "recommendation.json").read_text())["warnings"]])
+    assert line.startswith("warnings (target / candidates / recommended): ")
+    assert line.endswith("none") == (not candidates and not recommended)
+    shown = {} if line.endswith("none") else dict(p.split(": ") for p in line.split("): ", 1)[1].split("; "))
+    for code in {**candidates, **recommended}:
+        assert shown[code].split(" / ")[1:] == [str(candidates.get(code, 0)), str(recommended.get(code, 0))]
 
 
 def test_match_stern_command_reports_a_bad_index_in_one_line(tmp_path, capsys):

@@ -3,7 +3,6 @@ family, then an epsilon-constraint refinement with casadi + IPOPT; the ideal cur
 (files in ``results.IDEAL_DRAG_FILES``; docs/design-workflow.md)."""
 from __future__ import annotations
 
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -12,7 +11,7 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from ..results import check_interrupted
+from ..results import check_interrupted, warning_counts_of, warnings_line
 
 from ..config.parameters import parameter
 from ..explorer import write_explorer
@@ -529,6 +528,7 @@ def _summary(prep: Prepared, nsga: NsgaFront, ref: Refinement, eps: EpsilonFront
                                                  for c in ref.rows.columns if c.startswith("model_vs_fast_rel:")},
                    "nodes": cfg.refine.nodes, "wall_time_s": ref.wall_time_s},
         "eps_front_size": len(eps.table),
+        "warning_counts": warning_counts_of(evaluated=history, front=nsga.front, eps_front=eps.table),
         "hypervolume": hv,
         "verified": len(verified) > 0,
     }
@@ -544,7 +544,7 @@ def _write(out: Path, prep: Prepared, nsga: NsgaFront, ref: Refinement, eps: Eps
            verified: pd.DataFrame, summary: dict, started: float, progress: bool):
     """The run folder: tables, targets, run.json, the figures and the explorer page."""
     from .. import plots
-    from ..results import run_folder, run_metadata, stage, write_json, write_table
+    from ..results import finish_run, run_folder, run_metadata, stage, write_table
 
     space, objectives, front = prep.space, prep.problem.objectives, nsga.front
     meta = run_metadata(prep.config.to_dict(), prep.config.ideal_drag.nsga2.seed)
@@ -558,13 +558,13 @@ def _write(out: Path, prep: Prepared, nsga: NsgaFront, ref: Refinement, eps: Eps
         if len(verified):
             write_table(run_dir / RUN_FILES["verified"], verified)
         summary["targets"] = export_targets(run_dir, space, eps.table, eps.X, prep.config.to_dict(), objectives)
-        summary["wall_time_s"] = time.perf_counter() - started
-        write_json(run_dir / RUN_FILES["run"], dict(meta, summary=summary))
-        with stage("plots", enabled=progress):
-            plots.plot_ideal_drag(run_dir, name=out.name)
-        write_explorer(run_dir, title=out.name)
-        summary["wall_time_s"] = time.perf_counter() - started
-        write_json(run_dir / RUN_FILES["run"], dict(meta, summary=summary))
+
+        def figures():
+            with stage("plots", enabled=progress):
+                plots.plot_ideal_drag(run_dir, name=out.name)
+            write_explorer(run_dir, title=out.name)
+
+        finish_run(run_dir, meta, summary, started, figures)
 
 
 def _pick_roles(front, picks):
@@ -596,6 +596,7 @@ def summary_text(result: IdealDragResult, eps: pd.DataFrame) -> str:
         + ", ".join(f"{k} {v:.1e}" for k, v in r["max_abs_model_vs_fast_rel"].items()),
         f"hypervolume (same normalisation): NSGA-II {hv['nsga2']:.4f}, epsilon-constraint {hv['epsilon_constraint']:.4f}, "
         f"union {hv['union']:.4f}",
+        warnings_line(s["warning_counts"]),
         "",
         f"{'target':<10} {m1:>22} {m2:>22} {'P_mav [kW]':>11}  machine",
     ]

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from ..config import ConfigError
-from ..results import MATCH_STERN_FILES
+from ..results import MATCH_STERN_FILES, warnings_line
 
 PERF = ("steady_eta_effective", "steady_speed_mean_m_s", "distance_m", "steady_power_mean_kW")
 
@@ -304,7 +304,7 @@ def match_stern(config_path, out=None) -> MatchSternResult:
     ranking = rank_candidates(design, cand, t_grid, weighting, ms)          # (a)
     check = check_surrogate(design, cand, grid, weighting, ms)              # (b)
     rec = recommend(design, cand, grid, t_grid, weighting, check, ranking, ms)
-    summary = _summary(path, ms, cand, grid, weighting, ranking.target, check, rec)
+    summary = _summary(path, ms, cand, grid, weighting, ranking, check, rec)
     curves = pd.DataFrame({"velocity_m_s": grid, "target_N": t_grid, "recommended_N": rec.curve.force[0],
                            "recommended_band_lo_N": rec.match.curve + np.min(check.residual, axis=0),
                            "recommended_band_hi_N": rec.match.curve + np.max(check.residual, axis=0),
@@ -375,7 +375,7 @@ def rank_candidates(design, cand: Candidates, t_grid, weighting: Weighting, ms) 
         table["source"] = cand.frame["source"].to_numpy()
     table["mismatch_N"] = mis
     table["mismatch_rel"] = mis / weighting.reference_N
-    for m in PERF + ("status",):
+    for m in PERF + ("status", "warnings"):
         table[m] = sims[m].to_numpy()
     for m in PERF:
         table[f"{m}_minus_target"] = table[m] - float(tgt[m])
@@ -437,6 +437,7 @@ def recommend(design, cand: Candidates, grid, t_grid, weighting: Weighting, chec
     for m in PERF:
         prop[m] = pert_sim[m].to_numpy()
     prop["status"] = pert_sim["status"].to_numpy()
+    prop["warnings"] = pert_sim["warnings"].to_numpy()
     nearest = int(np.argmin(np.linalg.norm(sur.scale(cand.geometry) - rec.scaled, axis=1)))
 
     def spread(m):
@@ -452,6 +453,7 @@ def recommend(design, cand: Candidates, grid, t_grid, weighting: Weighting, chec
         "at_box_bound": dict(zip(names, rec.at_bound.tolist())),
         "mismatch_N": rec.mismatch, "mismatch_rel": rec.mismatch / weighting.reference_N,
         "curve_repaired": bool(repaired), "nearest_candidate": cand.ids[nearest],
+        "status": str(rec_sim["status"]), "warnings": str(rec_sim["warnings"]),
         "performance": {m: spread(m) for m in PERF},
         "starts": rec.starts,
         "best_candidate_by_match": table.sort_values("rank_match").iloc[0]["stern"],
@@ -460,10 +462,13 @@ def recommend(design, cand: Candidates, grid, t_grid, weighting: Weighting, chec
     return Recommended(rec, rec_curve, record, prop)
 
 
-def _summary(path, ms, cand: Candidates, grid, weighting: Weighting, tgt, check: SurrogateCheck,
+def _summary(path, ms, cand: Candidates, grid, weighting: Weighting, ranking: Ranking, check: SurrogateCheck,
              rec: Recommended) -> dict:
     """run.json's summary (its wall time is added when the folder is written)."""
+    from ..results import warning_counts_of
+
     so, sur, loo_rms, ref = ms.surrogate, check.surrogate, check.loo_rms, weighting.reference_N
+    tgt = ranking.target
     loo_table = check.table
     return {
         "config": str(path), "candidates": str(cand.path), "n_candidates": len(cand.ids),
@@ -485,6 +490,8 @@ def _summary(path, ms, cand: Candidates, grid, weighting: Weighting, tgt, check:
                                  "max_abs_z": float(np.max(np.abs(check.recovery_z[:, j])))}
                              for j, g in enumerate(cand.names)},
         "recommendation": {k: v for k, v in rec.record.items() if k != "starts"},
+        "warning_counts": warning_counts_of(target=pd.DataFrame([tgt]), candidates=ranking.table,
+                                            recommended=pd.DataFrame([rec.record])),
         "transient": ms.transient,
     }
 
@@ -492,18 +499,14 @@ def _summary(path, ms, cand: Candidates, grid, weighting: Weighting, tgt, check:
 def _write(out: Path, cfg, tables: dict, recommendation: dict, summary: dict, started: float):
     """The run folder: the tables, recommendation.json, run.json and the figures."""
     from .. import plots
-    from ..results import run_folder, run_metadata, write_json, write_table
+    from ..results import finish_run, run_folder, run_metadata, write_json, write_table
 
     meta = run_metadata(cfg.to_dict(), None)
     with run_folder(out) as run_dir:
         for key, frame in tables.items():
             write_table(run_dir / MATCH_STERN_FILES[key], frame)
         write_json(run_dir / MATCH_STERN_FILES["recommendation"], recommendation)
-        summary["wall_time_s"] = time.perf_counter() - started
-        write_json(run_dir / MATCH_STERN_FILES["run"], dict(meta, summary=summary))
-        plots.plot_match_stern(run_dir, name=out.name)
-        summary["wall_time_s"] = time.perf_counter() - started
-        write_json(run_dir / MATCH_STERN_FILES["run"], dict(meta, summary=summary))
+        finish_run(run_dir, meta, summary, started, lambda: plots.plot_match_stern(run_dir, name=out.name))
 
 
 def _fmt(v, digits=4):
@@ -563,6 +566,7 @@ def summary_text(res: MatchSternResult) -> str:
         p = rec["performance"][m]
         lines.append(f"  {m}: predicted {_fmt(p['predicted'])} (target {_fmt(p['target'])}); with the surrogate's "
                      f"LOO errors {_fmt(p['min'])} .. {_fmt(p['max'])} (std {_fmt(p['std'], 2)})")
+    lines.append(warnings_line(s["warning_counts"]))
     lines.append("")
     lines.append(f"wall time {s['wall_time_s']:.1f} s; results in {res.out}/")
     return "\n".join(lines)
