@@ -29,7 +29,9 @@ from ..physics.drive import drive_motion
 from ..physics.gears import crank_kinematics
 from ..physics.motion import (hull_acceleration, hull_velocity, relative_momentum,
                               relative_momentum_rate)
+from . import _quadrature as _quad
 from . import compiled_kernels as kernels
+from . import transient_kernels
 from . import reference as _reference
 from .reference import _Model
 
@@ -39,6 +41,10 @@ _PHYSICS = (drive_motion, crank_kinematics, relative_momentum, relative_momentum
 #: small kernels inlined into their callers (numba does not inline across functions otherwise)
 _INLINED = ("drag_force", "_rms")
 _ENTRY = ("rhs", "initial_step", "dop853", "dense_eval")
+#: the same for the fast path's transient
+_TRANSIENT_PHYSICS = (drive_motion, _drag._hermite, _quad.hermite_value, _quad.hermite_slope,
+                      _quad.hermite_curvature, _quad._bernoulli2, _quad._bernoulli3, _quad._bernoulli4)
+_TRANSIENT_INLINED = ("table_drag", "scalar_hermite_root", "drive_rate")
 
 _XP_SOURCE = '''
 import math
@@ -78,7 +84,7 @@ XP.sin, XP.cos, XP.arctan2, XP.sqrt, XP.pi = math.sin, math.cos, math.atan2, mat
 XP.abs, XP.minimum, XP.maximum, XP.where = _abs, _minimum, _maximum, _where
 '''
 
-_module = None
+_modules = {}  # tag -> the generated module loaded in this process
 
 
 class _LiteralMessages(ast.NodeTransformer):
@@ -89,8 +95,8 @@ class _LiteralMessages(ast.NodeTransformer):
         return ast.copy_location(ast.Constant(text), node)
 
 
-def _function_sources():
-    """Source of every physics function the kernels call, callees first, f-strings literal."""
+def _function_sources(roots):
+    """Source of the functions ``roots`` and the physics functions they call, callees first, f-strings literal."""
     seen, order = set(), []
 
     def visit(fn):
@@ -103,7 +109,7 @@ def _function_sources():
                 visit(obj)
         order.append(fn)
 
-    for fn in _PHYSICS:
+    for fn in roots:
         visit(fn)
     names = [fn.__name__ for fn in order]
     if len(set(names)) != len(names):
@@ -119,21 +125,25 @@ def _cache_dir():
     return Path(os.environ.get("VIBROOPT_CACHE_DIR") or Path.home() / ".cache" / "vibroopt")
 
 
-def _kernel_module():
-    """The generated, jitted kernel module (built and imported once per process)."""
-    global _module
-    if _module is not None:
-        return _module
+def _generated_module(tag, roots, kernel_source, inlined, entries):
+    """A generated, jitted kernel module (built and imported once per process).
+
+    The functions ``roots`` (and their physics callees) and the module ``kernel_source``
+    are copied into one file named by a hash of its text; ``inlined`` are jitted for
+    inlining, ``entries`` as the module's entry points (numba caches each on disk).
+    """
+    if tag in _modules:
+        return _modules[tag]
     try:
         import numba
     except ImportError:
-        raise ImportError("the compiled reference integrator needs numba: pip install numba "
+        raise ImportError("the compiled kernels need numba: pip install numba "
                           "(or use the DOP853 path, simulate_reference)") from None
-    names, sources = _function_sources()
-    inlined = names + list(_INLINED)
-    text = "\n\n".join([_XP_SOURCE, *sources, inspect.getsource(kernels),
+    names, sources = _function_sources(roots)
+    inlined = names + list(inlined)
+    text = "\n\n".join([_XP_SOURCE, *sources, inspect.getsource(kernel_source),
                         f"for _name in {inlined!r}:\n    globals()[_name] = njit(cache=True, inline='always')(globals()[_name])\n"
-                        f"for _name in {_ENTRY!r}:\n    globals()[_name] = njit(cache=True)(globals()[_name])\n"])
+                        f"for _name in {tuple(entries)!r}:\n    globals()[_name] = njit(cache=True)(globals()[_name])\n"])
     import scipy
 
     # scipy's coefficients and numba's code generation are frozen into the cache too
@@ -145,18 +155,29 @@ def _kernel_module():
     except OSError:  # a read-only home: a per-user temporary folder
         folder = Path(tempfile.gettempdir()) / f"vibroopt-kernels-{os.getuid()}"
         folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"vibroopt_kernels_{digest}.py"
+    path = folder / f"vibroopt_{tag}_{digest}.py"
     if not path.exists():
         tmp = path.with_name(f".{path.name}.{os.getpid()}")
         tmp.write_text(text, encoding="utf-8")
         os.replace(tmp, path)
-    name = f"_vibroopt_kernels_{digest}"
+    name = f"_vibroopt_{tag}_{digest}"
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
     spec.loader.exec_module(module)
-    _module = module
+    _modules[tag] = module
     return module
+
+
+def _kernel_module():
+    """The reference engine's kernels: right-hand side, DOP853, dense output."""
+    return _generated_module("kernels", _PHYSICS, kernels, _INLINED, _ENTRY)
+
+
+def transient_module():
+    """The fast path's transient kernel (``transient_kernels``): a few seconds to compile, once."""
+    return _generated_module("transient", _TRANSIENT_PHYSICS, transient_kernels, _TRANSIENT_INLINED,
+                             ("turn_kink_error", "turn_mean_drag", "transient_run"))
 
 
 # ------------------------------------------------------------------------------------------

@@ -113,8 +113,6 @@ OUTSIDE_KINKS = "ends"
 #: drag tables with nodes closer than this [m/s] get the kink correction at every node in
 #: the transient of the rows that leave the table (the bias alone leaves up to 2e-2 on eta_E)
 FINE_TABLE = 0.5
-#: transient groups at least this large run each ramp shape apart (one drive evaluation)
-SHAPE_SPLIT = 512
 #: rows per block of the window's reconstruction (~140 kB a row)
 WINDOW_BLOCK = 512
 #: batches smaller than this run in process (a pool costs ~0.1 s to start)
@@ -814,21 +812,9 @@ def _transient_metrics(curve, turn, par, kinks, orbit, design):
     # the node rule O(h^2) and moves with the state, so their transient <F> is corrected too
     outside = orbit.outside if TRANSIENT_KINKS is False else np.ones(nd, dtype=bool)
     # with a fine table every node it crosses moves with the state, not only the ends
-    outside_kinks = "all" if _table_spacing(curve) < FINE_TABLE else OUTSIDE_KINKS
-    at = np.zeros((3, nd, marks.shape[1]))  # P, int P dt, dP/dt at the marks
-    # rows with the same RK4 steps and kink choice run together (and of one ramp shape when
-    # there are many: the drive is then evaluated once); a row's result does not depend on
-    # the others in its group
+    outside_kinks = TRANSIENT_KINKS or ("all" if _table_spacing(curve) < FINE_TABLE else OUTSIDE_KINKS)
     steps = _rk_steps(marks, drive, MAX_STEP_S / 2.0**level)
-    key = np.concatenate([level[:, None], outside[:, None], steps], axis=1)
-    _, group = np.unique(key, axis=0, return_inverse=True)
-    for g in np.unique(group):
-        rows = np.flatnonzero(group == g)
-        which = (TRANSIENT_KINKS or outside_kinks) if outside[rows[0]] else False
-        parts = [rows] if rows.size < SHAPE_SPLIT else [rows[~drive.cosine[rows]], rows[drive.cosine[rows]]]
-        for part in parts:
-            if part.size:
-                at[:, part] = _run(curve, turn, par, kinks, orbit, drive, marks, part, steps[part[0]], which)
+    at = _run(curve, turn, kinks, orbit, drive, marks, steps, outside, outside_kinks, par.inertia[:, 0])
     p_at, y_at, r_at = at
 
     th_end = crank_kinematics(drive(end)[0], 1.0, 0.0, design.eccentricity, design.gear_phase)[0]
@@ -871,65 +857,36 @@ def _rk_steps(marks, drive, max_step):
     return np.maximum(np.ceil((t1 - t0) / h - 1e-9), 1).astype(int)
 
 
-def _run(curve, turn_fine, par, kinks, orbit, drive, marks, rows, steps, which=False):
-    """RK4 on dP/dt = -<F>(P, omega_m(t)) and int P dt over the marks' pieces, for some rows.
+def _run(curve, turn, kinks, orbit, drive, marks, steps, kinked, which, inertia):
+    """RK4 on dP/dt = -<F>(P, omega_m(t)) and int P dt over the marks' pieces, in compiled code.
 
-    ``steps``: the RK4 steps of each piece (the same for all these rows). Returns P,
-    int P dt and dP/dt (at the start of the piece from each mark) at the marks,
-    (3, rows, n_marks).
+    ``steps``: the RK4 steps of each piece per row; ``kinked``: the rows whose <F> is
+    kink-corrected at the table's nodes ``which`` ("ends" or "all"). Returns P, int P dt
+    and dP/dt (at the start of the piece from each mark) at the marks, (3, N, n_marks).
+    Each row is integrated on its own (its result does not depend on the others).
     """
+    from .compiled import transient_module
+    from . import transient_kernels as tk
+
     nd = marks.shape[0]
-    turn = _rows_of(turn_fine.every(max(N_STEADY // N_TRANSIENT, 1)), rows, nd)
-    par = _rows_of(par, rows, nd)
-    drv = _rows_of(drive, rows, nd)
-    cv = curve.take(rows) if (curve.n_curves > 1 and rows.size < nd) else curve
-    kn = _kinks_rows(kinks, rows, nd, which) if which else None
-    inertia = par.inertia
-    omega_s = par.omega[:, 0]
-    n = rows.size
-
-    def mean_drag(p, om, al):
-        """The node rule's <F> without p~ [N] (optionally kink-corrected)."""
-        y = (p[:, None] - om[:, None] * turn.q1) / inertia
-        force = cv(y)
-        mean = np.sum(turn.weight * force, axis=1)
-        if kn is not None:
-            mean = mean - _mean_drag_error(y, force, al[:, None], om[:, None], turn, inertia, kn)
-        return mean
-
-    # the bias: this rule's <F> at the steady orbit (where the full one is zero), scaled by
-    # omega_m^2 like <F> itself (and like p~'s effect: p~ ~ omega_m F T)
-    bias_rate = mean_drag(orbit.speed[rows] * inertia[:, 0], omega_s, np.zeros(n)) / omega_s**2
-
-    def rate(om, al, p):
-        return -(mean_drag(p, om, al) - bias_rate * om * om)
-
-    mk = marks[rows]
-    order = np.argsort(mk, axis=1, kind="stable")
-    bp = np.take_along_axis(mk, order, axis=1)
-    p = np.zeros(n)
-    y_int = np.zeros(n)
-    at = np.zeros((3,) + bp.shape)
-    for seg in range(bp.shape[1] - 1):
-        t0, t1 = bp[:, seg], bp[:, seg + 1]
-        n_steps = int(steps[seg])
-        h = (t1 - t0) / n_steps
-        # the drive at every stage time of the piece at once: t0 + k h/2, k = 0 .. 2 steps
-        _, om_k, al_k = drv(t0[:, None] + (0.5 * h)[:, None] * np.arange(2 * n_steps + 1)[None, :])
-        for step in range(n_steps):
-            i = 2 * step
-            k1 = rate(om_k[:, i], al_k[:, i], p)
-            if step == 0:
-                at[2, :, seg] = k1
-            k2 = rate(om_k[:, i + 1], al_k[:, i + 1], p + 0.5 * h * k1)
-            k3 = rate(om_k[:, i + 1], al_k[:, i + 1], p + 0.5 * h * k2)
-            k4 = rate(om_k[:, i + 2], al_k[:, i + 2], p + h * k3)
-            y_int = y_int + h * (p + h * (k1 + k2 + k3) / 6.0)
-            p = p + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
-        at[0, :, seg + 1] = p
-        at[1, :, seg + 1] = y_int
+    turn = turn.every(max(N_STEADY // N_TRANSIENT, 1))
+    order = np.argsort(marks, axis=1, kind="stable")
+    bp = np.take_along_axis(marks, order, axis=1)
+    rows = np.zeros((nd, tk.N_ROW))
+    rows[:, tk.R_SPEED], rows[:, tk.R_UP], rows[:, tk.R_HOLD] = drive.speed, drive.up, drive.hold
+    rows[:, tk.R_DOWN], rows[:, tk.R_COSINE] = drive.down, drive.cosine
+    rows[:, tk.R_INERTIA], rows[:, tk.R_ORBIT_SPEED] = inertia, orbit.speed
+    rows[:, tk.R_KINKS] = kinked
+    kn = _kinks_rows(kinks, np.arange(nd), nd, which)
+    node = lambda a: np.ascontiguousarray(np.broadcast_to(a, (nd, turn.n)), dtype=float)
+    table = lambda a: np.ascontiguousarray(a, dtype=float)
+    out = np.zeros((3,) + bp.shape)
+    transient_module().transient_run(
+        rows, table(bp), np.ascontiguousarray(steps, dtype=np.int64), node(turn.q1), node(turn.weight),
+        node(turn.dthm), node(turn.dq2), table(curve.velocity), table(curve.force), table(curve._slope),
+        table(curve._h), table(kn.knots), table(kn.force1), table(kn.force2), table(kn.force3), out)
     inv = np.argsort(order, axis=1)
-    return np.stack([np.take_along_axis(a, inv, axis=1) for a in at])
+    return np.stack([np.take_along_axis(a, inv, axis=1) for a in out])
 
 
 @dataclass

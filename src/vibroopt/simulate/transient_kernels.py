@@ -1,0 +1,170 @@
+"""Numba kernels of the fast path's transient: RK4 of the turn-averaged momentum equation.
+
+Plain Python for numba's nopython mode, compiled by ``compiled.transient_module`` together
+with the physics functions they call (``drive_motion``, ``_hermite``, ``hermite_value``,
+``hermite_slope``, ``hermite_curvature`` and the Bernoulli polynomials of ``_quadrature``
+are globals of that module). One design a loop pass: the node rule's <F> on the turn's
+phase nodes, the kink correction of ``_quadrature.Crossings.kink_error`` for the rows that
+ask for it, and the RK4 steps of ``steady._transient_metrics`` (docs/model.md).
+"""
+# ruff: noqa: F821  (names resolved in the generated module)
+import math
+
+import numpy as np
+
+# columns of the per-design parameter array of ``transient_run``
+R_SPEED, R_UP, R_HOLD, R_DOWN, R_COSINE, R_INERTIA, R_ORBIT_SPEED, R_KINKS = range(8)
+N_ROW = 8
+
+
+def table_drag(v, x, f, d, hw, j):
+    """(F_id(v), interval): ``DragCurve.__call__`` of one curve, the search walked from interval j.
+
+    The phase nodes' velocities move little between RK4 stages: starting at the node's
+    previous interval makes the search O(1).
+    """
+    k = x.size
+    if v < x[0]:
+        return f[0] * (v / x[0]) ** 2, j
+    if v > x[k - 1]:
+        return f[k - 1] * (v / x[k - 1]) ** 2, j
+    while j > 0 and v < x[j]:
+        j -= 1
+    while j < k - 2 and v >= x[j + 1]:
+        j += 1
+    return _hermite((v - x[j]) / hw[j], hw[j], f[j], f[j + 1], d[j], d[j + 1]), j
+
+
+def scalar_hermite_root(y0, y1, d0, d1):
+    """``_quadrature.hermite_root`` for floats: secant start, three clipped Newton steps."""
+    gap = y0 - y1
+    s = y0 / gap if gap != 0.0 else 0.5
+    s = min(max(s, 0.0), 1.0)
+    for _ in range(3):
+        dh = hermite_slope(s, y0, y1, d0, d1)
+        if dh != 0.0:
+            s = min(max(s - hermite_value(s, y0, y1, d0, d1) / dh, 0.0), 1.0)
+    return s
+
+
+def turn_kink_error(y, force, alpha, omega, q1, weight, dthm, dq2, inertia, levels, j1, j2, j3, dv):
+    """``steady._mean_drag_error`` of one turn: the node rule's kink error of <F> [N].
+
+    y, force : the hull speeds and drags at the turn's n nodes; levels, j1..j3: the kinks
+    (table nodes) and the jumps of F', F'', F''' there. ``dv`` is a work array (n,).
+    """
+    n = y.size
+    h = 2.0 * math.pi / n
+    for i in range(n):
+        acc = -(force[i] + (alpha * q1[i] + omega * omega * dq2[i])) / inertia
+        dv[i] = acc * dthm[i] / omega if omega > 0 else 0.0
+    err = 0.0
+    n_lev = levels.size
+    for i in range(n):
+        i1 = i + 1 if i + 1 < n else 0
+        y0, y1 = y[i], y[i1]
+        lo = np.searchsorted(levels, min(y0, y1), side="right")
+        hi = np.searchsorted(levels, max(y0, y1), side="left")
+        if hi <= lo:
+            continue
+        d0, d1 = dv[i] * h, dv[i1] * h
+        a0, a1 = weight[i] / h, weight[i1] / h
+        for lev in range(lo, min(hi, n_lev)):
+            x = levels[lev]
+            s = scalar_hermite_root(y0 - x, y1 - x, d0, d1)
+            g = hermite_slope(s, y0, y1, d0, d1) / h
+            g2 = hermite_curvature(s, y0, y1, d0, d1) / (h * h)
+            sign = 1.0 if g > 0 else (-1.0 if g < 0 else 0.0)
+            k1 = j1[lev] * abs(g)
+            k2 = j2[lev] * g * abs(g) + sign * j1[lev] * g2
+            k3 = j3[lev] * abs(g) ** 3 + 3.0 * sign * j2[lev] * g * g2
+            e = (h ** 3 / 6.0 * _bernoulli3(s) * k2 - h ** 2 / 2.0 * _bernoulli2(s) * k1
+                 - h ** 4 / 24.0 * _bernoulli4(s) * k3)
+            err += e * (a0 + s * (a1 - a0))
+    return err
+
+
+def turn_mean_drag(p, omega, alpha, q1, weight, dthm, dq2, inertia, x, f, d, hw, idx, y, force, kinks,
+                   levels, j1, j2, j3, dv):
+    """The node rule's <F> [N] at momentum P without p~, kink-corrected when ``kinks``."""
+    total = 0.0
+    for i in range(q1.size):
+        v = (p - omega * q1[i]) / inertia
+        fi, idx[i] = table_drag(v, x, f, d, hw, idx[i])
+        y[i] = v
+        force[i] = fi
+        total += weight[i] * fi
+    if kinks:
+        total -= turn_kink_error(y, force, alpha, omega, q1, weight, dthm, dq2, inertia, levels, j1, j2, j3, dv)
+    return total
+
+
+def drive_rate(t, row):
+    """(omega_m, alpha_m) of the design's profile at time t."""
+    if row[R_COSINE] > 0.5:
+        _, om, al = drive_motion(t, row[R_SPEED], row[R_UP], row[R_HOLD], row[R_DOWN], "cosine", XP)
+    else:
+        _, om, al = drive_motion(t, row[R_SPEED], row[R_UP], row[R_HOLD], row[R_DOWN], "linear", XP)
+    return om, al
+
+
+def transient_run(rows, marks, steps, q1, weight, dthm, dq2, x, f, d, hw, levels, j1, j2, j3, out):
+    """RK4 on dP/dt = -(<F>(P, omega_m(t)) - b omega_m^2) and int P dt through the sorted marks.
+
+    rows : (N, N_ROW) the designs' drive, M_h, steady-orbit speed V and kink flag;
+    marks : (N, M) sorted times [s]; steps : (N, M - 1) RK4 steps of each piece;
+    q1, weight, dthm, dq2 : (N, n) the turn's node data (``steady._Turn``);
+    x, hw : the table's grid and spacings; f, d : (C, K) forces and node slopes (C = 1 or N);
+    levels (L,), j1..j3 (C, L): the kinks corrected in the rows that ask for them.
+    The bias b makes <F> vanish at the steady orbit (its rule without p~, scaled by omega_m^2).
+    out : (3, N, M) P, int P dt at each mark and dP/dt at the start of the piece from each.
+    """
+    nd, n = q1.shape
+    per_curve = f.shape[0] > 1
+    idx = np.empty(n, dtype=np.int64)
+    y = np.empty(n)
+    force = np.empty(n)
+    dv = np.empty(n)
+    start = max(np.searchsorted(x, 0.0, side="right") - 1, 0)
+    for r in range(nd):
+        c = r if per_curve else 0
+        row = rows[r]
+        fr, dr = f[c], d[c]
+        k1r, k2r, k3r = j1[c], j2[c], j3[c]
+        qr, wr, tr, sr = q1[r], weight[r], dthm[r], dq2[r]
+        inertia = row[R_INERTIA]
+        kinks = row[R_KINKS] > 0.5
+        omega_s = row[R_SPEED]
+        idx[:] = start
+        bias = turn_mean_drag(row[R_ORBIT_SPEED] * inertia, omega_s, 0.0, qr, wr, tr, sr, inertia, x, fr, dr, hw,
+                              idx, y, force, kinks, levels, k1r, k2r, k3r, dv) / (omega_s * omega_s)
+        p = 0.0
+        y_int = 0.0
+        for m in range(3):
+            out[m, r, 0] = 0.0
+        for seg in range(marks.shape[1] - 1):
+            t0 = marks[r, seg]
+            n_steps = steps[r, seg]
+            h = (marks[r, seg + 1] - t0) / n_steps
+            half = 0.5 * h
+            om0, al0 = drive_rate(t0, row)
+            for step in range(n_steps):
+                om1, al1 = drive_rate(t0 + half * (2 * step + 1), row)
+                om2, al2 = drive_rate(t0 + half * (2 * step + 2), row)
+                b0, b1, b2 = bias * om0 * om0, bias * om1 * om1, bias * om2 * om2
+                k1 = -(turn_mean_drag(p, om0, al0, qr, wr, tr, sr, inertia, x, fr, dr, hw, idx, y, force, kinks,
+                                      levels, k1r, k2r, k3r, dv) - b0)
+                if step == 0:
+                    out[2, r, seg] = k1
+                k2 = -(turn_mean_drag(p + half * k1, om1, al1, qr, wr, tr, sr, inertia, x, fr, dr, hw, idx, y,
+                                      force, kinks, levels, k1r, k2r, k3r, dv) - b1)
+                k3 = -(turn_mean_drag(p + half * k2, om1, al1, qr, wr, tr, sr, inertia, x, fr, dr, hw, idx, y,
+                                      force, kinks, levels, k1r, k2r, k3r, dv) - b1)
+                k4 = -(turn_mean_drag(p + h * k3, om2, al2, qr, wr, tr, sr, inertia, x, fr, dr, hw, idx, y,
+                                      force, kinks, levels, k1r, k2r, k3r, dv) - b2)
+                y_int = y_int + h * (p + h * (k1 + k2 + k3) / 6.0)
+                p = p + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
+                om0, al0 = om2, al2
+            out[0, r, seg + 1] = p
+            out[1, r, seg + 1] = y_int
+        out[2, r, marks.shape[1] - 1] = 0.0
