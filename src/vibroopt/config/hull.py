@@ -118,8 +118,9 @@ class PropellerConfig(Section):
         return np.asarray(self.speeds_m_s, dtype=float) if self.speeds_m_s else DEFAULT_SPEEDS
 
 
-#: default speed grid of the baseline and of ``vibroopt resistance`` [m/s]: up to 21 kn
-DEFAULT_SPEEDS = np.round(np.arange(0.5, 10.8001, 0.25), 6)
+#: default speed grid of the baseline and of ``vibroopt resistance`` [m/s]: 0.1-0.4 (where
+#: drive designs under machine limits sit), then every 0.25 up to 21 kn
+DEFAULT_SPEEDS = np.round(np.concatenate([[0.1, 0.2, 0.3, 0.4], np.arange(0.5, 10.8001, 0.25)]), 6)
 
 
 class ForwardMethodConfig(Section):
