@@ -88,7 +88,9 @@ def test_energy_balance_over_the_steady_period(soft):
 def test_metric_names_and_mount_figures(soft):
     m = soft.metrics
     assert list(m) == list(ISOLATED_METRIC_NAMES)
-    assert all(np.isfinite(v) for v in m.values())
+    # no rating life where the bearing is overloaded (ISO 281); every other figure is there
+    assert np.isnan(m["bearing_life_L10h"]) == (m["bearing_static_safety"] < 1.0)
+    assert all(np.isfinite(v) for k, v in m.items() if k != "bearing_life_L10h")
     wn = iso.natural_frequency(2e8, MU)
     assert m["mount_natural_frequency_Hz"] == pytest.approx(wn / (2 * np.pi))
     assert m["mount_frequency_ratio"] == pytest.approx(W / wn)
@@ -128,6 +130,8 @@ STEADY_ONLY = tuple(n for n in ISOLATED_METRIC_NAMES if n.startswith("steady_"))
 
 
 def relative(a, b, floor=0.0):
+    if np.isnan(a) and np.isnan(b):  # both say "does not apply" (a bearing life beyond ISO 281)
+        return 0.0
     return abs(a - b) / max(abs(b), floor) if max(abs(b), floor) > 0 else abs(a - b)
 
 
@@ -226,3 +230,92 @@ def test_bad_isolators_are_data():
     assert r.iloc[1:][list(STEADY_ONLY[:6])].isna().all(axis=None)
     bad = simulate_isolated_reference(design(), Isolator(-1.0, 0.0, 500.0), steady_only=True)
     assert bad.status.startswith("failed")
+
+
+# ---------------------------------------------------------------------------------------
+# bearings (ISO 281) and warnings
+
+BEARING = ("bearing_load_peak_N", "bearing_load_mean_N", "bearing_load_equivalent_N", "bearing_static_safety",
+           "bearing_life_L10h")
+
+
+@pytest.mark.parametrize("exponent", [10.0 / 3.0, 3.0])
+def test_bearing_life_closed_form_at_constant_load(exponent):
+    # e = 0 and Delta = pi: q = 0, the device does not move, F_r = m_p r omega^2 on every crank;
+    # P = F_r and L10h = (C/P)^p 1e6/(60 n) with n the crank speed in rpm (ISO 281)
+    d = design(eccentricity=0.0, phase_delta=np.pi, bearing_life_exponent=exponent)
+    load = 2.0 * 500.0 / 20.0 * 0.1 * W**2
+    life = (540e3 / load) ** exponent * 1e6 / (60.0 * 3000.0)
+    fast = isolated.evaluate(d, Isolator(2e8, 2e4, 500.0), transient=False).iloc[0]
+    ref = simulate_isolated_reference(d, Isolator(2e8, 2e4, 500.0), steady_only=True).metrics
+    for m in (fast, ref):
+        assert m["bearing_load_equivalent_N"] == pytest.approx(load, rel=1e-9)
+        assert m["bearing_load_peak_N"] == pytest.approx(load, rel=1e-9)
+        assert m["bearing_life_L10h"] == pytest.approx(life, rel=1e-9)
+
+
+def test_bearing_life_is_nan_where_iso_281_does_not_apply():
+    # P >= C (C below the constant load) and s0 < 1 (C0 below it): no rating life
+    load = 2.0 * 500.0 / 20.0 * 0.1 * W**2
+    d = design(eccentricity=np.zeros(3), phase_delta=np.pi, dynamic_load_rating=np.array([540e3, 0.9 * load, 540e3]),
+               static_load_rating=np.array([600e3, 600e3, 0.9 * load]))
+    fast = isolated.evaluate(d, Isolator(2e8, 2e4, 500.0), transient=False)
+    assert np.isfinite(fast["bearing_life_L10h"][0]) and fast["bearing_life_L10h"][1:].isna().all()
+    assert "dynamic_overload" in fast["warnings"][1] and "static_overload" in fast["warnings"][2]
+    ref = simulate_isolated_reference(d.row(1), Isolator(2e8, 2e4, 500.0), steady_only=True)
+    assert np.isnan(ref.metrics["bearing_life_L10h"]) and "dynamic_overload" in ref.warnings
+
+
+def test_rigid_limit_of_the_bearing_columns():
+    # k -> infinity: the rigid orbit's loads on a frame that moves with the hull,
+    # m_p |(y'' + r(theta'' cos - theta'^2 sin), -r(theta'' sin + theta'^2 cos))|, the worse crank,
+    # revolution-weighted (the rigid path's Fig. 18 load is the same with y'' = 0)
+    from vibroopt.physics import loads
+    d = design(eccentricity=0.3, dynamic_load_rating=2e7, static_load_rating=2e7)  # a life to compare
+    s = simulate_reference(d).steady.iloc[:-1]
+    th, w, a, acc = (s[c].to_numpy() for c in ("crank_angle_rad", "crank_speed_rad_s", "crank_accel_rad_s2",
+                                                 "hull_accel_m_s2"))
+    b = [iso.bearing_load_on_device(th + ph, w, a, acc, 50.0, 0.1) for ph in (0.0, d.phase_delta[0])]
+    p = max(loads.equivalent_dynamic_load(x, w, 10.0 / 3.0) for x in b)
+    fast = isolated.evaluate(d, stiff(1e12), transient=False).iloc[0]
+    # (the mount's 1/k correction: ~2e-4 at k = 1e12; the y'' term is 5 % here)
+    assert fast["bearing_load_equivalent_N"] == pytest.approx(p, rel=1e-3)
+    assert fast["bearing_load_mean_N"] == pytest.approx(max(x.mean() for x in b), rel=1e-3)
+    assert fast["bearing_load_peak_N"] == pytest.approx(max(x.max() for x in b), rel=1e-3)
+    life = loads.bearing_life_hours(2e7, p, 3000.0, 10.0 / 3.0, 2e7 / max(x.max() for x in b))
+    assert fast["bearing_life_L10h"] == pytest.approx(life, rel=4e-3)
+    # and with y'' = 0 the rigid path's column
+    b0 = loads.bearing_load(w, a, 50.0, 0.1)
+    assert steady.evaluate(d, transient=False)["bearing_load_equivalent_N"][0] == pytest.approx(
+        loads.equivalent_dynamic_load(b0, w, 10.0 / 3.0), rel=1e-4)
+
+
+def test_degenerate_forcing_is_a_warning_and_nan_etas():
+    # Delta = pi at e = 0: the masses' momenta cancel, the input power is round-off
+    d = design(eccentricity=0.0, phase_delta=np.pi)
+    fast = isolated.evaluate(d, Isolator(2e8, 2e4, 500.0)).iloc[0]
+    ref = simulate_isolated_reference(d, Isolator(2e8, 2e4, 500.0), steady_only=True)
+    assert "degenerate_forcing" in fast["warnings"] and "degenerate_forcing" in ref.warnings
+    for name in ("steady_eta_effective", "steady_eta_paper"):
+        assert np.isnan(fast[name]) and np.isnan(ref.metrics[name])
+
+
+def test_fast_path_never_says_ok_to_a_run_it_cannot_follow():
+    # soft, lightly damped mounts passed on the start-up ramp: where the mount still rings
+    # at the window or the ramp passes a forced resonance faster than the mode settles, the
+    # status and the warnings say so; no "ok" row is either, and every such code is documented
+    from vibroopt.physics import metrics
+    k = np.array([3.3e6, 2e7, 2e8, 2e8, 1e10, 5e7])
+    c = np.array([2150.0, 5.0, 2e4, 3e5, 2e3, 300.0])
+    d = design(eccentricity=np.array([0.2, 0.0, 0.3, 0.3, 0.3, 0.5]), ramp_up=1.0, steady=1.5, ramp_down=1.0)
+    m = Isolator(k, c, 500.0)
+    r = isolated.evaluate(d, m)
+    flagged = (r["mount_ringing_at_window"] > isolated.RINGING_MAX).to_numpy()
+    assert {isolated.RINGING, isolated.FAST_PASSAGE} <= set(metrics.WARNINGS)
+    for i in range(len(r)):
+        st, warn = r["status"][i], r["warnings"][i].split(";")
+        if st in (isolated.RINGING, isolated.FAST_PASSAGE):
+            assert st in warn
+        if st == "ok":
+            assert not flagged[i] and isolated.RINGING not in warn and isolated.FAST_PASSAGE not in warn
+    assert set(r["status"]) == {isolated.RINGING, isolated.FAST_PASSAGE, "ok"}

@@ -43,7 +43,8 @@ def test_isolated_design_dispatches_to_the_isolated_model():
     assert {"mount_force_peak_N", "stroke_amplitude_m", "mount_ringing_at_window"} <= set(direct.columns)
     one = d.row(1)
     r = reference.simulate_reference(one)
-    assert r.metrics == isolated_reference.simulate_isolated_reference(designs().row(1), mount.row(1)).metrics
+    direct_ref = isolated_reference.simulate_isolated_reference(designs().row(1), mount.row(1))
+    np.testing.assert_equal(r.metrics, direct_ref.metrics)  # NaN (no rating life) equal to NaN
     assert r.metrics["mount_force_peak_N"] > 0
 
 

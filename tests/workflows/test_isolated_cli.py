@@ -33,3 +33,32 @@ def test_evaluate_reads_isolator_columns(write_config, config_dict, tmp_path):
     table = pd.read_csv(out)
     assert table["isolator.stiffness_N_m"].tolist() == [1e8, 1e9]
     assert (table["status"] == "ok").all() and table["steady_speed_mean_m_s"].nunique() == 2
+
+
+def test_evaluate_writes_the_mount_columns(write_config, config_dict, tmp_path):
+    import numpy as np
+
+    from vibroopt.simulate.isolated_reference import ISOLATOR_METRICS
+    designs = tmp_path / "d.csv"
+    designs.write_text("isolator.stiffness_N_m,isolator.device_mass_kg\n1e8,500\n4e8,500\n")
+    rigid = tmp_path / "rigid.csv"
+    assert main(["evaluate", str(_rigid_designs(tmp_path)), "--config", str(write_config(config_dict)), "--out", str(rigid), "--steady-only"]) == 0
+    assert not set(ISOLATOR_METRICS) & set(pd.read_csv(rigid).columns)
+    config_dict["isolator"] = MOUNT
+    out = tmp_path / "m.csv"
+    assert main(["evaluate", str(designs), "--config", str(write_config(config_dict)), "--out", str(out),
+                 "--steady-only"]) == 0
+    table = pd.read_csv(out)
+    assert set(ISOLATOR_METRICS) | {"mount_ringing_at_window"} <= set(table.columns)
+    assert (table["status"] == "ok").all() and table["mount_force_peak_N"].gt(0).all()
+    # a 4x stiffer mount: twice the natural frequency, the same damping's ratio halved
+    f = table["mount_natural_frequency_Hz"].to_numpy()
+    z = table["mount_damping_ratio"].to_numpy()
+    assert abs(f[1] / f[0] - 2.0) < 1e-12
+    assert abs(z[0] / z[1] - 2.0) < 1e-12
+
+
+def _rigid_designs(tmp_path):
+    path = tmp_path / "r.csv"
+    path.write_text("gear.eccentricity\n0.1\n0.2\n")
+    return path

@@ -41,15 +41,6 @@ def part_mass(rotor_mass, n_split):
     return 2.0 * rotor_mass / n_split
 
 
-def equivalent_load(mean_cube):
-    """(mean of F_r^3)^(1/3) [N], from the time mean of F_r^3: not ISO 281's mean load.
-
-    Superseded by ``equivalent_dynamic_load`` (revolution-weighted, exponent by bearing
-    type); kept until the isolator simulators move to it.
-    """
-    return np.cbrt(mean_cube)
-
-
 #: ISO 281 life exponent p of the basic rating life L10 = (C/P)^p, by bearing type
 LIFE_EXPONENT = {"roller": 10.0 / 3.0, "ball": 3.0}
 

@@ -107,6 +107,10 @@ WARNINGS = (
     "window_not_steady",          # window and steady mean speeds differ by more than WINDOW_STEADY_TOL
     "beyond_validated_range",     # outside the range where the fast path is checked against the reference
                                   # (e > 0.95: refused; ramps under 10 crank turns; tables finer than 5 mm/s)
+    "mount_ringing",              # isolator: the mount still rings at the window from a resonance passed on the
+                                  # start-up ramp; the fast path's window and distance miss it (status too)
+    "mount_fast_passage",         # isolator: the start-up ramp passes a forced resonance faster than the mode
+                                  # settles; the fast path's quasi-static run is off (status too)
 )
 #: steady mean input power below which the forcing counts as cancelled (Delta -> 180 deg), as a
 #: share of the drive's power scale m r^2 omega_m^3 (1.6e8 W for the paper's drive: 0.16 uW) [-]
@@ -130,7 +134,8 @@ def warning_flags(values, limiting_speed_rpm, dynamic_load_rating, power_scale_w
     ``values`` maps metric names to arrays (the window's may be missing or NaN: then
     ``window_not_steady`` is not raised); the limits are per design or scalars [rpm], [N];
     ``power_scale_w`` is ``power_scale`` of each design [W] (None: the forcing is not judged).
-    ``beyond_validated_range`` is the fast simulator's own and False here.
+    ``beyond_validated_range``, ``mount_ringing`` and ``mount_fast_passage`` are the fast
+    simulators' own and False here.
     """
     get = lambda name: np.asarray(values[name], dtype=float)
     steady_speed = get(STEADY + "speed_mean_m_s")
@@ -146,6 +151,8 @@ def warning_flags(values, limiting_speed_rpm, dynamic_load_rating, power_scale_w
             if power_scale_w is not None else np.zeros(steady_speed.shape, dtype=bool),
             "window_not_steady": (gap > WINDOW_STEADY_TOL * np.abs(steady_speed)) & (gap > WINDOW_STEADY_FLOOR_M_S),
             "beyond_validated_range": np.zeros(steady_speed.shape, dtype=bool),
+            "mount_ringing": np.zeros(steady_speed.shape, dtype=bool),
+            "mount_fast_passage": np.zeros(steady_speed.shape, dtype=bool),
         }
 
 

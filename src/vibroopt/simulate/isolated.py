@@ -129,21 +129,30 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
     if transient:
         status[(status == STATUS_OK) & (ringing > RINGING_MAX)] = RINGING
         status[(status == STATUS_OK) & ~_quasi_static(design, isolator, slopes)] = FAST_PASSAGE
+    warnings = _warnings(out, design, status, transient)
     frame = pd.DataFrame(out, columns=list(ISOLATED_METRIC_NAMES), copy=False)
-    frame["warnings"] = _warnings(out, design, status)
+    frame["warnings"] = warnings
     frame["status"] = status
     frame["mount_ringing_at_window"] = ringing
     return frame
 
 
-def _warnings(values, design, status):
-    """The ``warnings`` cells: the rigid path's codes (``metrics.warning_flags``) and RINGING."""
-    flags = metrics.warning_flags(values, design.limiting_speed / _RPM, design.dynamic_load_rating,
+def _warnings(values, design, status, transient):
+    """The ``warnings`` cells (as ``steady.evaluate``'s, plus RINGING and FAST_PASSAGE); in
+    place, the eta metrics NaN under degenerate forcing."""
+    flags = metrics.warning_flags(values, design.limiting_speed * metrics.RPM, design.dynamic_load_rating,
                                   metrics.power_scale(design.rotor_mass, design.radius, design.speed))
+    for k in metrics.ETA_METRICS:  # ratios of round-off, not efficiencies
+        values[k] = np.where(flags["degenerate_forcing"], np.nan, values[k])
+    kept = (status == STATUS_OK) | (status == RINGING) | (status == FAST_PASSAGE)  # metrics kept
+    flags = {k: f & kept for k, f in flags.items()}
+    short_ramps = transient & (np.minimum(design.ramp_up, design.ramp_down)
+                               < steady.RAMP_TURNS_VALIDATED * design.period)
+    spacing = steady._table_spacing(design.drag) < steady.TABLE_SPACING_VALIDATED * (1.0 - 1e-6)
+    flags["beyond_validated_range"] = (status == steady.STATUS_BEYOND) | (kept & (spacing | short_ramps))
     flags[RINGING] = status == RINGING
     flags[FAST_PASSAGE] = status == FAST_PASSAGE
-    codes = list(flags)
-    return np.array([";".join(c for c in codes if flags[c][i]) for i in range(design.n)], dtype=object)
+    return metrics.warning_text(flags)
 
 
 # ----------------------------------------------------------------------------------------
@@ -435,7 +444,11 @@ def _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator):
     bearings = [iso.bearing_load_on_device(turn.theta + phase, mo["theta_dot"], mo["theta_ddot"], mo["acc_d"],
                                            par.part_mass, par.r) for phase in (0.0, par.delta)]
     peak = np.maximum(*(quad.periodic_peak(b) for b in bearings))
-    equivalent = loads.equivalent_load(np.maximum(*(np.mean(b**3, axis=1) for b in bearings)))
+    # ISO 281 weights the load by the bearing's revolutions: on time-uniform nodes, by theta_v'
+    exponent = design.bearing_life_exponent
+    equivalent = np.maximum(*(loads.equivalent_dynamic_load(b, mo["theta_dot"], exponent[:, None])
+                              for b in bearings))
+    safety = loads.static_safety(design.static_load_rating, peak)
     lo, hi = curve.velocity_range
     dv = closed["acc_h"] / omega
     outside = (quad.positive_fraction(closed["v"] - hi, dv, t_closed, closed["dt_du"], h)
@@ -453,9 +466,9 @@ def _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator):
         "bearing_load_peak_N": peak,
         "bearing_load_mean_N": np.maximum(*(np.mean(b, axis=1) for b in bearings)),
         "bearing_load_equivalent_N": equivalent,
-        "bearing_static_safety": loads.static_safety(design.static_load_rating, peak),
-        "bearing_life_L10h": loads.rating_life_hours(design.dynamic_load_rating, equivalent,
-                                                     design.speed * metrics.RPM),
+        "bearing_static_safety": safety,
+        "bearing_life_L10h": loads.bearing_life_hours(design.dynamic_load_rating, equivalent,
+                                                      design.speed * metrics.RPM, exponent, safety),
         "mount_force_peak_N": quad.periodic_peak(np.abs(mo["mount"])),
         "stroke_amplitude_m": 0.5 * (quad.periodic_peak(mo["x"]) + quad.periodic_peak(-mo["x"])),
         "mount_dissipation_kW": dissipation / 1e3,

@@ -273,9 +273,13 @@ def _load_metrics(model, sol, per_period=20000):
     loads_1, loads_2 = fr["bearing_load_N"].to_numpy(), fr["bearing_load_2_N"].to_numpy()
     peak = float(max(loads_1.max(), loads_2.max()))
     mean = float(max(loads_1.mean(), loads_2.mean()))
-    equivalent = float(loads.equivalent_load(max(np.mean(loads_1**3), np.mean(loads_2**3))))
-    rpm = model.omega * metrics.RPM
     d = model.d
+    exponent = d["bearing_life_exponent"]
+    # ISO 281 weights the load by revolutions: on uniform time samples, by theta_v'
+    theta_dot = fr["crank_speed_rad_s"].to_numpy()
+    equivalent = float(max(loads.equivalent_dynamic_load(b, theta_dot, exponent) for b in (loads_1, loads_2)))
+    safety = float(loads.static_safety(d["static_load_rating"], peak))
+    rpm = model.omega * metrics.RPM
     x = fr["stroke_m"].to_numpy()
     return {
         "hull_accel_peak_m_s2": float(np.abs(fr["hull_accel_m_s2"]).max()),
@@ -287,8 +291,9 @@ def _load_metrics(model, sol, per_period=20000):
         "bearing_load_peak_N": peak,
         "bearing_load_mean_N": mean,
         "bearing_load_equivalent_N": equivalent,
-        "bearing_static_safety": float(loads.static_safety(d["static_load_rating"], peak)),
-        "bearing_life_L10h": float(loads.rating_life_hours(d["dynamic_load_rating"], equivalent, rpm)),
+        "bearing_static_safety": safety,
+        "bearing_life_L10h": float(loads.bearing_life_hours(d["dynamic_load_rating"], equivalent, rpm,
+                                                            exponent, safety)),
         "mount_force_peak_N": float(np.abs(fr["mount_force_N"]).max()),
         "stroke_amplitude_m": 0.5 * float(x.max() - x.min()),
     }
@@ -389,6 +394,14 @@ def simulate_isolated_reference(design: Design, isolator: Isolator, progress=Non
         out = {name: math.nan for name in ISOLATED_METRIC_NAMES}
         series = window = steady = empty
     out.update(fixed)
+    info["warnings"] = ""
+    if info["status"] == "ok":
+        d = model.d
+        flags = metrics.warning_flags(out, d["limiting_speed"] * metrics.RPM, d["dynamic_load_rating"],
+                                      metrics.power_scale(d["rotor_mass"], d["radius"], d["speed"]))
+        if flags["degenerate_forcing"]:  # the etas would be ratios of round-off
+            out.update({name: math.nan for name in metrics.ETA_METRICS})
+        info["warnings"] = str(metrics.warning_text(flags)[0])
     if progress is not None:
         progress(1.0)
     info["n_rhs_calls"] = model.nfev

@@ -19,8 +19,8 @@ from ..config.parameters import PARAMETERS
 from ..physics.drag import scale_branches
 from ..physics.metrics import METRIC_NAMES, warning_counts
 from ..results import atomic_path, run_metadata, write_json
+from ..simulate.isolated_reference import ISOLATOR_METRICS
 from ..simulate.steady import evaluate
-
 
 
 def read_designs(path) -> pd.DataFrame:
@@ -70,6 +70,8 @@ def designs_from_table(cfg, table: pd.DataFrame, source="designs"):
     return design
 
 
+#: the isolated fast path's share of a free mount vibration left at the window (``isolated.evaluate``)
+MOUNT_RINGING = "mount_ringing_at_window"
 #: status codes of the fast simulator as words (a CSV reader would read "nan" as a number)
 STATUS_WORDS = {"nan": "not_finite"}
 
@@ -96,7 +98,9 @@ def run_evaluate(designs_csv, config_path, out=None, transient=True, chunk_size=
     metrics = evaluate(design, transient=transient, chunk_size=chunk_size, progress=progress)
     wall = time.perf_counter() - start
     metrics = metrics.assign(status=metrics["status"].astype(str).replace(STATUS_WORDS))
-    result = pd.concat([table.reset_index(drop=True), metrics[list(METRIC_NAMES) + ["status", "warnings"]]], axis=1)
+    # on isolators also the mount's figures (docs/isolator.md)
+    names = list(METRIC_NAMES) + (list(ISOLATOR_METRICS) + [MOUNT_RINGING] if design.isolator is not None else [])
+    result = pd.concat([table.reset_index(drop=True), metrics[names + ["status", "warnings"]]], axis=1)
     out.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(out) as tmp:
         result.to_csv(tmp, index=False)
