@@ -44,7 +44,8 @@ _ENTRY = ("rhs", "initial_step", "dop853", "dense_eval")
 #: the same for the fast path's transient
 _TRANSIENT_PHYSICS = (drive_motion, _drag._hermite, _quad.hermite_value, _quad.hermite_slope,
                       _quad.hermite_curvature, _quad._bernoulli2, _quad._bernoulli3, _quad._bernoulli4)
-_TRANSIENT_INLINED = ("table_drag", "scalar_hermite_root", "drive_rate")
+_TRANSIENT_ENTRY = ("bisect", "table_drag", "scalar_hermite_root", "drive_rate", "turn_kink_error", "turn_mean_drag",
+                    "transient_run")
 
 _XP_SOURCE = '''
 import math
@@ -125,12 +126,14 @@ def _cache_dir():
     return Path(os.environ.get("VIBROOPT_CACHE_DIR") or Path.home() / ".cache" / "vibroopt")
 
 
-def _generated_module(tag, roots, kernel_source, inlined, entries):
+def _generated_module(tag, roots, kernel_source, inlined, entries, inline_roots=True):
     """A generated, jitted kernel module (built and imported once per process).
 
     The functions ``roots`` (and their physics callees) and the module ``kernel_source``
-    are copied into one file named by a hash of its text; ``inlined`` are jitted for
-    inlining, ``entries`` as the module's entry points (numba caches each on disk).
+    are copied into one file named by a hash of its text; ``inlined`` (and the roots, if
+    ``inline_roots``) are jitted for inlining in numba's IR, ``entries`` (and else the
+    roots) as functions of their own (numba caches each on disk; LLVM may still inline
+    them, at a fraction of the compile time).
     """
     if tag in _modules:
         return _modules[tag]
@@ -140,7 +143,8 @@ def _generated_module(tag, roots, kernel_source, inlined, entries):
         raise ImportError("the compiled kernels need numba: pip install numba "
                           "(or use the DOP853 path, simulate_reference)") from None
     names, sources = _function_sources(roots)
-    inlined = names + list(inlined)
+    inlined = (names if inline_roots else []) + list(inlined)
+    entries = ([] if inline_roots else names) + list(entries)
     text = "\n\n".join([_XP_SOURCE, *sources, inspect.getsource(kernel_source),
                         f"for _name in {inlined!r}:\n    globals()[_name] = njit(cache=True, inline='always')(globals()[_name])\n"
                         f"for _name in {tuple(entries)!r}:\n    globals()[_name] = njit(cache=True)(globals()[_name])\n"])
@@ -176,8 +180,8 @@ def _kernel_module():
 
 def transient_module():
     """The fast path's transient kernel (``transient_kernels``): a few seconds to compile, once."""
-    return _generated_module("transient", _TRANSIENT_PHYSICS, transient_kernels, _TRANSIENT_INLINED,
-                             ("turn_kink_error", "turn_mean_drag", "transient_run"))
+    return _generated_module("transient", _TRANSIENT_PHYSICS, transient_kernels, (),
+                             _TRANSIENT_ENTRY, inline_roots=False)
 
 
 # ------------------------------------------------------------------------------------------
@@ -254,5 +258,20 @@ class CompiledEngine:
 
 
 def warm_up():
-    """Load (once per machine: compile, tens of seconds) the kernels into this process."""
-    _kernel_module()
+    """Compile (once per machine: ~40 s CPU, cached) and load every kernel into this process.
+
+    numba compiles a kernel at its first call: a short reference run (the rhs, DOP853 and
+    dense output, with and without the work states) and the fast path's transient on one
+    design make those calls with the argument types of the real ones.
+    """
+    from ..data import data_path
+    from ..physics.drag import DragCurve
+    from . import steady
+    from .design import Design
+
+    omega = 600 * np.pi / 30
+    design = Design(vessel_mass=7000.0, rotor_mass=500.0, radius=0.1, eccentricity=0.3, gear_phase=np.pi,
+                    phase_delta=0.0, speed=omega, drag=DragCurve.from_csv(data_path("fid4.csv")),
+                    ramp_up=0.1, steady=0.1, ramp_down=0.1, window_start=0.1, window_end=0.1 + 2 * np.pi / omega)
+    _reference.simulate_reference(design, engine="compiled")
+    steady.evaluate(design, transient=True)

@@ -35,6 +35,18 @@ def table_drag(v, x, f, d, hw, j):
     return _hermite((v - x[j]) / hw[j], hw[j], f[j], f[j + 1], d[j], d[j + 1]), j
 
 
+def bisect(a, v, right):
+    """``np.searchsorted(a, v, side="right" if right else "left")`` for a sorted array a."""
+    lo, hi = 0, a.size
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if a[mid] < v or (right and a[mid] == v):
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
 def scalar_hermite_root(y0, y1, d0, d1):
     """``_quadrature.hermite_root`` for floats: secant start, three clipped Newton steps."""
     gap = y0 - y1
@@ -63,8 +75,8 @@ def turn_kink_error(y, force, alpha, omega, q1, weight, dthm, dq2, inertia, leve
     for i in range(n):
         i1 = i + 1 if i + 1 < n else 0
         y0, y1 = y[i], y[i1]
-        lo = np.searchsorted(levels, min(y0, y1), side="right")
-        hi = np.searchsorted(levels, max(y0, y1), side="left")
+        lo = bisect(levels, min(y0, y1), True)
+        hi = bisect(levels, max(y0, y1), False)
         if hi <= lo:
             continue
         d0, d1 = dv[i] * h, dv[i1] * h
@@ -125,7 +137,7 @@ def transient_run(rows, marks, steps, q1, weight, dthm, dq2, x, f, d, hw, levels
     y = np.empty(n)
     force = np.empty(n)
     dv = np.empty(n)
-    start = max(np.searchsorted(x, 0.0, side="right") - 1, 0)
+    start = min(max(bisect(x, 0.0, True) - 1, 0), x.size - 2)
     for r in range(nd):
         c = r if per_curve else 0
         row = rows[r]
