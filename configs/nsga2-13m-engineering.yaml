@@ -42,7 +42,7 @@ drag:
   table: fid4.csv         # the backward range and a valid curve only: both branches are replaced
   forward:                # v > 0: Holtrop (1984) on hull-13m; fine below 1 m/s, where the
     method: holtrop_1984  # interpolation between 0 and fid4's 1 m/s would overstate R 2.6x at 0.3 m/s
-    velocity_m_s: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1, 1.25, 1.5, 2, 2.5, 3, 3.5, 4, 4.5, 5, 5.5, 6, 7, 8]
+    velocity_m_s: [0.02, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1, 1.25, 1.5, 2, 2.5, 3, 3.5, 4, 4.5, 5, 5.5, 6, 7, 8]
 hull: hull-13m.yaml       # the conventional side (vibroopt resistance / propeller): beside this config, else shipped
 bearing:                  # SKF C 2137 CARB toroidal roller bearing (paper Fig. 19)
   dynamic_load_rating_N: 540000
