@@ -76,6 +76,20 @@ def initial_step(P, x, f, d, h, steady, work, t0, y0, f0, span, rtol, atol, max_
     return min(100.0 * h0, h1, span, max_step)
 
 
+def stages(first, last, t, y, hs, K, ytmp, P, x, f, d, h, steady, work):
+    """Stages first .. last - 1 of the tableau (A, C) from (t, y) with step hs, into K's rows.
+
+    The step's stages are 1-11 (12 is the new point's), the dense output's extra ones 13-15.
+    """
+    for s in range(first, last):
+        for i in range(y.size):
+            acc = 0.0
+            for j in range(s):
+                acc += K[j, i] * A[s, j]
+            ytmp[i] = y[i] + acc * hs
+        rhs(t + C[s] * hs, ytmp, K[s], P, x, f, d, h, steady, work)
+
+
 def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h_abs, dense, capacity):
     """Integrate from (t0, y0) through every time of ``t_stops`` (increasing), hitting each.
 
@@ -114,13 +128,7 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
                 t_new = min(t + h_abs, t_bound)
                 hs = t_new - t
                 K[0] = fy
-                for s in range(1, 12):
-                    for i in range(n):
-                        acc = 0.0
-                        for j in range(s):
-                            acc += K[j, i] * A[s, j]
-                        ytmp[i] = y[i] + acc * hs
-                    rhs(t + C[s] * hs, ytmp, K[s], P, x, f, d, h, steady, work)
+                stages(1, 12, t, y, hs, K, ytmp, P, x, f, d, h, steady, work)
                 y_new = np.empty(n)
                 for i in range(n):
                     acc = 0.0
@@ -155,13 +163,7 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
                 h_abs *= max(MIN_FACTOR, SAFETY * err ** ERROR_EXPONENT)
                 rejected = True
             if dense:
-                for s in range(13, 16):
-                    for i in range(n):
-                        acc = 0.0
-                        for j in range(s):
-                            acc += K[j, i] * A[s, j]
-                        ytmp[i] = y[i] + acc * hs
-                    rhs(t + C[s] * hs, ytmp, K[s], P, x, f, d, h, steady, work)
+                stages(13, 16, t, y, hs, K, ytmp, P, x, f, d, h, steady, work)
                 nfev += 3
                 if count == d_t.size:
                     grow = 2 * count
