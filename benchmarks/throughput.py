@@ -1,13 +1,14 @@
 """Throughput of the main jobs, before and after a change, measured in one run (BENCHMARKS.md).
 
-    python benchmarks/throughput.py [--before REV] [--n 20000] [--n-steady 100000]
+    python benchmarks/throughput.py [--before REV] [--after REV] [--n 20000] [--n-steady 100000]
                                     [--optimise] [--cold] [--profile]
 
 Runs the same measurements on two versions of the code, each in a fresh process with its
 own ``src/`` on the path: ``--before`` (a git revision, checked out into a temporary
-``git worktree``; default the commit before the compiled engine and the pool) and this
-checkout. Measured: ``vibroopt evaluate`` through the CLI on N designs (configs/designs-10k.csv
-repeated, the paper's fid4-mA7000 base), with the distance and ``--steady-only``; the same
+``git worktree``; default the commit before the compiled transient) and this checkout (or
+``--after``, another revision). Measured: ``vibroopt evaluate`` through the CLI on
+configs/designs-10k.csv itself and on N designs (the table repeated; the paper's
+fid4-mA7000 base), with the distance and ``--steady-only``; the same
 through the API (``steady.evaluate``); the per-design CPU cost of one vectorised block of 80
 designs (a search generation) and of 4096; the 40 s paper run by the reference integrator;
 with ``--optimise`` ``vibroopt optimise configs/nsga2-13m.yaml`` (and -engineering) end to end.
@@ -15,7 +16,8 @@ Prints the whole markdown table: wall and CPU seconds (the process and its worke
 the ratios. On a shared machine compare CPU times and ratios; wall times hold when quiet.
 ``--cold``: also the first compiled-reference run with an empty kernel cache (numba compiles).
 ``--profile``: where the time goes now (cProfile of one block of 80 and one of 4096, with
-the distance).
+the distance: the stages of a chunk and the functions by own time). The load average is
+printed at the start and the end of each version's run.
 """
 from __future__ import annotations
 
@@ -32,8 +34,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-#: the code before the compiled reference engine, the forkserver pool and the faster drag call
-BEFORE = "f30d689"
+#: the code before the compiled transient (issue 12's third item)
+BEFORE = "30f2935"
 BASE = "configs/paper/fid4-mA7000.yaml"
 DESIGNS = "configs/designs-10k.csv"
 
@@ -84,7 +86,7 @@ def child(n, n_steady, tmp, optimise, cold, profile):
     design = designs_from_table(cfg, big)
     design = design[0] if isinstance(design, tuple) else design
     out = {"version": subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
-                                     cwd=root).stdout.strip()}
+                                     cwd=root).stdout.strip(), "load_start": os.getloadavg()[0]}
 
     # the reference's 40 s paper run (the compiled engine's kernels loaded first, when there)
     one = cfg.to_design()
@@ -121,10 +123,11 @@ def child(n, n_steady, tmp, optimise, cold, profile):
     out["api_steady"] = {"wall": wall, "cpu": cpu, "n": n_steady}
 
     # the CLI as a user runs it
-    out["cli_distance"] = dict(_cli(["evaluate", str(csv), "--config", BASE, "--out", str(Path(tmp) / "m1.csv")],
-                                    root, env), n=n)
-    out["cli_steady"] = dict(_cli(["evaluate", str(csv), "--config", BASE, "--steady-only",
-                                   "--out", str(Path(tmp) / "m2.csv")], root, env), n=n)
+    for key, path, size in (("cli10k", DESIGNS, len(table)), ("cli", str(csv), n)):
+        out[f"{key}_distance"] = dict(_cli(["evaluate", path, "--config", BASE, "--out", str(Path(tmp) / "m1.csv")],
+                                           root, env), n=size)
+        out[f"{key}_steady"] = dict(_cli(["evaluate", path, "--config", BASE, "--steady-only",
+                                          "--out", str(Path(tmp) / "m2.csv")], root, env), n=size)
     if optimise:
         for name in ("nsga2-13m", "nsga2-13m-engineering"):
             out[f"optimise_{name}"] = _cli(["optimise", f"configs/{name}.yaml", "--out", str(Path(tmp) / name)],
@@ -141,9 +144,18 @@ def child(n, n_steady, tmp, optimise, cold, profile):
             steady._evaluate_chunk(sub, True)
             prof.disable()
             s = io.StringIO()
-            pstats.Stats(prof, stream=s).sort_stats("tottime").print_stats(12)
+            stats = pstats.Stats(prof, stream=s)
+            stats.sort_stats("tottime").print_stats(12)
             out[f"profile_{size}"] = s.getvalue().replace(str(root), ".")
+            total = stats.total_tt
+            out[f"stages_{size}"] = {name: cum / total for (_, _, name), (_, _, _, cum, _) in stats.stats.items()
+                                     if name in STAGES}
+    out["load_end"] = os.getloadavg()[0]
     print("RESULT " + json.dumps(out))
+
+
+#: the stages of a chunk with the distance (steady.py), for the profile's summary
+STAGES = ("_solve_orbit", "_steady_metrics", "_run", "_window_metrics")
 
 
 # ------------------------------------------------------------------------------------------
@@ -164,8 +176,10 @@ def run_version(src_root, args, tmp, label):
 
 
 ROWS = [  # key, label, per-design rate (designs/s) or seconds
-    ("cli_distance", "`vibroopt evaluate`, with the distance", "rate"),
-    ("cli_steady", "`vibroopt evaluate --steady-only`", "rate"),
+    ("cli10k_distance", f"`vibroopt evaluate {DESIGNS}`, with the distance", "rate"),
+    ("cli10k_steady", f"`vibroopt evaluate {DESIGNS} --steady-only`", "rate"),
+    ("cli_distance", "`vibroopt evaluate` on N designs, with the distance", "rate"),
+    ("cli_steady", "`vibroopt evaluate` on N designs, `--steady-only`", "rate"),
     ("api_distance", "`steady.evaluate(transient=True)`", "rate"),
     ("api_steady", "`steady.evaluate(transient=False)`", "rate"),
     ("block_80", "one block of 80 designs, with the distance (in process)", "cost"),
@@ -213,6 +227,7 @@ def table(before, after):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--before", default=BEFORE, help="git revision of the 'before' column")
+    ap.add_argument("--after", help="git revision of the 'after' column (default: this checkout)")
     ap.add_argument("--n", type=int, default=20_000, help="designs with the distance")
     ap.add_argument("--n-steady", type=int, default=100_000, help="designs, steady metrics only (API)")
     ap.add_argument("--optimise", action="store_true", help="also the two optimise configs end to end")
@@ -227,15 +242,20 @@ def main(argv=None):
 
     load0 = os.getloadavg()
     with tempfile.TemporaryDirectory(prefix="vibroopt-bench-") as tmp:
-        wt = Path(tmp) / "before-src"
-        subprocess.run(["git", "worktree", "add", "--detach", "-q", str(wt), args.before], cwd=ROOT, check=True)
-        try:
-            profile, args.profile = args.profile, False
-            before = run_version(wt, args, tmp, "before")
-        finally:
-            subprocess.run(["git", "worktree", "remove", "--force", str(wt)], cwd=ROOT, check=False)
-        args.profile = profile
-        after = run_version(ROOT, args, tmp, "after")
+        profile = args.profile
+        results = {}
+        for label, rev in (("before", args.before), ("after", args.after)):
+            args.profile = profile and label == "after"
+            if rev is None:
+                results[label] = run_version(ROOT, args, tmp, label)
+                continue
+            wt = Path(tmp) / f"{label}-src"
+            subprocess.run(["git", "worktree", "add", "--detach", "-q", str(wt), rev], cwd=ROOT, check=True)
+            try:
+                results[label] = run_version(wt, args, tmp, label)
+            finally:
+                subprocess.run(["git", "worktree", "remove", "--force", str(wt)], cwd=ROOT, check=False)
+        before, after = results["before"], results["after"]
     cpu = ""
     try:
         lscpu = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
@@ -246,11 +266,15 @@ def main(argv=None):
     print(f"Machine: {cpu or platform.processor()}, {os.cpu_count()} CPUs, Python {platform.python_version()}; "
           f"load average {load0[0]:.1f} at the start, {load1[0]:.1f} at the end. N = {args.n:,} designs with the "
           f"distance ({DESIGNS} repeated, base {BASE}), {args.n_steady:,} for the steady API row; every core "
-          f"(CLI and API default). CPU = the process and its workers.\n")
+          f"(CLI and API default). CPU = the process and its workers. Load average during the before run "
+          f"{before['load_start']:.1f} -> {before['load_end']:.1f}, the after run {after['load_start']:.1f} -> "
+          f"{after['load_end']:.1f}.\n")
     print(table(before, after))
     for size in (80, 4096):
         if f"profile_{size}" in after:
-            print(f"\nWhere the time goes now, one block of {size} designs with the distance (cProfile, tottime):\n")
+            shares = ", ".join(f"{k} {100 * v:.0f} %" for k, v in after[f"stages_{size}"].items())
+            print(f"\nWhere the time goes now, one block of {size} designs with the distance (cProfile): {shares}; "
+                  "by own time:\n")
             print("```\n" + after[f"profile_{size}"].strip() + "\n```")
     return 0
 
