@@ -19,12 +19,13 @@ metric uses ``steady``'s quadrature (Hermite roots, kink-corrected drag power, p
 the formulas of ``physics``.
 
 Transient (``distance_m`` and the window): as the rigid path, RK4 on the turn-averaged
-dP/dt = -<F>(P, omega_m(t)), with the isolated ripple at the frozen omega_m(t) in <F>
-(linear in q at the steady orbit's drag slope and one update of the drag's remainder, the
-bias to the full orbit removed as in ``steady._run``), with enough RK4 steps on a ramp to
-resolve the resonance peaks of <F>(omega_m) passed there (``_ramp_steps``). This is quasi-static: a resonance passed on a ramp is taken with its
-steady amplitude at each speed; the mount's free vibration left after a fast passage (damping
-ratio well below ~0.05, see docs/isolator.md) is not carried into the window.
+dP/dt = -<F>(P, omega_m(t)) per design in compiled code (``isolated_kernels``), with the
+isolated ripple at the frozen omega_m(t) in <F> (linear in q at the steady orbit's drag
+slope, the bias to the full orbit removed as in ``steady._run``), with enough RK4 steps on
+a ramp to resolve the resonance peaks of <F>(omega_m) passed there (``_ramp_steps``). This
+is quasi-static: a resonance passed on a ramp is taken with its steady amplitude at each
+speed; the free vibration a fast passage leaves is not carried into the window (such
+designs get the status ``mount_ringing`` or ``mount_fast_passage``, docs/isolator.md).
 """
 from __future__ import annotations
 
@@ -36,7 +37,7 @@ import pandas as pd
 
 from ..physics import isolator as iso
 from ..physics import loads, metrics
-from ..physics.drive import drive_duration
+from ..physics.drive import drive_duration, drive_motion
 from ..physics.gears import crank_kinematics, gear_k
 from ..physics.motion import hull_displacement
 from . import _quadrature as quad
@@ -50,8 +51,6 @@ from .isolated_reference import ISOLATED_METRIC_NAMES
 N_NODES = ((0.3, 64), (0.55, 128), (0.75, 256), (1.0, 512))
 #: nodes per turn of the transient's <F> (its harmonics truncated from N_NODES)
 N_TRANSIENT = 64
-#: updates of the drag remainder in the transient's ripple (0: linear at the orbit's slope)
-TRANSIENT_ITER = 0
 #: the transient's ripple is solved again at its own drag slope where that exceeds the
 #: orbit's by this factor (a resonance passed on a ramp)
 RESLOPE = 2.0
@@ -116,14 +115,15 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
     blocks = [(g, np.flatnonzero(nodes == g)) for g in np.unique(nodes)]
     blocks = [(g, idx[i:i + chunk_size]) for g, idx in blocks for i in range(0, idx.size, max(int(chunk_size), 1))]
     for n_nodes, rows in blocks:
-        values, st = _evaluate_chunk(design.take(rows), isolator.take(rows), transient, int(n_nodes))
+        part, mounts = (design, isolator) if rows.size == n else (design.take(rows), isolator.take(rows))
+        values, st = _evaluate_chunk(part, mounts, transient, int(n_nodes))
         slope = values.pop("_slope")
         for name, v in values.items():
             out[name][rows] = v
         status[rows] = st
         slopes[rows] = slope
         with np.errstate(all="ignore"):
-            ringing[rows] = ringing_at_window(design.take(rows), isolator.take(rows), slope)
+            ringing[rows] = ringing_at_window(part, mounts, slope)
         if progress is not None:
             progress(rows.size)
     if transient:
@@ -333,12 +333,11 @@ def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False,
     slope_all = np.full(nd, np.nan)
     converged = np.zeros(nd, dtype=bool)
     active = np.arange(nd)
+    sub, cv, q_hat, iw = body, curve, q_hat_all, iw_all
     it = 0
     for it in range(1, MAX_ITER + 1):
-        sub = steady._rows_of(body, active, nd)
-        cv = curve.take(active) if curve.n_curves > 1 else curve
         w, V = w_all[active], v_mean[active]
-        w_new, mean, slope = _ripple_speed(cv, V[:, None] + w, q_hat_all[active], sub, iw_all[active], n)
+        w_new, mean, slope = _ripple_speed(cv, V[:, None] + w, q_hat, sub, iw, n)
         if fixed_speed:
             v_new = V
         else:
@@ -356,9 +355,13 @@ def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False,
         done = (np.abs(v_new - V) <= scale) & (np.max(np.abs(w_new - w), axis=1) <= scale)
         w_all[active], v_mean[active], slope_all[active] = w_new, v_new, slope
         converged[active] = done
-        active = active[~done]
-        if active.size == 0:
+        if done.all():
             break
+        if done.any():  # the rows still iterating (a row's result does not depend on the others)
+            active = active[~done]
+            sub = steady._rows_of(body, active, nd)
+            cv = curve.take(active) if curve.n_curves > 1 else curve
+            q_hat, iw = q_hat_all[active], iw_all[active]
     return _Orbit(v_mean, v_mean[:, None] + w_all, slope_all, converged, it)
 
 
@@ -496,12 +499,7 @@ def _transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes):
         level = np.ceil(np.log2(np.maximum(steady.MAX_STEP_S * lam / steady.STIFF_STEP, 1.0)))
     level = np.clip(np.nan_to_num(level, nan=0.0), 0, 8).astype(int)
     steps = _rk_steps(marks, drive, steady.MAX_STEP_S / 2.0**level, _ramp_steps(design, body, orbit))
-    key = np.concatenate([level[:, None], steps], axis=1)
-    _, group = np.unique(key, axis=0, return_inverse=True)
-    at = np.zeros((3, nd, marks.shape[1]))
-    for g in np.unique(group):
-        rows = np.flatnonzero(group.ravel() == g)
-        at[:, rows] = _run(curve, turn, par, body, orbit, drive, marks, rows, steps[rows[0]])
+    at = _run(curve, turn, body, orbit, drive, marks, steps)
     p_at, y_at, r_at = at
 
     # distance: y_H = [int P dt - (s(t) - s(0)) - M_D x(t)]/M, the stroke at rest holding
@@ -550,67 +548,44 @@ def _rk_steps(marks, drive, max_step, ramp_steps):
     return np.maximum(np.ceil((t1 - t0) / h - 1e-9), 1).astype(int)
 
 
-def _run(curve, turn_fine, par, body, orbit, drive, marks, rows, steps):
-    """RK4 on dP/dt = -<F>(P, omega_m(t)) and int P dt over the marks' pieces (see ``steady._run``)."""
+def _transient_module():
+    """The compiled transient (``isolated_kernels``), generated and cached as the rigid path's."""
+    from ..physics import drag as _drag
+    from . import compiled, isolated_kernels, transient_kernels
+
+    roots = (drive_motion, transient_kernels.drive_rate, _drag._hermite, _drag._hermite_slope)
+    return compiled._generated_module("isolated_transient", roots,
+                                      isolated_kernels, (), ("table_drag_slope", "turn_ripple",
+                                                             "isolated_mean_drag", "isolated_transient_run"),
+                                      inline_roots=False)
+
+
+def _run(curve, turn_fine, body, orbit, drive, marks, steps):
+    """RK4 on dP/dt = -<F>(P, omega_m(t)) and int P dt over the marks' pieces, per row in
+    compiled code (``isolated_kernels``): P, int P dt and dP/dt at the marks, (3, N, n_marks)."""
+    from . import isolated_kernels as ik
+
     nd = marks.shape[0]
-    par = steady._rows_of(par, rows, nd)
-    body = steady._rows_of(body, rows, nd)
-    drv = steady._rows_of(drive, rows, nd)
-    cv = curve.take(rows) if (curve.n_curves > 1 and rows.size < nd) else curve
     n = N_TRANSIENT
-    q_hat1 = np.fft.rfft(turn_fine.q1[rows], axis=1)[:, : n // 2 + 1] * (n / turn_fine.n)
-    slope = orbit.slope[rows][:, None]
-    mass = body.mass
-    omega_s = par.omega[:, 0]
-
-    def mean_drag(p, om, al):
-        """<F> over a turn at speed om: the linear isolated ripple at the orbit's slope, then
-        ``TRANSIENT_ITER`` updates of the drag's remainder."""
-        iw = _harmonics(n, om[:, None])
-        q_hat = om[:, None] * q_hat1
-        a, _ = _transfer(body, slope, iw)
-        w = np.fft.irfft(a * q_hat, n=n, axis=1)
-        # a resonance passed on the ramp: the ripple's own drag slope damps it (not the
-        # orbit's); without it a lightly damped mount's linear ripple runs away
-        local = np.mean(cv.slope(p[:, None] / mass + w), axis=1)[:, None]
-        redo = local > RESLOPE * slope
-        if redo.any():
-            a, _ = _transfer(body, np.where(redo, local, slope), iw)
-            w = np.where(redo, np.fft.irfft(a * q_hat, n=n, axis=1), w)
-        for _ in range(TRANSIENT_ITER):
-            w = _ripple_speed(cv, p[:, None] / mass + w, q_hat, body, iw, n)[0]
-        return np.mean(cv(p[:, None] / mass + w), axis=1)
-
-    bias_rate = mean_drag(orbit.speed[rows] * mass[:, 0], omega_s, 0.0 * omega_s) / omega_s**2
-
-    def rate(om, al, p):
-        return -(mean_drag(p, om, al) - bias_rate * om * om)
-
-    mk = marks[rows]
-    order = np.argsort(mk, axis=1, kind="stable")
-    bp = np.take_along_axis(mk, order, axis=1)
-    p = np.zeros(rows.size)
-    y_int = np.zeros(rows.size)
-    at = np.zeros((3,) + bp.shape)
-    for seg in range(bp.shape[1] - 1):
-        t0, t1 = bp[:, seg], bp[:, seg + 1]
-        n_steps = int(steps[seg])
-        h = (t1 - t0) / n_steps
-        _, om_k, al_k = drv(t0[:, None] + (0.5 * h)[:, None] * np.arange(2 * n_steps + 1)[None, :])
-        for step in range(n_steps):
-            i = 2 * step
-            k1 = rate(om_k[:, i], al_k[:, i], p)
-            if step == 0:
-                at[2, :, seg] = k1
-            k2 = rate(om_k[:, i + 1], al_k[:, i + 1], p + 0.5 * h * k1)
-            k3 = rate(om_k[:, i + 1], al_k[:, i + 1], p + 0.5 * h * k2)
-            k4 = rate(om_k[:, i + 2], al_k[:, i + 2], p + h * k3)
-            y_int = y_int + h * (p + h * (k1 + k2 + k3) / 6.0)
-            p = p + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
-        at[0, :, seg + 1] = p
-        at[1, :, seg + 1] = y_int
+    order = np.argsort(marks, axis=1, kind="stable")
+    bp = np.take_along_axis(marks, order, axis=1)
+    rows = np.zeros((nd, ik.N_IROW))
+    rows[:, ik.R_SPEED], rows[:, ik.R_UP], rows[:, ik.R_HOLD] = drive.speed, drive.up, drive.hold
+    rows[:, ik.R_DOWN], rows[:, ik.R_COSINE] = drive.down, drive.cosine
+    for col, a in ((ik.I_MASS, body.mass), (ik.I_MD, body.md), (ik.I_MH, body.mh), (ik.I_MU, body.mu),
+                   (ik.I_K, body.k), (ik.I_C, body.c)):
+        rows[:, col] = a[:, 0]
+    rows[:, ik.I_SLOPE], rows[:, ik.I_ORBIT_SPEED] = orbit.slope, orbit.speed
+    q_hat = np.fft.rfft(turn_fine.q1, axis=1)[:, : n // 2 + 1] * (n / turn_fine.n)
+    angle = 2.0 * np.pi * np.outer(np.arange(n // 2 + 1), np.arange(n)) / n
+    table = lambda a: np.ascontiguousarray(a, dtype=float)
+    out = np.zeros((3,) + bp.shape)
+    _transient_module().isolated_transient_run(
+        rows, table(bp), np.ascontiguousarray(steps, dtype=np.int64), table(q_hat.real), table(q_hat.imag),
+        table(np.cos(angle)), table(np.sin(angle)), table(curve.velocity), table(np.atleast_2d(curve.force)),
+        table(np.atleast_2d(curve._slope)), table(curve._h), float(RESLOPE), out)
     inv = np.argsort(order, axis=1)
-    return np.stack([np.take_along_axis(a, inv, axis=1) for a in at])
+    return np.stack([np.take_along_axis(a, inv, axis=1) for a in out])
 
 
 def _window_metrics(curve, par, body, kinks, design, drive, p_ab, r_ab, n):

@@ -1,7 +1,8 @@
 """Time-domain reference of the drive on isolators (docs/isolator.md): one design, the whole run.
 
-As ``reference.py`` for the rigid model (DOP853, tolerance 1e-10, step capped at a
-fraction of the crank period), with the two-body states
+As ``reference.py`` for the rigid model, on its ``Dop853Engine`` (scipy's DOP853, tolerance
+1e-10, step capped at a fraction of the crank period; the compiled engine is the rigid
+model's only), with the two-body states
 
     u_D = p_D/M, u_H = p_H/M [m/s], xi = x s_x [m/s], y_H [m],
     p_D = M_D y_D' + q, p_H = M_H y_H', M = M_D + M_H, s_x = max(omega_m, omega_n),
@@ -19,18 +20,18 @@ import time
 
 import numpy as np
 import pandas as pd
-from scipy.integrate import ode, solve_ivp
 from scipy.optimize import brentq
 
 from ..physics import isolator as iso
 from ..physics import loads, metrics
 from ..physics._xp import SCALAR
-from ..physics.drive import drive_duration, drive_motion
+from ..physics.drive import drive_motion
 from ..physics.gears import crank_kinematics, gear_k, gear_ratio
 from ..physics.motion import relative_momentum, relative_momentum_rate
 from .design import Design
 from .isolated_design import Isolator
-from .reference import RTOL, ReferenceResult
+from .reference import Dop853Engine, ReferenceResult
+from .reference import _integrate_run, _Model as _RigidModel, _state_at
 
 #: metrics of the isolated model beyond ``metrics.METRIC_NAMES`` (steady periodic state)
 ISOLATOR_METRICS = (
@@ -48,16 +49,19 @@ _N_STATES = 4       # u_D, u_H, xi, y_H
 _WORK = slice(4, 7)  # drag work, input work, dissipated work (over M)
 
 
-class _Model:
-    """One isolated design's right-hand side and its vectorised post-processing."""
+class _Model(_RigidModel):
+    """One isolated design's right-hand side and its vectorised post-processing.
+
+    The rigid model's design fields, drive and step cap, with the mount; its ``rhs`` carries
+    the 4 states and the 3 works (``rhs_work`` is the same), so the reference's
+    ``Dop853Engine`` integrates it.
+    """
+
+    n_states = _N_STATES + 3  # the run integrates the works too
+    n_work = 3
 
     def __init__(self, design: Design, isolator: Isolator):
-        d = design.scalars()
-        self.d = d
-        self.curve = design.drag.row(0) if design.drag.n_curves > 1 else design.drag
-        self.drag = self.curve.scalar_function(0)
-        self.m, self.r, self.delta = d["rotor_mass"], d["radius"], d["phase_delta"]
-        self.e, self.psi, self.omega = d["eccentricity"], d["gear_phase"], d["speed"]
+        super().__init__(design)
         iso_row = isolator.broadcast(design.n).row(0)
         self.k, self.c = float(iso_row.stiffness[0]), float(iso_row.damping[0])
         self.m_dev = float(iso_row.device_mass[0])
@@ -68,16 +72,6 @@ class _Model:
         valid = self.k > 0 and self.mu > 0
         self.omega_n = iso.natural_frequency(self.k, self.mu, SCALAR) if valid else math.nan
         self.xs = max(self.omega, self.omega_n)
-        self.period = 2.0 * math.pi / self.omega
-        self.profile = (d["ramp_up"], d["steady"], d["ramp_down"], d["ramp_shape"])
-        self.duration = drive_duration(d["ramp_up"], d["steady"], d["ramp_down"])
-        self.nfev = 0
-
-    def drive(self, t, steady, xp):
-        if steady:
-            return self.omega * t, self.omega + 0.0 * t, 0.0 * t
-        up, hold, down, shape = self.profile
-        return drive_motion(t, self.omega, up, hold, down, shape, xp)
 
     def rhs(self, steady):
         """The 4 states and the 3 works."""
@@ -86,7 +80,6 @@ class _Model:
                                                self.drag, self.drive)
 
         def f(t, s):
-            self.nfev += 1
             th_m, w_m, a_m = drive(t, steady, SCALAR)
             th, w, a = crank_kinematics(th_m, w_m, a_m, e, psi, SCALAR)
             q = relative_momentum(th, w, m, r, delta, SCALAR)
@@ -103,21 +96,7 @@ class _Model:
 
         return f
 
-    def max_step(self):
-        return self.period / (200.0 if self.e >= 0.85 else 100.0)
-
-    def solver(self, s0, t0, steady, tight=1.0):
-        sv = ode(self.rhs(steady)).set_integrator("dop853", rtol=RTOL * tight, atol=RTOL * tight,
-                                                   nsteps=10**9, max_step=self.max_step())
-        sv.set_initial_value(list(s0), t0)
-        return sv
-
-    def dense(self, s0, t0, t1, steady):
-        sol = solve_ivp(self.rhs(steady), (t0, t1), list(s0[:_N_STATES]) + [0.0, 0.0, 0.0], method="DOP853",
-                        rtol=RTOL, atol=RTOL, max_step=self.max_step(), dense_output=True)
-        if not sol.success:
-            raise FloatingPointError(f"integration failed on [{t0:.4f}, {t1:.4f}] s: {sol.message}")
-        return sol.sol
+    rhs_work = rhs
 
     # post-processing -------------------------------------------------------------------
     def frame(self, t, s, steady, full=False):
@@ -215,36 +194,10 @@ def _state_metrics(model, sol, t0, t1, steady):
     }, len(pieces)
 
 
-def _integrate_run(model, progress, samples_per_period):
-    sv = model.solver([0.0] * 7, 0.0, steady=False)
-    n = int(round(model.duration / model.period * samples_per_period))
-    t_grid = np.linspace(0.0, model.duration, n + 1)
-    states = np.zeros((n + 1, 7))
-    report = max(1, n // 200)
-    for i in range(1, n + 1):
-        states[i] = sv.integrate(t_grid[i])
-        if not sv.successful() or not np.all(np.isfinite(states[i])):
-            raise FloatingPointError(f"integration failed at t = {t_grid[i]:.4f} s")
-        if progress is not None and i % report == 0:
-            progress(i / n)
-    return t_grid, states
-
-
-def _state_at(model, t_grid, states, t):
-    i = max(int(np.searchsorted(t_grid, t, side="right")) - 1, 0)
-    if t_grid[i] == t:
-        return states[i]
-    return model.solver(states[i], t_grid[i], steady=False).integrate(t)
-
-
-def _periodic_state(model, s_guess, max_iter=20):
+def _periodic_state(model, engine, s_guess, max_iter=20):
     """(u_D, u_H, xi) at theta_m = 0 of the periodic orbit at constant omega_m: Newton shooting."""
     def period_map(s0):
-        sv = model.solver(list(s0) + [0.0] * 4, 0.0, steady=True, tight=1e-2)
-        s = sv.integrate(model.period)
-        if not sv.successful() or not np.all(np.isfinite(s)):
-            raise FloatingPointError("periodic-orbit integration failed")
-        return s[:3]
+        return engine.state(0.0, list(s0) + [0.0] * 4, model.period, steady=True, tighten=1e-2)[:3]
 
     s = np.array(s_guess[:3], dtype=float)
     for _ in range(max_iter):
@@ -299,7 +252,7 @@ def _load_metrics(model, sol, per_period=20000):
     }
 
 
-def _run(model, out, info, progress, samples_per_period, window_samples_per_period):
+def _run(model, engine, out, info, progress, samples_per_period, window_samples_per_period):
     """The whole run: ``distance_m``, the window state and the energy balance (into out, info).
 
     Returns the series, the window table and the run's state at the first theta_m = 2 pi j
@@ -307,7 +260,7 @@ def _run(model, out, info, progress, samples_per_period, window_samples_per_peri
     """
     d = model.d
     t_a, t_b = d["window_start"], d["window_end"]
-    t_grid, states = _integrate_run(model, progress, samples_per_period)
+    t_grid, states = _integrate_run(engine, model, progress, samples_per_period)
     series = model.frame(t_grid, states.T, steady=False)
     out["distance_m"] = float(states[-1, 3])
     # energy balance of the run: input work = drag work + dissipation + change of energy
@@ -317,7 +270,7 @@ def _run(model, out, info, progress, samples_per_period, window_samples_per_peri
     info.update(run_input_work_J=w_in, run_drag_work_J=w_drag, run_dissipated_work_J=w_diss,
                 run_energy_change_J=change, energy_residual_J=w_in - w_drag - w_diss - change)
 
-    sol_w = model.dense(_state_at(model, t_grid, states, t_a), t_a, t_b, steady=False)
+    sol_w = engine.dense(t_a, t_b, _state_at(engine, t_grid, states, t_a)[:_N_STATES], steady=False)
     window_metrics, k = _state_metrics(model, sol_w, t_a, t_b, steady=False)
     out.update(window_metrics)
     info["window_forward_intervals"] = k
@@ -328,7 +281,7 @@ def _run(model, out, info, progress, samples_per_period, window_samples_per_peri
     th_a = float(drive_motion(t_a, model.omega, *model.profile)[0])
     t_g = t_a + (2.0 * math.pi * math.ceil(th_a / (2.0 * math.pi)) - th_a) / model.omega
     in_hold = t_g <= d["ramp_up"] + d["steady"]
-    guess = _state_at(model, t_grid, states, t_g) if in_hold else np.zeros(7)
+    guess = _state_at(engine, t_grid, states, t_g) if in_hold else np.zeros(7)
     return series, window, guess
 
 
@@ -357,6 +310,7 @@ def simulate_isolated_reference(design: Design, isolator: Isolator, progress=Non
     """
     start = time.perf_counter()
     model = _Model(design, isolator)
+    engine = Dop853Engine(model)
     t_a, t_b = model.d["window_start"], model.d["window_end"]
     info = {"window_start_s": t_a, "window_end_s": t_b, "period_s": model.period, "status": "ok",
             "natural_frequency_rad_s": model.omega_n}
@@ -373,10 +327,10 @@ def simulate_isolated_reference(design: Design, isolator: Isolator, progress=Non
         series = window = empty
         guess = np.zeros(7)
         if not steady_only:
-            series, window, guess = _run(model, out, info, progress, samples_per_period,
+            series, window, guess = _run(model, engine, out, info, progress, samples_per_period,
                                          window_samples_per_period)
-        s0 = _periodic_state(model, guess)
-        sol_s = model.dense(np.concatenate([s0, [0.0]]), 0.0, model.period, steady=True)
+        s0 = _periodic_state(model, engine, guess)
+        sol_s = engine.dense(0.0, model.period, np.concatenate([s0, [0.0]]), steady=True)
         steady_metrics, k = _state_metrics(model, sol_s, 0.0, model.period, steady=True)
         out.update({metrics.STEADY + name: value for name, value in steady_metrics.items()})
         info["steady_forward_intervals"] = k

@@ -68,7 +68,16 @@ class ReferenceResult:
 
 
 class _Model:
-    """One design's right-hand sides and its vectorised post-processing."""
+    """One design's right-hand sides and its vectorised post-processing.
+
+    The engines need of a model: ``rhs(steady)`` (the run's ``n_states`` states),
+    ``rhs_work(steady)`` (those and ``n_work`` work states, integrated from 0), ``counted``,
+    ``max_step()`` and ``atol()``; the two-body model of ``isolated_reference`` is one too.
+    """
+
+    #: states of the run (u, y, int u dt) and work states of the dense integration
+    n_states = 3
+    n_work = 2
 
     def __init__(self, design: Design):
         d = design.scalars()
@@ -194,7 +203,7 @@ class Dop853Engine:
     def grid(self, t_grid, s0, progress=None):
         """States at every time of t_grid (t_grid[0] is the start) on the ramped profile."""
         solver = self._solver(False, t_grid[0], s0)
-        states = np.zeros((len(t_grid), 3))
+        states = np.zeros((len(t_grid), len(s0)))
         states[0] = s0
         n = len(t_grid) - 1
         report = max(1, n // 200)
@@ -217,7 +226,7 @@ class Dop853Engine:
     def dense(self, t0, t1, s0, steady):
         """Integrate with work states and dense output on [t0, t1]."""
         m = self.model
-        sol = solve_ivp(m.counted(m.rhs_work(steady)), (t0, t1), list(s0) + [0.0, 0.0], method="DOP853",
+        sol = solve_ivp(m.counted(m.rhs_work(steady)), (t0, t1), list(s0) + [0.0] * m.n_work, method="DOP853",
                         rtol=RTOL, atol=m.atol(), max_step=m.max_step(), dense_output=True)
         if not sol.success:
             raise FloatingPointError(f"integration failed on [{t0:.4f}, {t1:.4f}] s: {sol.message}")
@@ -242,7 +251,7 @@ def _integrate_run(engine, model, progress, samples_per_period):
     """The whole profile; states sampled on a uniform grid."""
     n = int(round(model.duration / model.period * samples_per_period))
     t_grid = np.linspace(0.0, model.duration, n + 1)
-    return t_grid, engine.grid(t_grid, np.zeros(3), progress)
+    return t_grid, engine.grid(t_grid, np.zeros(model.n_states), progress)
 
 
 def _state_at(engine, t_grid, states, t):

@@ -1,0 +1,151 @@
+"""Numba kernel of the isolated fast path's transient: RK4 of the turn-averaged momentum equation.
+
+Plain Python for numba's nopython mode, compiled by ``isolated._transient_module`` (through
+``compiled._generated_module``) with ``transient_kernels.drive_rate`` and the drag table's
+``_hermite``, ``_hermite_slope`` as globals. One design a loop pass: <F> over a turn of
+time-uniform nodes with the ripple of the linear two-body transfer at the frozen omega_m
+(``isolated._transfer``, summed as a real DFT), solved again at its own drag slope where
+that exceeds the orbit's by ``reslope``, and the RK4 steps of ``isolated._run``.
+"""
+# ruff: noqa: F821  (names resolved in the generated module)
+import numpy as np
+
+# columns of the per-design parameter array (the first five are transient_kernels.drive_rate's)
+R_SPEED, R_UP, R_HOLD, R_DOWN, R_COSINE = range(5)
+I_MASS, I_MD, I_MH, I_MU, I_K, I_C, I_SLOPE, I_ORBIT_SPEED = range(5, 13)
+N_IROW = 13
+
+
+def table_drag_slope(v, x, f, d, hw, j):
+    """(F_id(v), F_id'(v), interval) of one table (``DragCurve.__call__`` and ``slope``)."""
+    k = x.size
+    if v < x[0]:
+        return f[0] * (v / x[0]) ** 2, 2.0 * f[0] * v / (x[0] * x[0]), j
+    if v > x[k - 1]:
+        return f[k - 1] * (v / x[k - 1]) ** 2, 2.0 * f[k - 1] * v / (x[k - 1] * x[k - 1]), j
+    while j > 0 and v < x[j]:
+        j -= 1
+    while j < k - 2 and v >= x[j + 1]:
+        j += 1
+    s = (v - x[j]) / hw[j]
+    return (_hermite(s, hw[j], f[j], f[j + 1], d[j], d[j + 1]),
+            _hermite_slope(s, hw[j], f[j], f[j + 1], d[j], d[j + 1]), j)
+
+
+def turn_ripple(omega, slope, row, qre, qim, cos_t, sin_t, w):
+    """The hull's speed ripple on the turn's n nodes into w: irfft(a(omega) omega q1_hat).
+
+    a is ``isolated._transfer``'s M_H-speed response to q at the drag slope ``slope``; the
+    mean and the Nyquist harmonic are zero.
+    """
+    n = w.size
+    mass, md, mh, mu, k, c = row[I_MASS], row[I_MD], row[I_MH], row[I_MU], row[I_K], row[I_C]
+    for j in range(n):
+        w[j] = 0.0
+    if omega == 0.0:  # at rest: q = 0
+        return
+    for h in range(1, qre.size - 1):
+        big_w = h * omega
+        iw = 1j * big_w
+        dd = k - mu * big_w * big_w + iw * c
+        den = mass * dd + slope * (dd / iw + iw * md * md / mass)
+        if den == 0.0:  # as numpy's division: the row's result is not finite ("nan")
+            for j in range(n):
+                w[j] = np.nan
+            return
+        a = (-dd - big_w * big_w * md * mh / mass) / den * omega * (qre[h] + 1j * qim[h])
+        ar, ai = 2.0 * a.real / n, 2.0 * a.imag / n
+        for j in range(n):
+            w[j] += ar * cos_t[h, j] - ai * sin_t[h, j]
+
+
+def isolated_mean_drag(p, omega, row, qre, qim, cos_t, sin_t, x, f, d, hw, idx, w, w0, memo, reslope):
+    """<F> [N] over a turn at total momentum p: the ripple at the orbit's drag slope, or at
+    its own where that is more than ``reslope`` times larger (a resonance passed on a ramp).
+
+    w0 holds the ripple at the orbit's slope for the drive speed memo[0] (the same through
+    the hold: solved once).
+    """
+    n = w.size
+    v_mean = p / row[I_MASS]
+    slope = row[I_SLOPE]
+    if memo[0] != omega:
+        turn_ripple(omega, slope, row, qre, qim, cos_t, sin_t, w0)
+        memo[0] = omega
+    for j in range(n):
+        w[j] = w0[j]
+    local = 0.0
+    for j in range(n):
+        _, g, idx[j] = table_drag_slope(v_mean + w[j], x, f, d, hw, idx[j])
+        local += g
+    local /= n
+    if local > reslope * slope:
+        turn_ripple(omega, local, row, qre, qim, cos_t, sin_t, w)
+    total = 0.0
+    for j in range(n):
+        fj, _, idx[j] = table_drag_slope(v_mean + w[j], x, f, d, hw, idx[j])
+        total += fj
+    return total / n
+
+
+def isolated_transient_run(rows, marks, steps, qre, qim, cos_t, sin_t, x, f, d, hw, reslope, out):
+    """RK4 on dP/dt = -(<F>(P, omega_m(t)) - b omega_m^2) and int P dt through the sorted marks.
+
+    rows : (N, N_IROW) the drive, the bodies, the mount, the steady orbit's drag slope and
+    speed; marks : (N, M) sorted times [s]; steps : (N, M - 1) RK4 steps of each piece;
+    qre, qim : (N, n/2 + 1) the rfft of q at unit drive speed on the turn's n time nodes;
+    cos_t, sin_t : (n/2 + 1, n) cos and sin of 2 pi h j/n; x, hw : the table's grid and
+    spacings; f, d : (C, K) forces and node slopes (C = 1 or N). The bias b makes <F>
+    vanish at the steady orbit. out : (3, N, M) P, int P dt at each mark and dP/dt at the
+    start of the piece from each.
+    """
+    nd = rows.shape[0]
+    n = cos_t.shape[1]
+    per_curve = f.shape[0] > 1
+    idx = np.empty(n, dtype=np.int64)
+    w = np.empty(n)
+    w0 = np.empty(n)
+    memo = np.empty(1)
+    k0 = x.size
+    start = 0
+    while start < k0 - 2 and x[start + 1] <= 0.0:
+        start += 1
+    for r in range(nd):
+        cv = r if per_curve else 0
+        row = rows[r]
+        fr, dr = f[cv], d[cv]
+        qr, qi = qre[r], qim[r]
+        omega_s = row[R_SPEED]
+        idx[:] = start
+        memo[0] = -1.0  # a new design: no ripple solved yet
+        bias = isolated_mean_drag(row[I_ORBIT_SPEED] * row[I_MASS], omega_s, row, qr, qi, cos_t, sin_t, x, fr, dr,
+                                  hw, idx, w, w0, memo, reslope) / (omega_s * omega_s)
+        p = 0.0
+        y_int = 0.0
+        for m in range(3):
+            out[m, r, 0] = 0.0
+        for seg in range(marks.shape[1] - 1):
+            t0 = marks[r, seg]
+            n_steps = steps[r, seg]
+            h = (marks[r, seg + 1] - t0) / n_steps
+            half = 0.5 * h
+            om0, _ = drive_rate(t0, row)
+            for step in range(n_steps):
+                om1, _ = drive_rate(t0 + half * (2 * step + 1), row)
+                om2, _ = drive_rate(t0 + half * (2 * step + 2), row)
+                k1 = -(isolated_mean_drag(p, om0, row, qr, qi, cos_t, sin_t, x, fr, dr, hw, idx, w, w0, memo,
+                                          reslope) - bias * om0 * om0)
+                if step == 0:
+                    out[2, r, seg] = k1
+                k2 = -(isolated_mean_drag(p + half * k1, om1, row, qr, qi, cos_t, sin_t, x, fr, dr, hw, idx, w,
+                                          w0, memo, reslope) - bias * om1 * om1)
+                k3 = -(isolated_mean_drag(p + half * k2, om1, row, qr, qi, cos_t, sin_t, x, fr, dr, hw, idx, w,
+                                          w0, memo, reslope) - bias * om1 * om1)
+                k4 = -(isolated_mean_drag(p + h * k3, om2, row, qr, qi, cos_t, sin_t, x, fr, dr, hw, idx, w,
+                                          w0, memo, reslope) - bias * om2 * om2)
+                y_int = y_int + h * (p + h * (k1 + k2 + k3) / 6.0)
+                p = p + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
+                om0 = om2
+            out[0, r, seg + 1] = p
+            out[1, r, seg + 1] = y_int
+        out[2, r, marks.shape[1] - 1] = 0.0
