@@ -1,0 +1,59 @@
+"""The fast path's compiled transient: RK4 of the turn-averaged momentum equation, row by row."""
+import numpy as np
+import pytest
+
+from vibroopt.physics.drag import DragCurve
+from vibroopt.simulate import steady
+from vibroopt.simulate.design import Design
+
+W = 3000 * np.pi / 30
+V = np.linspace(-8, 8, 17)
+
+
+def curve():
+    return DragCurve(V, np.where(V < 0, 1000.0, 250.0) * V * np.abs(V) + 20.0 * V)
+
+
+def run(scale=1, **kw):
+    """P, int P dt and dP/dt at the marks from ``steady._run``, with ``scale`` times the shipped RK4 steps."""
+    d = Design(vessel_mass=7000.0, rotor_mass=500.0, radius=0.1, eccentricity=0.3, gear_phase=np.pi, speed=W,
+               drag=curve(), **kw)
+    par = steady._params(d)
+    turn = steady._turn(par, steady.N_STEADY)
+    kinks = steady._kinks(d.drag)
+    orbit = steady._solve_orbit(d.drag, turn, par, kinks)
+    drive = steady._Drive.of(d)
+    marks = np.stack([np.zeros(d.n), d.ramp_up, d.ramp_up + d.steady, d.duration, d.window_start, d.window_end],
+                     axis=1)
+    lam = np.abs(orbit.slope) / par.inertia[:, 0]
+    level = np.clip(np.ceil(np.log2(np.maximum(steady.MAX_STEP_S * lam / steady.STIFF_STEP, 1.0))), 0, 8)
+    steps = steady._rk_steps(marks, drive, steady.MAX_STEP_S / 2.0**level) * scale
+    return steady._run(d.drag, turn, kinks, orbit, drive, marks, steps, orbit.outside, "ends", par.inertia[:, 0])
+
+
+PROFILE = dict(ramp_up=8.0, steady=12.0, ramp_down=6.0, window_start=10.0, window_end=10.2)
+
+
+def test_shipped_steps_converged():
+    # P and int P dt at the profile's corners with the shipped RK4 steps against 64x as many
+    # (<F>(P) is only piecewise smooth where nodes cross the table's, so no clean order)
+    exact = run(64, **PROFILE)[:2, 0, 1:4]
+    assert np.all(np.abs(run(1, **PROFILE)[:2, 0, 1:4] - exact) <= 1e-4 * np.abs(exact))
+    assert not np.array_equal(run(1, **PROFILE), run(2, **PROFILE))  # the steps are the ones given
+
+
+def test_rate_is_the_averaged_equation_at_the_corners():
+    # dP/dt at a piece's start is the first RK4 stage: a finite difference of P across it
+    at = run(64, **PROFILE)
+    p, rate = at[0, 0], at[2, 0]
+    near = run(64, **dict(PROFILE, window_start=8.0 + 1e-3, window_end=10.2))[0, 0, 4]
+    assert rate[1] == pytest.approx((near - p[1]) / 1e-3, rel=1e-2)
+
+
+def test_rows_are_independent_of_their_block():
+    # each row is integrated alone: a row's transient is the same alone and beside others
+    at_one = run(ramp_up=3.0, steady=4.0, ramp_down=2.0, window_start=4.0, window_end=4.1)
+    profile = dict(ramp_up=np.array([3.0, 1.0]), steady=np.array([4.0, 9.0]), ramp_down=np.array([2.0, 5.0]),
+                   window_start=np.array([4.0, 2.0]), window_end=np.array([4.1, 2.1]))
+    at_two = run(**profile)
+    np.testing.assert_array_equal(at_one[:, 0], at_two[:, 0])
