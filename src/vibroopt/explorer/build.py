@@ -153,20 +153,56 @@ def _space(config: dict):
     return design_space(cfg)
 
 
-def periods_of(run_dir: Path, meta: dict, table: pd.DataFrame, samples: int = PERIOD_SAMPLES, reference=()):
-    """(crank angle [deg], {eval_index: series}, drag grid [m/s], {eval_index: drag [kN]}) of
-    the designs in ``table``, by the steady period of ``period.steady_period``; the designs
-    whose eval_index is in ``reference`` also by ``period.reference_period`` (key "ref")."""
-    from .period import reference_period, steady_period
+def period_jobs(design, guess, samples: int = PERIOD_SAMPLES, parts: int = 1) -> list:
+    """``period.steady_period`` of ``design`` cut into ``parts`` row blocks, as (fn, args)
+    jobs for a worker pool (a design's period does not depend on its block);
+    ``join_periods`` puts the results back together."""
+    from .period import steady_period
 
+    guess = np.asarray(guess, dtype=float)
+    guess = np.where(np.isfinite(guess), guess, 0.0)
+    edges = np.unique(np.linspace(0, design.n, max(int(parts), 1) + 1).astype(int))
+    return [(steady_period, (design.take(slice(a, b)), guess[a:b], samples)) for a, b in zip(edges[:-1], edges[1:])]
+
+
+def join_periods(parts: list) -> dict:
+    """One ``steady_period`` dict from the dicts of consecutive row blocks."""
+    out = {}
+    for key, first in parts[0].items():
+        out[key] = first if key == "crank_angle_deg" else np.concatenate([p[key] for p in parts], axis=0)
+    return out
+
+
+def decoded(meta: dict, table: pd.DataFrame):
+    """The designs of ``table`` (rows with the decision vector) through the run's space; None without one."""
     space = _space(meta["config"])
     cols = space.x_columns()
     if table.empty or not set(cols) <= set(table.columns):
         return None
-    design, _ = space.decode(table[cols].to_numpy(dtype=float))
+    return space.decode(table[cols].to_numpy(dtype=float))[0]
+
+
+def periods_of(run_dir: Path, meta: dict, table: pd.DataFrame, samples: int = PERIOD_SAMPLES, reference=(),
+               computed: dict | None = None):
+    """(crank angle [deg], {eval_index: series}, drag grid [m/s], {eval_index: drag [kN]}) of
+    the designs in ``table``, by the steady period of ``period.steady_period``; the designs
+    whose eval_index is in ``reference`` also by ``period.reference_period`` (key "ref").
+
+    ``computed``: what a workflow already computed for these rows on its worker pool,
+    ``{"fast": steady_period dict of table's rows in order, "reference": {eval_index:
+    reference_period dict}}`` (either may be missing: then it is computed here)."""
+    from .period import reference_period, steady_period
+
+    design = decoded(meta, table)
+    if design is None:
+        return None
+    computed = computed or {}
     guess = table["steady_speed_mean_m_s"].to_numpy(dtype=float)
     ok = np.isfinite(guess)
-    per = steady_period(design, np.where(ok, guess, 0.0), samples=samples)
+    per = computed.get("fast")
+    if per is None or per["hull_speed_m_s"].shape != (design.n, samples + 1):
+        per = steady_period(design, np.where(ok, guess, 0.0), samples=samples)
+    ref_done = computed.get("reference") or {}
     series, drag = {}, {}
     force = np.broadcast_to(design.drag.force, (design.n, design.drag.velocity.size)) / 1e3
     for i, idx in enumerate(table["eval_index"].astype(int)):
@@ -179,10 +215,14 @@ def periods_of(run_dir: Path, meta: dict, table: pd.DataFrame, samples: int = PE
             "v_mean": float(per["speed_mean_m_s"][i]), "P_mean": float(per["power_mean_kW"][i]),
         }
         if int(idx) in reference:
-            try:
-                r = reference_period(design.row(i), guess[i], samples=samples)
-            except (FloatingPointError, ValueError, RuntimeError, AttributeError):
-                continue  # the fast period stands alone
+            r = ref_done.get(int(idx))
+            if r is None:
+                try:
+                    r = reference_period(design.row(i), guess[i], samples=samples)
+                except (FloatingPointError, ValueError, RuntimeError, AttributeError):
+                    continue  # the fast period stands alone
+            elif isinstance(r, Exception):
+                continue
             series[int(idx)]["ref"] = {"v": _quantised(r["hull_speed_m_s"]), "F": _quantised(r["drag_force_kN"]),
                                        "P": _quantised(r["power_paper_kW"]), "w": _quantised(r["crank_speed_rpm"])}
     return _round(per["crank_angle_deg"]), series, _round(design.drag.velocity), drag
@@ -198,11 +238,12 @@ def _records(df: pd.DataFrame | None):
     return {c: _round(df[c].to_numpy()) for c in df.columns}
 
 
-def explorer_data(run_dir, samples: int = PERIOD_SAMPLES, reference: bool = True) -> dict:
+def explorer_data(run_dir, samples: int = PERIOD_SAMPLES, reference: bool = True, periods: dict | None = None) -> dict:
     """Everything the page shows, JSON-ready, from a search or ideal-drag run folder.
 
-    ``reference``: the picked designs' periods by the reference integrator too (about a
-    second each), beside the fast ones."""
+    ``reference``: the picked designs' periods by the reference integrator too (a fraction
+    of a second each), beside the fast ones. ``periods``: the front's periods already
+    computed (``periods_of``'s ``computed``)."""
     run_dir = Path(run_dir)
     meta = results.read_json(run_dir / FILES["run"])
     summary = meta.get("summary", {})
@@ -245,7 +286,7 @@ def explorer_data(run_dir, samples: int = PERIOD_SAMPLES, reference: bool = True
             pick_rows.append({"role": str(r["pick"]), "eval_index": int(r["eval_index"]), "verified": None})
 
     periods = periods_of(run_dir, meta, front, samples,
-                         reference={p["eval_index"] for p in pick_rows} if reference else ())
+                         reference={p["eval_index"] for p in pick_rows} if reference else (), computed=periods)
     paper = _read(run_dir, "paper_points")
     if paper is None:
         paper = _paper_published()
@@ -295,4 +336,4 @@ def _paper_published() -> pd.DataFrame | None:
     return out
 
 
-__all__ = ["FILES", "explorer_data", "periods_of", "unit_of", "label_of"]
+__all__ = ["FILES", "explorer_data", "periods_of", "period_jobs", "join_periods", "decoded", "unit_of", "label_of"]

@@ -68,10 +68,10 @@ def _plotly_js() -> str:
     return get_plotlyjs()
 
 
-def render(run_dir, reference: bool = True, title: str | None = None) -> str:
+def render(run_dir, reference: bool = True, title: str | None = None, periods: dict | None = None) -> str:
     """The page of a run folder as one HTML string (plotly.js and the data inlined)."""
     started = time.perf_counter()
-    data = explorer_data(run_dir, reference=reference)
+    data = explorer_data(run_dir, reference=reference, periods=periods)
     if title:
         data["title"] = str(title)
     text = json.dumps(data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
@@ -85,7 +85,8 @@ def render(run_dir, reference: bool = True, title: str | None = None) -> str:
     return _HEAD.format(title=html.escape(data["title"]), plotly=_plotly_js(), data=text, page=js, footer=footer)
 
 
-def write_explorer(run_dir, out=None, *, reference: bool = True, title: str | None = None) -> Path:
+def write_explorer(run_dir, out=None, *, reference: bool = True, title: str | None = None,
+                   periods: dict | None = None) -> Path:
     """Write the explorer page of a search or ideal-drag run folder, atomically.
 
     Parameters
@@ -96,13 +97,15 @@ def write_explorer(run_dir, out=None, *, reference: bool = True, title: str | No
         second each); False: the fast periods only
     title : the run's name on the page (default the folder's name; a workflow writing into
         ``OUT.partial-*`` passes ``OUT``'s)
+    periods : the front's periods a workflow already computed (``build.periods_of``'s
+        ``computed``); default: computed here
 
     Returns the path written. Reads only the folder; raises ``FileNotFoundError`` when it
     is not a search run folder.
     """
     run_dir = Path(run_dir)
     out = Path(out) if out is not None else run_dir / FILES["explorer"]
-    page = render(run_dir, reference=reference, title=title)
+    page = render(run_dir, reference=reference, title=title, periods=periods)
     with results.atomic_path(out) as tmp:
         tmp.write_text(page, encoding="utf-8")
     return out

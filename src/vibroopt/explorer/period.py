@@ -68,12 +68,12 @@ def steady_period(design, speed_guess, samples=360, steps=STEPS):
     dt = 1.0 / (rho * omega)  # dt/dtheta_v [s/rad]
     inv_m = 1.0 / inertia[:, 0]
 
-    def rate(p, k):
-        return -curve(hull_velocity(p, q[:, k], inertia[:, 0])[:, None])[:, 0] * dt[:, k]
-
-    def orbit(p0):
-        """p on the nodes over one turn from p0, by RK4 (N, steps + 1)."""
-        p = np.empty((n, steps + 1))
+    def orbit(p0, rows):
+        """p on the nodes over one turn from p0 of the designs ``rows``, by RK4 (len(rows), steps + 1)."""
+        c = curve if curve.n_curves == 1 else curve.take(rows)
+        q_r, dt_r, m_r = q[rows], dt[rows], inertia[rows, 0]
+        rate = lambda p, k: -c(hull_velocity(p, q_r[:, k], m_r)[:, None])[:, 0] * dt_r[:, k]
+        p = np.empty((rows.size, steps + 1))
         p[:, 0] = p0
         for s in range(steps):
             k = 2 * s
@@ -86,22 +86,29 @@ def steady_period(design, speed_guess, samples=360, steps=STEPS):
 
     # start: y' = V + (<q> - q)/M_h, so p0 = M_h V + <q> (the ripple neglected); then Newton
     # on g(p0) = p(2 pi) - p0 with g' = -int F'(y') dt/M_h (the variational equation to first
-    # order in the turn over the hull's time constant, whose error only slows convergence)
+    # order in the turn over the hull's time constant, whose error only slows convergence);
+    # each iteration integrates only the designs not yet converged
     nodes = slice(0, None, 2)
     dt_n = dt[:, nodes]
     period = np.sum(0.5 * (dt_n[:, 1:] + dt_n[:, :-1]) * h, axis=1)
-    trap = lambda f: np.sum(0.5 * (f[:, 1:] * dt_n[:, 1:] + f[:, :-1] * dt_n[:, :-1]) * h, axis=1)
+    trap = lambda f, rows=slice(None): np.sum(0.5 * (f[:, 1:] * dt_n[rows, 1:] + f[:, :-1] * dt_n[rows, :-1]) * h,
+                                              axis=1)
     p0 = inertia[:, 0] * np.nan_to_num(np.asarray(speed_guess, dtype=float)) + trap(q[:, nodes]) / period
     converged = np.zeros(n, dtype=bool)
+    p = np.empty((n, steps + 1))
+    gap = np.zeros(n)
+    active = np.arange(n)
     with np.errstate(all="ignore"):
         for _ in range(MAX_NEWTON):
-            p = orbit(p0)
-            gap = p[:, -1] - p0
-            converged = np.abs(gap) * inv_m <= TOL * (1.0 + np.abs(p0) * inv_m)
-            if converged.all():
+            p[active] = orbit(p0[active], active)
+            gap[active] = p[active, -1] - p0[active]
+            converged[active] = np.abs(gap[active]) * inv_m[active] <= TOL * (1.0 + np.abs(p0[active]) * inv_m[active])
+            active = active[~converged[active]]
+            if active.size == 0:
                 break
-            slope = -trap(curve.slope(hull_velocity(p, q[:, nodes], inertia))) * inv_m
-            p0 = np.where(converged, p0, p0 - gap / slope)
+            c = curve if curve.n_curves == 1 else curve.take(active)
+            slope = -trap(c.slope(hull_velocity(p[active], q[active][:, nodes], inertia[active])), active) * inv_m[active]
+            p0[active] = p0[active] - gap[active] / slope
     qn, rho_n, tm_n, crank_n = q[:, nodes], rho[:, nodes], tm[:, nodes], crank[:, nodes]
     v = hull_velocity(p, qn, inertia)
     force = curve(v)
@@ -128,17 +135,20 @@ def steady_period(design, speed_guess, samples=360, steps=STEPS):
 
 
 
-def reference_period(design, speed_guess, samples=360):
+def reference_period(design, speed_guess, samples=360, engine="compiled"):
     """The same period of one design (N = 1) by the reference integrator's shooting.
 
-    DOP853 at the reference's tolerances (``simulate.reference``); about a second a design.
-    Returns the dict of ``steady_period`` for one design (arrays of shape (samples + 1,)).
+    At the reference's tolerances (``simulate.reference``) on its ``engine`` ("compiled",
+    a fraction of a second a design once the kernels are loaded, or "dop853", the
+    yardstick). Returns the dict of ``steady_period`` for one design (arrays of shape
+    (samples + 1,)).
     """
     from ..simulate import reference as ref
 
     model = ref._Model(design)
-    u0 = ref._periodic_momentum(model, float(speed_guess))
-    sol = ref._dense(model, 0.0, model.period, [u0, 0.0, 0.0], steady=True)
+    integrator = ref.make_engine(model, engine)
+    u0 = ref._periodic_momentum(model, float(speed_guess), integrator)
+    sol = ref._dense(model, 0.0, model.period, [u0, 0.0, 0.0], steady=True, engine=integrator)
     theta = np.linspace(0.0, 2.0 * np.pi, samples + 1)
     tm = drive_angle_of_crank(theta - model.psi, model.e)
     t = np.mod(tm / model.omega, model.period)
@@ -151,5 +161,6 @@ def reference_period(design, speed_guess, samples=360):
         "power_paper_kW": fr["power_paper_W"].to_numpy() / 1e3,
         "crank_speed_rpm": fr["crank_speed_rad_s"].to_numpy() * RPM,
     }
+
 
 __all__ = ["steady_period", "reference_period", "drive_angle_of_crank", "STEPS"]

@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 
 from .. import results
-from .style import PAPER, _figure, _label, _limits, _save_as, _set_limits
+from .style import PAPER, _figure, _label, _limits, _save_as, _save_formats, _set_limits
 from ..results import PROPELLER_FILE, SEARCH_FIGURES, SEARCH_FILES
 from .propulsion import eta_speed_columns, plot_eta_against_propeller
 
@@ -35,7 +35,7 @@ def place_labels(ax, points, texts, colors=None, **kw):
     each label takes the first offset around its point whose box is free (greedy)."""
     fig = ax.figure
     colors = colors or [None] * len(texts)
-    fig.canvas.draw()  # the layout, so that display coordinates are final
+    fig.draw_without_rendering()  # the layout, so that display coordinates are final
     renderer = fig.canvas.get_renderer()
     placed = []
     out = []
@@ -99,7 +99,8 @@ def plot_pareto(run_dir, paths=None, name=None):
     feas = history[history["feasible"].astype(bool)]
     infeas = history[~history["feasible"].astype(bool)]
     n_eval = len(history)
-    ax.scatter(feas[xm], feas[ym], s=6, color="0.75", lw=0, zorder=1,
+    # the evaluated designs are thousands of points: rasterised in the SVG (the front stays vector)
+    ax.scatter(feas[xm], feas[ym], s=6, color="0.75", lw=0, zorder=1, rasterized=True,
                label=f"feasible designs evaluated ({len(feas)} of {n_eval})")
     xs_all, ys_all = [front[xm], feas[xm]], [front[ym], feas[ym]]
     if len(infeas) and infeas[[xm, ym]].notna().all(axis=1).any():
@@ -109,7 +110,7 @@ def plot_pareto(run_dir, paths=None, name=None):
         if lim_x and lim_y:
             sub = sub[sub[xm].between(*lim_x) & sub[ym].between(*lim_y)]
         ax.scatter(sub[xm], sub[ym], s=6, marker="x", color="tab:red", alpha=0.25, lw=0.6, zorder=1,
-                   label=f"infeasible designs ({len(infeas)} of {n_eval}; in view: {len(sub)})")
+                   rasterized=True, label=f"infeasible designs ({len(infeas)} of {n_eval}; in view: {len(sub)})")
     if len(front):
         order = front.sort_values(xm)
         ax.plot(order[xm], order[ym], color="k", lw=0.7, zorder=2)
@@ -179,7 +180,7 @@ def plot_pareto(run_dir, paths=None, name=None):
         place_labels(ax, [(x, y) for x, y, _, _ in labels], [t for _, _, t, _ in labels], fontsize=6,
                      colors=[c for _, _, _, c in labels])
     paths = paths or {"png": run_dir / SEARCH_FIGURES["pareto_png"], "svg": run_dir / SEARCH_FIGURES["pareto_svg"]}
-    return [_save_as(fig, paths["png"], "png"), _save_as(fig, paths["svg"], "svg")]
+    return _save_formats(fig, [(paths["png"], "png"), (paths["svg"], "svg")])
 
 
 def plot_convergence(run_dir, path=None, name=None):

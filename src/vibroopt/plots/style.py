@@ -78,6 +78,16 @@ def _save_as(fig, path, fmt):
     return path
 
 
+def _save_formats(fig, targets):
+    """Save one figure as several files [(path, format), ...]: the constrained layout is
+    computed once (the first save) and then frozen, so the other formats only draw."""
+    out = [_save_as(fig, *targets[0])]
+    if len(targets) > 1:
+        fig.set_layout_engine("none")
+        out += [_save_as(fig, path, fmt) for path, fmt in targets[1:]]
+    return out
+
+
 def _set_limits(ax, lim_x, lim_y):
     """Apply axis limits from ``_limits`` (None leaves matplotlib's own)."""
     if lim_x:

@@ -5,10 +5,13 @@ through the same ``DesignSpace``, so the reference integrator sees exactly the d
 the fast simulator saw. A reference run of a 40 s profile takes about a second on the
 compiled engine (``engine="dop853"``, the yardstick: tens of seconds); they run in
 parallel on an executor (anything with ``submit(fn, *args)`` returning a future with
-``result()``: a ``concurrent.futures`` pool or a ``dask.distributed.Client``).
+``done()`` and ``result()``: ``LocalPool``, a ``concurrent.futures`` pool or a
+``dask.distributed.Client``).
 """
 from __future__ import annotations
 
+import atexit
+import multiprocessing.util
 import time
 
 import numpy as np
@@ -16,7 +19,7 @@ import pandas as pd
 
 from ..physics.metrics import METRIC_NAMES
 from ..simulate.steady import workers
-from .batch import spawn_pool, submit
+from .batch import submit
 from .variables import DesignSpace
 
 #: the fast simulator's stated agreement with the reference (simulate/steady.py)
@@ -36,6 +39,69 @@ def abs_floor(metric: str) -> float:
     return ABS_FLOOR_DIMENSIONLESS
 
 
+class _AsyncFuture:
+    """A ``multiprocessing`` AsyncResult as a future: done(), result()."""
+
+    def __init__(self, async_result):
+        self._r = async_result
+
+    def done(self):
+        return self._r.ready()
+
+    def result(self):
+        return self._r.get()
+
+
+class _Deferred:
+    """A job run in this process when its result is first asked for."""
+
+    def __init__(self, fn, args):
+        self._job, self._value = (fn, args), None
+
+    def done(self):
+        return True
+
+    def result(self):
+        if self._job is not None:
+            fn, args = self._job
+            self._value, self._job = fn(*args), None
+        return self._value
+
+
+def _stop_local_pool():
+    from ..simulate.steady import _stop_pool
+
+    _stop_pool()
+
+
+# registered after multiprocessing's own exit handler, so run before it: that handler
+# removes the fork server's socket, which stopping the pool afterwards would look for
+multiprocessing.util  # noqa: B018 - imported (above) before the registration
+atexit.register(_stop_local_pool)
+
+
+class LocalPool:
+    """This process's worker pool (``simulate.steady``'s: forkserver, safe with threads,
+    workers ignoring SIGINT, started once and kept) behind ``submit(fn, *args)``.
+
+    With one worker (``--workers 1``, or inside a worker process) a job runs in this
+    process when its result is asked for. Jobs go to the pool in the order submitted.
+    """
+
+    def __init__(self, n_workers: int | None = None):
+        self.n_workers = workers() if n_workers is None else max(int(n_workers), 1)
+
+    def submit(self, fn, *args):
+        if self.n_workers <= 1:
+            return _Deferred(fn, args)
+        from ..simulate.steady import _pool
+
+        return _AsyncFuture(_pool(self.n_workers).apply_async(fn, args))
+
+    def shutdown(self, *args, **kwargs):
+        """The pool stays for the process's next jobs (it is stopped at exit)."""
+
+
 def reference_metrics(design, progress=None, engine: str = "compiled") -> dict:
     """Metrics, status and wall time of one design (N = 1) by the reference integrator.
 
@@ -51,10 +117,33 @@ def reference_metrics(design, progress=None, engine: str = "compiled") -> dict:
     return out
 
 
+def submit_reference(designs: list, executor, engine: str = "compiled") -> list:
+    """Futures of ``reference_metrics`` of each design on ``executor`` (submitted now)."""
+    return [submit(executor, reference_metrics, d, None, engine) for d in designs]
+
+
+def collect(futures: list, tick=None, done=None) -> list:
+    """The results of ``futures`` in order. ``tick()`` is called at least twice a second
+    while waiting, ``done()`` as each completes."""
+    results, pending = [None] * len(futures), list(range(len(futures)))
+    while pending:  # poll: concurrent.futures, Dask and LocalPool futures all have done()
+        ready = [i for i in pending if futures[i].done()]
+        for i in ready:
+            results[i] = futures[i].result()
+            pending.remove(i)
+            if done:
+                done()
+        if tick:
+            tick()
+        if pending and not ready:
+            time.sleep(0.05)
+    return results
+
+
 def run_reference(designs: list, executor=None, tick=None, done=None, engine: str = "compiled") -> list[dict]:
-    """``reference_metrics`` of each design, in order, on ``executor`` (default: a spawn
-    pool of min(len, cpu count) processes; one design runs in this process). ``tick()`` is
-    called at least twice a second while waiting, ``done()`` as each design completes."""
+    """``reference_metrics`` of each design, in order, on ``executor`` (default:
+    ``LocalPool``; one design runs in this process). ``tick()`` is called at least twice a
+    second while waiting, ``done()`` as each design completes."""
     if not designs:
         return []
     if executor is None and len(designs) == 1:
@@ -62,27 +151,13 @@ def run_reference(designs: list, executor=None, tick=None, done=None, engine: st
         if done:
             done()
         return out
-    own = executor is None
-    if own:
-        executor = spawn_pool(min(len(designs), workers()))
-    try:
-        futures = [submit(executor, reference_metrics, d, None, engine) for d in designs]
-        results, pending = [None] * len(futures), list(range(len(futures)))
-        while pending:  # poll: concurrent.futures and Dask futures both have done()
-            ready = [i for i in pending if futures[i].done()]
-            for i in ready:
-                results[i] = futures[i].result()
-                pending.remove(i)
-                if done:
-                    done()
-            if tick:
-                tick()
-            if pending and not ready:
-                time.sleep(0.05)
-        return results
-    finally:
-        if own:
-            executor.shutdown()
+    return collect(submit_reference(designs, executor or LocalPool(), engine), tick, done)
+
+
+def picked_designs(space: DesignSpace, picks: pd.DataFrame) -> list:
+    """The picked designs (N = 1 each), rebuilt from their decision vectors."""
+    design, _ = space.decode(picks[space.x_columns()].to_numpy(dtype=float))
+    return [design.row(i) for i in range(design.n)]
 
 
 def verify(space: DesignSpace, picks: pd.DataFrame, executor=None, metrics=None, tick=None, done=None,
@@ -95,9 +170,12 @@ def verify(space: DesignSpace, picks: pd.DataFrame, executor=None, metrics=None,
     simulator computed for these designs). ``engine``: the reference's integrator,
     "compiled" or "dop853" (``simulate.reference``).
     """
-    X = picks[space.x_columns()].to_numpy(dtype=float)
-    design, _ = space.decode(X)
-    results = run_reference([design.row(i) for i in range(design.n)], executor, tick=tick, done=done, engine=engine)
+    results = run_reference(picked_designs(space, picks), executor, tick=tick, done=done, engine=engine)
+    return compare(picks, results, metrics)
+
+
+def compare(picks: pd.DataFrame, results: list, metrics=None) -> pd.DataFrame:
+    """``verify``'s table from the picks (fast figures) and their ``reference_metrics``."""
     names = metrics or [m for m in METRIC_NAMES if np.isfinite(picks[m].to_numpy(dtype=float)).all()]
     rows = []
     for (_, pick), ref in zip(picks.iterrows(), results):
@@ -114,4 +192,5 @@ def verify(space: DesignSpace, picks: pd.DataFrame, executor=None, metrics=None,
     return pd.DataFrame(rows)
 
 
-__all__ = ["TOLERANCE", "ABS_FLOOR", "abs_floor", "reference_metrics", "run_reference", "verify"]
+__all__ = ["TOLERANCE", "ABS_FLOOR", "abs_floor", "LocalPool", "reference_metrics", "submit_reference", "collect",
+           "run_reference", "picked_designs", "verify", "compare"]

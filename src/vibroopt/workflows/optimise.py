@@ -109,24 +109,41 @@ def _progress(label: str, total: Optional[int], enabled: bool, checkpoint=None):
 # the paper's Table 3 designs under this model
 
 
-def paper_points(problem) -> pd.DataFrame:
+def paper_designs() -> list:
+    """The designs (N = 1 each) of the paper's Table 3 cases, in table order."""
+    from .paper import case_configs
+
+    return [cfg.to_design() for cfg in case_configs()]
+
+
+def submit_paper_designs(jobs) -> list:
+    """Futures of the fast figures (transient run) of each Table 3 design on ``jobs``: the
+    cases have their own drag grids, so one job a case."""
+    from ..search.batch import evaluate_chunk, submit
+
+    return [submit(jobs, evaluate_chunk, d, True, 4096) for d in paper_designs()]
+
+
+def paper_points(problem, evaluated: list | None = None) -> pd.DataFrame:
     """The paper's Table 3 designs: published values beside this model's fast figures.
 
     Also, per case, whether the design meets the search's constraints and how close its
     backward branch comes to the search's physical cap (max over the table of
-    |F(v)| / cap(v), v < 0; > 1 is a stern beyond the cap).
+    |F(v)| / cap(v), v < 0; > 1 is a stern beyond the cap). ``evaluated``: the fast
+    simulator's table (one row) of each case, already computed (``submit_paper_designs``).
     """
     from ..search.variables import bluff_body_cap
     from ..simulate.steady import evaluate
-    from .paper import case_configs, paper_table3
+    from .paper import paper_table3
 
     table = paper_table3()
-    configs = case_configs()
+    designs = paper_designs()
+    if evaluated is None:
+        evaluated = [evaluate(design, transient=True) for design in designs]
     rows = []
     cap_cfg = problem.search.backward_config.cap
-    for (_, case), cfg in zip(table.iterrows(), configs):
-        design = cfg.to_design()
-        m = evaluate(design, transient=True).iloc[0]
+    for (_, case), design, metrics_table in zip(table.iterrows(), designs, evaluated):
+        m = metrics_table.iloc[0]
         row = {"case": case["case"], "curve": case["curve"], "vessel_mass_kg": case["vessel_mass_kg"],
                "mass_ratio": float(design.mass_ratio[0]), "gear.eccentricity": float(design.eccentricity[0]),
                "gear.phase_deg": float(np.degrees(design.gear_phase[0]))}
@@ -230,12 +247,15 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
     progress : show a progress bar on stderr
     evaluate : callable(design, transient) -> DataFrame, the simulator (default: the fast
         one in this process); ``batch`` passes a distributed one
-    executor : where the reference re-simulations run (default: a local process pool)
+    executor : where the side jobs run, the reference re-simulations, the paper's Table 3
+        designs and the front's periods (default: this process's worker pool,
+        ``verify.LocalPool``)
     stop_after : stop after this many generations in total without writing the run
         folder (the checkpoint stays; for tests of resume). Returns None then.
     """
     from ..results import check_replaceable
     from ..search.run import run_search
+    from ..search.verify import LocalPool
 
     started = time.perf_counter()
     prep = prepared or prepare(config_path)
@@ -245,6 +265,8 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
     ckpt = _checkpoint(out, resume)
 
     algo = cfg.algorithm
+    jobs = executor if executor is not None else LocalPool()
+    ahead = _start_ahead(prep, jobs, warm=executor is None)  # on the pool while the search runs
     bar, on_generation = _progress(f"optimise {Path(config_path).name}", algo.max_generations, progress,
                                    ckpt if progress else None)  # batch notes what it keeps itself
     with bar:
@@ -253,14 +275,27 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
     if not state.finished:
         return None
 
-    decided = decide(prep, state, executor, progress)
-    summary = _summary(prep, state, decided, on_generation.session["elapsed_at_start"])
-    _write(out, prep, decided, summary, started, progress)
+    decided = decide(prep, state, jobs, progress, ahead)
+    decided, summary = _write(out, prep, state, decided, started, progress, on_generation.session["elapsed_at_start"])
     ckpt.unlink(missing_ok=True)
     result = OptimiseResult(out, decided.front, decided.picks, decided.verified, decided.convergence, summary,
                             paper=decided.paper)
     result.text = summary_text(result, space)
     return result
+
+
+def _start_ahead(prep: Prepared, jobs, warm: bool) -> dict:
+    """What does not need the search, submitted before it: the paper's Table 3 designs and
+    (``warm``, this process's pool) the reference kernels loaded in every worker."""
+    ahead = {"paper": None}
+    if warm and getattr(jobs, "n_workers", 1) > 1 and prep.config.search.decision.verify:
+        from ..search.batch import submit
+        from ..simulate.compiled import warm_up
+
+        ahead["warm"] = [submit(jobs, warm_up) for _ in range(jobs.n_workers)]
+    if prep.config.search.compare_paper_table3:
+        ahead["paper"] = submit_paper_designs(jobs)
+    return ahead
 
 
 class Decided(NamedTuple):
@@ -277,40 +312,119 @@ class Decided(NamedTuple):
     comparison: dict               # propulsion.search_comparison: the propeller beside the picks
     knee: Optional[pd.Series]      # the first pick
     knee_verified: pd.DataFrame
+    pending: dict                  # futures still running: "verify" (the picks), "periods" (explorer)
 
 
-def decide(prep: Prepared, state, executor=None, progress: bool = True) -> Decided:
-    """The front of a finished search, its picks verified with the reference integrator,
-    the paper's Table 3 designs and the propeller beside the picks."""
+def decide(prep: Prepared, state, executor=None, progress: bool = True, ahead: dict | None = None) -> Decided:
+    """The front of a finished search and its picks; their reference re-simulations and the
+    front's periods (for the explorer) submitted to ``executor`` (collected by
+    ``verify_picks`` and ``_write``); the paper's Table 3 designs and the propeller beside
+    the picks."""
     from ..results import stage
     from ..search import decision
     from ..search import front as fr
-    from ..search.verify import verify
+    from ..search.verify import LocalPool, picked_designs, submit_reference
     from .propulsion import search_comparison
 
     cfg, space, problem = prep.config, prep.space, prep.problem
+    jobs = executor if executor is not None else LocalPool()
+    ahead = ahead or {}
     objectives = problem.objectives
     history = state.history_table()
     front = fr.pareto_front(history, objectives, space.x_columns())
     conv, ideal, nadir = fr.convergence(history, objectives)
     search = cfg.search
     picks = decision.pick(front, objectives, search.decision.pseudo_weights, search.decision.verify_extremes)
-    verified = pd.DataFrame()
-    if len(picks) and search.decision.verify:
-        simulated = float(np.max(space.template.duration))
-        with stage(f"verify {len(picks)} picks with the reference integrator ({simulated:g} s simulated each)",
-                   total=len(picks), unit="designs", enabled=progress) as st:
-            verified = verify(space, picks, executor, tick=st.tick, done=lambda: st.update(1))
+    pending = {"verify": None, "periods": None}
+    if len(picks) and search.decision.verify:  # first: the longest jobs, and needed first
+        pending["verify"] = submit_reference(picked_designs(space, picks), jobs)
+    pending["periods"] = _submit_periods(space, front, picks, jobs)
     paper = None
     if search.compare_paper_table3:
-        with stage("the paper's Table 3 designs under this model", enabled=progress):
-            paper = paper_points(problem)
+        submitted = ahead.get("paper")
+        with stage("the paper's Table 3 designs under this model", total=len(submitted) if submitted else None,
+                   unit="designs", enabled=progress) as st:
+            evaluated = None
+            if submitted is not None:
+                from ..search.verify import collect
+
+                evaluated = collect(submitted, tick=st.tick, done=lambda: st.update(1))
+            paper = paper_points(problem, evaluated)
     with stage("the propeller beside the picks, the knee's astern sensitivity", enabled=progress):
-        comparison = search_comparison(cfg, space, front, picks, verified)
-    picks, verified = comparison["picks"], comparison["verified"]
+        comparison = search_comparison(cfg, space, front, picks, pd.DataFrame())
+    picks = comparison["picks"]
     knee = picks.iloc[0] if len(picks) else None
+    return Decided(history, comparison["front"], conv, ideal, nadir, picks, pd.DataFrame(), paper, comparison, knee,
+                   pd.DataFrame(), pending)
+
+
+def _submit_periods(space, front: pd.DataFrame, picks: pd.DataFrame, jobs) -> Optional[dict]:
+    """The explorer's periods of the front (fast, in a block per worker) and of the picks
+    (reference integrator), submitted to ``jobs``; None when the front is empty."""
+    from ..explorer.build import PERIOD_SAMPLES, period_jobs
+    from ..explorer.period import reference_period
+    from ..search.batch import submit
+
+    cols = space.x_columns()
+    if front.empty or not set(cols) <= set(front.columns):
+        return None
+    design, _ = space.decode(front[cols].to_numpy(dtype=float))
+    guess = front["steady_speed_mean_m_s"].to_numpy(dtype=float)
+    parts = max(getattr(jobs, "n_workers", 2), 1)
+    fast = [submit(jobs, fn, *args) for fn, args in period_jobs(design, guess, PERIOD_SAMPLES, parts)]
+    ref = {}
+    rows = {int(k): i for i, k in enumerate(front["eval_index"].astype(int))}
+    for idx in picks["eval_index"].astype(int) if len(picks) else ():
+        i = rows.get(int(idx))
+        if i is not None and int(idx) not in ref and np.isfinite(guess[i]):
+            ref[int(idx)] = submit(jobs, _reference_period_job, design.row(i), float(guess[i]), PERIOD_SAMPLES)
+    return {"fast": fast, "reference": ref}
+
+
+def _reference_period_job(design, guess, samples):
+    """``explorer.period.reference_period``, its failure returned rather than raised."""
+    from ..explorer.period import reference_period
+
+    try:
+        return reference_period(design, guess, samples=samples)
+    except (FloatingPointError, ValueError, RuntimeError, AttributeError) as exc:
+        return exc
+
+
+def verify_picks(prep: Prepared, decided: Decided, progress: bool = True) -> Decided:
+    """The reference re-simulations of the picks collected (progress while waiting) and
+    compared with the fast figures, the propeller beside them."""
+    from ..results import stage
+    from ..search.verify import collect, compare
+    from .propulsion import verified_with_propeller
+
+    futures = decided.pending.get("verify")
+    if not futures:
+        return decided
+    simulated = float(np.max(prep.space.template.duration))
+    with stage(f"verify {len(futures)} picks with the reference integrator ({simulated:g} s simulated each)",
+               total=len(futures), unit="designs", enabled=progress) as st:
+        results = collect(futures, tick=st.tick, done=lambda: st.update(1))
+    picks = decided.picks
+    verified = compare(picks, results)
+    baseline = decided.comparison["baseline"]
+    if baseline is not None:
+        verified = verified_with_propeller(verified, picks, baseline)
     knee_ver = verified[verified["role"] == picks.iloc[0]["role"]] if len(verified) else pd.DataFrame()
-    return Decided(history, front, conv, ideal, nadir, picks, verified, paper, comparison, knee, knee_ver)
+    return decided._replace(verified=verified, knee_verified=knee_ver)
+
+
+def _explorer_periods(decided: Decided) -> Optional[dict]:
+    """The periods submitted by ``_submit_periods``, collected (None: none submitted)."""
+    from ..explorer.build import join_periods
+    from ..search.verify import collect
+
+    pending = decided.pending.get("periods")
+    if pending is None:
+        return None
+    refs = pending["reference"]
+    values = collect(list(refs.values()))
+    return {"fast": join_periods(collect(pending["fast"])), "reference": dict(zip(refs, values))}
 
 
 def _summary(prep: Prepared, state, decided: Decided, session_start: float) -> dict:
@@ -322,7 +436,7 @@ def _summary(prep: Prepared, state, decided: Decided, session_start: float) -> d
 
     cfg, problem = prep.config, prep.problem
     algo, objectives = cfg.algorithm, problem.objectives
-    history, front, conv, ideal, nadir, picks, verified, _, comparison, _, knee_ver = decided
+    history, front, conv, ideal, nadir, picks, verified, _, comparison, _, knee_ver, _ = decided
     n_eval = len(history)
     n_feas = int(history["feasible"].sum())
     hv = float(conv["hypervolume"].iloc[-1]) if len(conv) else 0.0
@@ -359,21 +473,22 @@ def _summary(prep: Prepared, state, decided: Decided, session_start: float) -> d
     return summary
 
 
-def _write(out: Path, prep: Prepared, decided: Decided, summary: dict, started: float, progress: bool):
-    """The run folder: the tables, metrics.json and run.json, the figures and the explorer page."""
+def _write(out: Path, prep: Prepared, state, decided: Decided, started: float, progress: bool,
+           session_start: float = 0.0):
+    """The run folder: the tables, the figures (while the picks' reference runs finish on the
+    workers), their verification, metrics.json and run.json, and the explorer page.
+    Returns the verified ``Decided`` and the run's summary."""
     from .. import plots
     from ..results import run_folder, run_metadata, stage, write_json, write_table
 
     cfg, space, search = prep.config, prep.space, prep.config.search
-    history, front, conv, _, _, picks, verified, paper, comparison, knee, knee_ver = decided
     meta = run_metadata(cfg.to_dict(), cfg.algorithm.seed)
     with run_folder(out) as run_dir:
+        history, front, conv, _, _, picks, _, paper, comparison, _, _, _ = decided
         write_table(run_dir / HISTORY, history)
         write_table(run_dir / PARETO, front)
         write_table(run_dir / CONVERGENCE, conv)
         write_table(run_dir / DECISIONS, picks)
-        if len(verified):
-            write_table(run_dir / VERIFIED, verified)
         if paper is not None:
             write_table(run_dir / PAPER_POINTS, paper)
         drag_table = picked_drag(space, picks, ("fid4", "fid7") if search.compare_paper_table3 else ())
@@ -383,6 +498,17 @@ def _write(out: Path, prep: Prepared, decided: Decided, summary: dict, started: 
             write_table(run_dir / PROPULSION_FILES["propeller"], comparison["propeller"])
         if comparison["sensitivity"] is not None:
             write_table(run_dir / PROPULSION_FILES["astern_sensitivity"], comparison["sensitivity"])
+        summary = _summary(prep, state, decided, session_start)  # the figures read it; completed below
+        summary["wall_time_s"] = time.perf_counter() - started
+        write_json(run_dir / RUN_JSON, dict(meta, summary=summary))
+        with stage("plots", enabled=progress):
+            plots.plot_search(run_dir, name=out.name)
+
+        decided = verify_picks(prep, decided, progress)
+        verified, knee, knee_ver = decided.verified, decided.knee, decided.knee_verified
+        if len(verified):
+            write_table(run_dir / VERIFIED, verified)
+        summary = _summary(prep, state, decided, session_start)
         from ..physics.metrics import METRIC_NAMES
 
         knee_metrics = {m: float(knee[m]) for m in METRIC_NAMES} if knee is not None else {}
@@ -392,12 +518,11 @@ def _write(out: Path, prep: Prepared, decided: Decided, summary: dict, started: 
         write_json(run_dir / SEARCH_FILES["metrics"], {"metrics": knee_metrics, "reference_metrics": knee_ref,
                                               "comparison": knee_comparison, "info": summary, "metadata": meta})
         write_json(run_dir / RUN_JSON, dict(meta, summary=summary))
-        with stage("plots", enabled=progress):
-            plots.plot_search(run_dir, name=out.name)
-        write_explorer(run_dir, title=out.name)
+        with stage("explorer page", enabled=progress):
+            write_explorer(run_dir, title=out.name, periods=_explorer_periods(decided))
         summary["wall_time_s"] = time.perf_counter() - started
         write_json(run_dir / RUN_JSON, dict(meta, summary=summary))
-
+    return decided, summary
 
 
 def format_number(value):

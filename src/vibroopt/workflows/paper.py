@@ -42,6 +42,7 @@ def case_config_dict(case: pd.Series, base: dict | None = None) -> dict:
 
 def case_configs(base: dict | None = None):
     """Validated ``Config`` of every Table 3 case, in table order."""
+    base = base if base is not None else base_config_dict()
     return [validate_config(case_config_dict(row, base), base_dir=DATA_DIR, source=f"paper case {row['case']}")
             for _, row in paper_table3().iterrows()]
 
