@@ -178,3 +178,27 @@ def test_verified_rows_carry_the_propeller_at_the_reference_speed():
     eta, power, _ = wp.pr.propeller_at(b, 2.5)
     assert out["propeller_eta_D"].iloc[0] == pytest.approx(float(eta))
     assert out["propeller_power_delivered_kW"].iloc[0] == pytest.approx(float(power))
+
+
+def test_a_search_whose_designs_do_not_follow_the_mass_says_so(write_config, config_dict):
+    """A search freeing m_A with hull.displacement_follows_mass: the warning line appears
+    exactly when the decoded designs lack Design.drag_from_mass."""
+    from vibroopt.search.variables import design_space
+
+    hull = yaml.safe_load(HULL_13M.read_text(encoding="utf-8"))
+    del hull["hull"]["displacement_m3"]
+    hull["hull"]["displacement_follows_mass"] = True
+    data = copy.deepcopy(config_dict)
+    data.update(copy.deepcopy(hull))
+    data["drag"] = {"table": "fid4.csv", "forward": {"method": "holtrop_1984"}}
+    search = copy.deepcopy(SEARCH)
+    search["variables"]["mass_ratio"] = {"low": 10.0, "high": 20.0}
+    data.update({"search": search, "algorithm": {"population": 8, "generations": 2, "seed": 3}})
+    cfg = load_config(write_config(data))
+    space = design_space(cfg)
+    follows = space.decode(np.vstack([space.xl, space.xu])).design.drag_from_mass is not None
+    line = wp.forward_warning(cfg)
+    assert ("hull.displacement_follows_mass" in line) == (not follows)
+    # without the mass free there is nothing to follow
+    del search["variables"]["mass_ratio"]
+    assert "displacement_follows_mass" not in wp.forward_warning(load_config(write_config(data, "fixed.yaml")))
