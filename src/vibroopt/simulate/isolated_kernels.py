@@ -20,9 +20,11 @@ def table_drag_slope(v, x, f, d, hw, j):
     """(F_id(v), F_id'(v), interval) of one table (``DragCurve.__call__`` and ``slope``)."""
     k = x.size
     if v < x[0]:
-        return f[0] * (v / x[0]) ** 2, 2.0 * f[0] * v / (x[0] * x[0]), j
+        u = v / x[0]
+        return f[0] * u * u, 2.0 * f[0] * u / x[0], j
     if v > x[k - 1]:
-        return f[k - 1] * (v / x[k - 1]) ** 2, 2.0 * f[k - 1] * v / (x[k - 1] * x[k - 1]), j
+        u = v / x[k - 1]
+        return f[k - 1] * u * u, 2.0 * f[k - 1] * u / x[k - 1], j
     while j > 0 and v < x[j]:
         j -= 1
     while j < k - 2 and v >= x[j + 1]:
@@ -74,13 +76,16 @@ def isolated_mean_drag(p, omega, row, qre, qim, cos_t, sin_t, x, f, d, hw, idx, 
         memo[0] = omega
     for j in range(n):
         w[j] = w0[j]
+    total = 0.0
     local = 0.0
     for j in range(n):
-        _, g, idx[j] = table_drag_slope(v_mean + w[j], x, f, d, hw, idx[j])
+        fj, g, idx[j] = table_drag_slope(v_mean + w[j], x, f, d, hw, idx[j])
+        total += fj
         local += g
     local /= n
-    if local > reslope * slope:
-        turn_ripple(omega, local, row, qre, qim, cos_t, sin_t, w)
+    if not local > reslope * slope:
+        return total / n
+    turn_ripple(omega, local, row, qre, qim, cos_t, sin_t, w)
     total = 0.0
     for j in range(n):
         fj, _, idx[j] = table_drag_slope(v_mean + w[j], x, f, d, hw, idx[j])
