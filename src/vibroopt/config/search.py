@@ -237,6 +237,17 @@ class Constraints(Section):
         return out
 
 
+def constraint_text(name: str, limit) -> str:
+    """A constraint as the summaries and figures state it: a switch (``True``, or the
+    search's own ``simulation_ok``) by its name, a list of warning codes after a colon, a
+    limit as ``name = value`` (4 significant digits)."""
+    if isinstance(limit, bool) or name == "simulation_ok":
+        return name
+    if isinstance(limit, (list, tuple)):
+        return f"{name}: {', '.join(map(str, limit)) or 'none'}"
+    return f"{name} = {float(limit):.4g}"
+
+
 class Decision(Section):
     """Which designs of the front are picked and re-simulated with the reference integrator.
 
@@ -391,5 +402,5 @@ def check_against_design(search: SearchConfig | None, algorithm: AlgorithmConfig
 __all__ = [
     "Bounds", "KnotBounds", "Variables", "check_bounds", "CapConfig", "BackwardDragConfig",
     "Objective", "Constraints", "Decision", "SearchConfig", "Termination", "Operators",
-    "AlgorithmConfig", "ALGORITHMS", "TRANSIENT_METRICS", "G0", "check_against_design",
+    "AlgorithmConfig", "ALGORITHMS", "TRANSIENT_METRICS", "G0", "check_against_design", "constraint_text",
 ]

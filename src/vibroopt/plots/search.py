@@ -7,6 +7,7 @@ import numpy as np
 import pandas as pd
 
 from .. import results
+from ..config.search import constraint_text
 from .style import PAPER, _figure, _label, _limits, _save_as, _save_formats, _set_limits
 from ..results import PROPELLER_FILE, SEARCH_FIGURES, SEARCH_FILES
 from .propulsion import eta_speed_columns, plot_eta_against_propeller
@@ -58,15 +59,6 @@ def place_labels(ax, points, texts, colors=None, **kw):
         placed.append(best[1])
         out.append(best[0])
     return out
-
-
-def _constraint_text(key, limit):
-    """One constraint as the figure states it: a switch by its name, a list of codes, a number."""
-    if isinstance(limit, bool):
-        return key
-    if isinstance(limit, (list, tuple)):
-        return f"{key}: {', '.join(map(str, limit)) or 'none'}"
-    return f"{key} = {limit:g}"
 
 
 def plot_pareto(run_dir, paths=None, name=None):
@@ -167,7 +159,7 @@ def plot_pareto(run_dir, paths=None, name=None):
     cons = summary.get("constraints") or {}
     import textwrap
 
-    con_text = textwrap.fill("; ".join(_constraint_text(k, v) for k, v in cons.items()) or "none", 120)
+    con_text = textwrap.fill("; ".join(constraint_text(k, v) for k, v in cons.items()) or "none", 120)
     fig.suptitle(f"{name}: Pareto front ({summary['algorithm'].upper()}, {summary['n_eval']} designs, "
                  f"seed {results.read_json(run_dir / SEARCH_FILES['run']).get('seed')})", fontsize=11)
     ax.set_title(f"constraints: {con_text}", fontsize=7)

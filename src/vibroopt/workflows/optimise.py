@@ -12,6 +12,7 @@ from typing import NamedTuple, Callable, Optional
 import numpy as np
 import pandas as pd
 
+from ..config.search import constraint_text
 from ..explorer import write_explorer
 from ..results import BATCH_SUMMARY, PROPULSION_FILES, SEARCH_FILES
 
@@ -186,6 +187,9 @@ def picked_drag(space, picks, references=()) -> Optional[pd.DataFrame]:
         table[f"design:{role}"] = curve.force[i]
     return table
 
+
+#: the propeller columns beside each design (workflows.propulsion.with_propeller)
+PROPELLER_COLUMNS = ("propeller_speed_m_s", "propeller_eta_D", "propeller_power_delivered_kW", "propeller_valid")
 
 ACTIVE_G = -0.02  # a front design with g > this is "at" the limit (g is normalised by it)
 
@@ -533,13 +537,11 @@ def format_number(value):
     return f"{value:.4g}" if (a == 0 or 1e-3 <= a < 1e6) else f"{value:.4e}"
 
 
-def _limit_text(limit, name):
-    """A constraint's limit in the summary: none for a switch, the codes of a list, else the number."""
-    if limit is True or name == "simulation_ok":
-        return ""
-    if isinstance(limit, (list, tuple)):
-        return " " + ",".join(map(str, limit))
-    return " " + format_number(float(limit))
+def warnings_text(counts: dict | None) -> str:
+    """The summary's warning counts, ``code: evaluated / front; ...`` ("none" without any)."""
+    counts = counts or {}
+    front = counts.get("front", {})
+    return "; ".join(f"{k}: {v} / {front.get(k, 0)}" for k, v in counts.get("history", {}).items()) or "none"
 
 
 def summary_text(result: OptimiseResult, space) -> str:
@@ -555,13 +557,11 @@ def summary_text(result: OptimiseResult, space) -> str:
     ]
     stats = s.get("constraint_stats") or {}
     if stats:
-        parts = [f"{name}{_limit_text(v['limit'], name)}: "
-                 f"{100 * v['violated_share']:.1f} % / {100 * v['active_on_front_share']:.0f} %"
+        parts = [f"{constraint_text(name, v['limit'])} "
+                 f"({100 * v['violated_share']:.1f} % / {100 * v['active_on_front_share']:.0f} %)"
                  for name, v in stats.items()]
         lines.append("constraints (designs violating / front at the limit): " + "; ".join(parts))
-    warned = s.get("warning_counts") or {}
-    lines.append("warnings (evaluated / front): " + ("; ".join(
-        f"{k}: {v} / {warned.get('front', {}).get(k, 0)}" for k, v in warned.get("history", {}).items()) or "none"))
+    lines.append("warnings (evaluated / front): " + warnings_text(s.get("warning_counts")))
     if result.front.empty:
         lines.append("no feasible design: nothing to pick or verify")
         return "\n".join(lines)
@@ -682,6 +682,12 @@ def optimise_batch(config_paths, out_root=None, *, workers: int | None = None, s
             row[f"knee_objective_{j + 1}_fast"] = float(r["fast"].iloc[0]) if len(r) else float("nan")
             row[f"knee_objective_{j + 1}_reference"] = float(r["reference"].iloc[0]) if len(r) else float("nan")
         row["knee_max_rel_error"] = s["knee_max_rel_error"]
+        # the twin propellers at the knee's mean speed (configs with hull:)
+        knee_pick = res.picks.iloc[0] if len(res.picks) else None
+        for col in PROPELLER_COLUMNS:
+            if knee_pick is not None and col in knee_pick:
+                row[f"knee_{col}"] = knee_pick[col]
+        row["warnings"] = warnings_text(s.get("warning_counts"))
         row["wall_time_s"] = s["wall_time_s"]
         rows.append(row)
     summary = pd.DataFrame(rows)
@@ -708,6 +714,17 @@ def batch_text(summary: pd.DataFrame) -> str:
         err = r["knee_max_rel_error"]
         line += f"  {err:>11.2e} {r['wall_time_s']:>8.1f}" if err == err and err is not None else f"  {'-':>11} {r['wall_time_s']:>8.1f}"
         lines.append(line)
+    if "knee_propeller_eta_D" in summary:
+        for _, r in summary.iterrows():
+            if r.get("knee_propeller_eta_D") == r.get("knee_propeller_eta_D"):  # not NaN: the config has hull:
+                valid = "" if bool(r.get("knee_propeller_valid", True)) else " (resistance method outside its validity)"
+                lines.append(f"{Path(r['config']).name}: twin propellers at the knee's mean speed "
+                             f"{format_number(r['knee_propeller_speed_m_s'])} m/s: eta_D "
+                             f"{format_number(r['knee_propeller_eta_D'])}, P_D "
+                             f"{format_number(r['knee_propeller_power_delivered_kW'])} kW{valid}")
+    if "warnings" in summary:
+        for _, r in summary.iterrows():
+            lines.append(f"{Path(r['config']).name}: warnings (evaluated / front): {r['warnings']}")
     if len(summary) and all(summary[f"objective_{j + 1}"].nunique() == 1 for j in range(n_obj)):
         lines.append("; ".join(f"objective {j + 1}: {summary[f'objective_{j + 1}'].iloc[0]}" for j in range(n_obj)))
     else:
