@@ -43,7 +43,8 @@ def test_baseline_meets_the_thrust_and_power_identity(boat):
     assert b.diameter_m == pytest.approx(prop["diameter_m"])
     # without a given diameter, the draught rule D = 0.7 T
     rest = {k: x for k, x in prop.items() if k != "diameter_m"}
-    assert pr.propeller(hull, water, v[:1], method="holtrop_1984", **rest).diameter_m == pytest.approx(0.7 * hull.draught_m)
+    default = pr.propeller(hull, water, v[:1], method="holtrop_1984", **rest)
+    assert default.diameter_m == pytest.approx(0.7 * hull.draught_m)
     assert np.all((b.eta_D > 0.4) & (b.eta_D < 0.85))
     assert np.all(b.eta_open_water < bseries.ideal_efficiency(kt, b.advance_ratio))
     assert list(b.table()) == [*pr.PROPELLER_COLUMNS, "valid"]
