@@ -140,3 +140,28 @@ def test_an_error_inside_the_solver_keeps_the_start_and_is_failed(limited):
     np.testing.assert_array_equal(res.c, np.clip(c0, 0.0, 1.0))
     np.testing.assert_array_equal(res.machine, [2800 * RPM])
     assert res.eta == pytest.approx(res.start_eta, rel=1e-9)
+
+
+def test_the_stop_hook_ends_the_solve_at_the_iteration_it_asks_and_changes_nothing_else(drag, limited):
+    model, speed0, _, limit_kW = limited
+    design = paper_design(drag.curve(C))
+    asked = []
+
+    def stop_after(k):
+        return lambda: asked.append(1) or len(asked) > k
+
+    kw = dict(free=("speed",), bounds=[(1500 * RPM, 3000 * RPM)], n=NODES,
+              constraints={"engine_power_max_kW": limit_kW}, margin=0.005)
+    args = dict(target=0.9 * speed0, objective="steady_eta_effective", max_iter=200)
+    free_run = model.refine(C, [3000 * RPM], **args)
+    never = TurnModel(design, drag, stop=lambda: False, **kw)
+    never.add_linear_constraint(np.full(drag.J, 1.0 / drag.J), -np.inf, 0.7)
+    same = never.refine(C, [3000 * RPM], **args)
+    assert same.status == free_run.status and same.iterations == free_run.iterations
+    np.testing.assert_array_equal(same.c, free_run.c)
+    stopping = TurnModel(design, drag, stop=stop_after(2), **kw)
+    stopping.add_linear_constraint(np.full(drag.J, 1.0 / drag.J), -np.inf, 0.7)
+    res = stopping.refine(C, [3000 * RPM], **args)
+    assert free_run.iterations > 2
+    # asked after iterations 0, 1, 2: the third answer stops it
+    assert res.status == "User_Requested_Stop" and not res.success and res.iterations == 2 and len(asked) == 3

@@ -77,13 +77,17 @@ class TurnModel:
     margin : float
         Relative margin on the node-peak limits (the fast simulator refines peaks between
         nodes).
+    stop : callable, optional
+        ``stop() -> bool``, asked at the end of every IPOPT iteration: True stops the solve
+        there (status ``User_Requested_Stop``; e.g. a command that was interrupted).
     """
 
     def __init__(self, template: Design, drag: SmoothDrag, free=(), bounds=(), n=96, constraints=None,
-                 margin=0.005):
+                 margin=0.005, stop=None):
         import casadi as ca
 
         self.ca = ca
+        self.stop = stop
         self.template = template
         self.drag = drag
         self.free = tuple(free)
@@ -236,8 +240,12 @@ class TurnModel:
                 "ipopt.max_iter": int(max_iter), "ipopt.tol": float(tol),
                 "ipopt.acceptable_tol": float(tol) * 100, "ipopt.mu_strategy": "adaptive",
                 "ipopt.bound_relax_factor": 0.0}
+        callback = None
+        if self.stop is not None:
+            callback = _stop_callback(ca, x.size1(), sum(gi.size1() for gi in g), self.stop)
+            opts["iteration_callback"] = callback
         solver = ca.nlpsol("refine", "ipopt", nlp, opts)
-        self._solvers[key] = (solver, lbg, ubg)
+        self._solvers[key] = (solver, lbg, ubg, callback)  # casadi holds no reference to the callback
         return self._solvers[key]
 
     def _machine_constraints(self):
@@ -287,7 +295,7 @@ class TurnModel:
         m0 = np.asarray(machine0, float)
         z0, ok = self.orbit(c0, m0, speed0)
         s0, p0, e0 = self.metrics(z0, c0, m0) if ok else (np.nan, np.nan, np.nan)
-        solver, lbg, ubg = self._solver(objective, max_iter, tol)
+        solver, lbg, ubg, _ = self._solver(objective, max_iter, tol)
         ca = self.ca
         big = ca.inf
         lbx = [-big] * (self.n + 1) + [0.0] * self.drag.J + list(self.bounds[:, 0])
@@ -310,6 +318,43 @@ class TurnModel:
         return RefineResult(c=c, machine=m, speed=speed, eta=eta, power_kW=power / 1e3, success=success,
                             status=status, iterations=iters, wall_time_s=time.perf_counter() - started,
                             start_speed=s0, start_eta=e0)
+
+
+def _stop_callback(ca, nx, ng, stop):
+    """An IPOPT iteration callback (a ``casadi.Callback`` over the solver's outputs) that
+    returns 1, which ends the solve, once ``stop()`` is true."""
+
+    class StopCallback(ca.Callback):
+        def __init__(self):
+            ca.Callback.__init__(self)
+            self.construct("stop_requested", {})
+
+        def get_n_in(self):
+            return ca.nlpsol_n_out()
+
+        def get_n_out(self):
+            return 1
+
+        def get_name_in(self, i):
+            return ca.nlpsol_out(i)
+
+        def get_name_out(self, i):
+            return "stop"
+
+        def get_sparsity_in(self, i):
+            name = ca.nlpsol_out(i)
+            if name == "f":
+                return ca.Sparsity.scalar()
+            if name in ("x", "lam_x"):
+                return ca.Sparsity.dense(nx)
+            if name in ("g", "lam_g"):
+                return ca.Sparsity.dense(ng)
+            return ca.Sparsity(0, 0)
+
+        def eval(self, arg):
+            return [1.0 if stop() else 0.0]
+
+    return StopCallback()
 
 
 __all__ = ["TurnModel", "RefineResult", "TurnSolution", "TurnMetrics", "NLP_CONSTRAINTS"]

@@ -3,6 +3,7 @@ family, then an epsilon-constraint refinement with casadi + IPOPT; the ideal cur
 (files in ``results.IDEAL_DRAG_FILES``; docs/design-workflow.md)."""
 from __future__ import annotations
 
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -11,7 +12,7 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from ..results import check_interrupted, warning_counts_of, warnings_line
+from ..results import INTERRUPTED, check_interrupted, warning_counts_of, warnings_line
 
 from ..config.parameters import parameter
 from ..explorer import write_explorer
@@ -135,6 +136,37 @@ def choose_start(front, objectives, target):
 INTERRUPTED_STATUSES = ("NonIpopt_Exception_Thrown", "User_Requested_Stop")
 
 
+def _while_interruptible(fn, abandoned: threading.Event):
+    """``fn()`` in a worker thread while this thread waits and handles the signals.
+
+    casadi releases the GIL while it builds or solves, so the main thread's SIGINT/SIGTERM
+    handler runs within the wait's 0.05 s; run in the main thread, it would wait for the
+    solve to end, and a handler run inside casadi's own Python calls has its exception
+    swallowed (the command went on for a whole solve). On an interrupt ``abandoned`` is
+    set: the model's IPOPT ``stop`` hook ends that solve at its next iteration.
+    """
+    out = {}
+
+    def run():
+        try:
+            out["value"] = fn()
+        except BaseException as exc:  # noqa: BLE001 - handed to the waiting thread
+            out["error"] = exc
+
+    worker = threading.Thread(target=run, name="ideal-drag IPOPT", daemon=True)
+    worker.start()
+    try:
+        while worker.is_alive():
+            worker.join(0.05)
+            check_interrupted()
+    except BaseException:
+        abandoned.set()
+        raise
+    if "error" in out:
+        raise out["error"]
+    return out["value"]
+
+
 class RefineJob(NamedTuple):
     x: np.ndarray              # the decision vector kept: the refined one if better, else the start
     returned: pd.Series        # its fast-simulator row
@@ -243,8 +275,11 @@ def refine_front(prep: Prepared, front: pd.DataFrame, targets=None, progress=Non
             v2 = front[m2].to_numpy(dtype=float)
             targets = list(np.linspace(v2.min(), v2.max(), rc.targets))
     free = space.fields
-    model = TurnModel(space.template, space.drag, free=free, bounds=space.bounds_si(), n=rc.nodes,
-                      constraints=cfg.constraints.active(), margin=rc.margin)
+    abandoned = threading.Event()
+    model = _while_interruptible(lambda: TurnModel(
+        space.template, space.drag, free=free, bounds=space.bounds_si(), n=rc.nodes,
+        constraints=cfg.constraints.active(), margin=rc.margin,
+        stop=lambda: INTERRUPTED.is_set() or abandoned.is_set()), abandoned)
     extra_budget = space.budget
     if extra_budget is not None:
         model.add_linear_constraint(np.full(space.drag.J, 1.0 / space.drag.J), -np.inf, extra_budget)
@@ -252,7 +287,8 @@ def refine_front(prep: Prepared, front: pd.DataFrame, targets=None, progress=Non
     # the sweep, and one solve for the second objective's own optimum (the front's end)
     jobs = [(float(t), m1, s1) for t in targets] + [(None, m2, s2)]
     for i, (target, metric, _) in enumerate(jobs):
-        job = _refine_job(prep, model, front, i, target, metric, solve or model.refine)
+        job = _while_interruptible(lambda: _refine_job(prep, model, front, i, target, metric, solve or model.refine),
+                                   abandoned)
         chosen.append((job.x, job.returned))
         rows.append(job.row)
         if progress is not None:
@@ -565,6 +601,7 @@ def _write(out: Path, prep: Prepared, nsga: NsgaFront, ref: Refinement, eps: Eps
             write_explorer(run_dir, title=out.name)
 
         finish_run(run_dir, meta, summary, started, figures)
+        check_interrupted()  # a signal whose exception a library swallowed: the folder is not kept
 
 
 def _pick_roles(front, picks):
