@@ -20,7 +20,8 @@ with <.> the time mean over the turn.
 - Transient (``distance_m`` and the window state): the turn-averaged equation
   dP/dt = -<F_id>(P, omega_m(t)), frozen omega_m inside a turn, integrated by classical
   RK4 on each smooth piece of the profile (breaks at the ramp corners and at the window's
-  ends), with a step set per design by the hull's rate lambda = (d<F>/dV)/M_h. Its <F> is
+  ends), with a step set per design by the hull's rate lambda = (d<F>/dV)/M_h, one design
+  at a time in compiled code (``transient_kernels``, numba). Its <F> is
   the node rule without p~ (kink-corrected only for designs whose velocity leaves the drag
   table); the difference to the steady orbit's <F> (kink-corrected, with p~) is removed as
   a bias scaled by omega_m^2, so that the run settles on the steady orbit. The hull is usually still accelerating at the window: the window state comes
