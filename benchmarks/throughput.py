@@ -59,8 +59,10 @@ def _timed(fn):
 
 def _cli(args, cwd, env):
     """One ``vibroopt`` command (``python -m vibroopt.cli``): wall and CPU (with its workers)."""
-    _, wall, cpu = _timed(lambda: subprocess.run([sys.executable, "-m", "vibroopt.cli", *args], cwd=cwd, env=env,
-                                                 check=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE))
+    res, wall, cpu = _timed(lambda: subprocess.run([sys.executable, "-m", "vibroopt.cli", *args], cwd=cwd, env=env,
+                                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True))
+    if res.returncode != 0:
+        raise RuntimeError(f"vibroopt {' '.join(args)} failed ({res.returncode}):\n{res.stderr[-2000:]}")
     return {"wall": wall, "cpu": cpu}
 
 
@@ -124,10 +126,10 @@ def child(n, n_steady, tmp, optimise, cold, profile):
 
     # the CLI as a user runs it
     for key, path, size in (("cli10k", DESIGNS, len(table)), ("cli", str(csv), n)):
-        out[f"{key}_distance"] = dict(_cli(["evaluate", path, "--config", BASE, "--out", str(Path(tmp) / "m1.csv")],
-                                           root, env), n=size)
+        out[f"{key}_distance"] = dict(_cli(["evaluate", path, "--config", BASE,
+                                            "--out", str(Path(tmp) / f"{key}-distance.csv")], root, env), n=size)
         out[f"{key}_steady"] = dict(_cli(["evaluate", path, "--config", BASE, "--steady-only",
-                                          "--out", str(Path(tmp) / "m2.csv")], root, env), n=size)
+                                          "--out", str(Path(tmp) / f"{key}-steady.csv")], root, env), n=size)
     if optimise:
         for name in ("nsga2-13m", "nsga2-13m-engineering"):
             out[f"optimise_{name}"] = _cli(["optimise", f"configs/{name}.yaml", "--out", str(Path(tmp) / name)],
