@@ -3,16 +3,21 @@
     python benchmarks/validity_table.py [--n 10000] [--check 100] [--seed 10] [--processes 2] [--out DIR]
 
 Writes a designs table (dotted config keys, config units) drawn over the accepted range of
-every key of ``configs/nsga2-13m-engineering.yaml``'s design (open-ended ranges sampled
-over the stated spans below), runs it through ``vibroopt evaluate`` (the CLI), then checks
-a random sample of ``--check`` rows with the reference integrator (the compiled engine when
-numba is there, else scipy's DOP853) and counts the rows within 1e-3 (benchmarks/accuracy.py's
-errors, on every metric of its bar) and the others by the status or warning that says why.
+every design key (open-ended ranges sampled over the stated spans below) on the base
+``--config`` (default ``configs/paper/fid4-mA7000.yaml``, F_id4, without its window: section,
+so that each design's window is five of its own periods from mid-hold), runs it through
+``vibroopt evaluate`` (the CLI), then checks a random sample of ``--check`` rows with the
+reference integrator's compiled engine on ``--processes`` workers and counts the rows within
+1e-3 (benchmarks/accuracy.py's errors, on every metric of its bar) and the others by the
+status or warning that says why; ``checked.csv`` in ``--out`` holds the sample's classes.
+Both halves must run on the same code: on a tree others edit, run it from a snapshot
+(``git archive``) with ``PYTHONPATH=<snapshot>/src``.
 """
 from __future__ import annotations
 
 import argparse
 import multiprocessing as mp
+import resource
 import subprocess
 import sys
 import time
@@ -68,6 +73,23 @@ def random_table(n, seed):
     return pd.DataFrame(cols)
 
 
+def windowless_base(config, out):
+    """``config`` without its window: section, written into ``out`` (relative files resolved)."""
+    import yaml
+
+    config = Path(config)
+    data = yaml.safe_load(config.read_text(encoding="utf-8"))
+    data.pop("window", None)
+    if isinstance(data.get("hull"), str) and (config.parent / data["hull"]).is_file():
+        data["hull"] = str((config.parent / data["hull"]).resolve())
+    table = (data.get("drag") or {}).get("table")
+    if isinstance(table, str) and (config.parent / table).is_file():
+        data["drag"]["table"] = str((config.parent / table).resolve())
+    base = out / "base.yaml"
+    base.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    return base
+
+
 def explains(code, name):
     """Whether a warning code says why metric ``name`` need not meet the bar."""
     from vibroopt.physics import metrics
@@ -82,11 +104,12 @@ def explains(code, name):
 
 
 def _reference(args):
-    design, i = args
+    row, i = args  # one row: the whole 10 000-row design would be pickled for every task
     from vibroopt.simulate.reference import simulate_reference
 
-    r = simulate_reference(design.row(i), engine="compiled")
-    return i, r.metrics, r.status
+    start = time.process_time()
+    r = simulate_reference(row, engine="compiled")
+    return i, r.metrics, r.status, time.process_time() - start
 
 
 def classify(fast, ref, design):
@@ -134,25 +157,35 @@ def main(argv=None):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     designs_csv, metrics_csv = out / "designs.csv", out / "designs-metrics.csv"
+    base = windowless_base(args.config, out)
     random_table(args.n, args.seed).to_csv(designs_csv, index=False)
-    start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "vibroopt.cli", "evaluate", str(designs_csv), "--config", args.config,
-                    "--out", str(metrics_csv)], check=True)
+    commit = subprocess.run(["git", "-C", str(ROOT), "describe", "--always", "--dirty"], capture_output=True,
+                            text=True).stdout.strip()
+    print(f"code {commit or 'not a git checkout'} at {ROOT}; base {args.config} without its window")
+    start, children = time.perf_counter(), resource.getrusage(resource.RUSAGE_CHILDREN)
+    subprocess.run([sys.executable, "-m", "vibroopt.cli", "evaluate", str(designs_csv), "--config", str(base),
+                    "--out", str(metrics_csv), "--force"], check=True)
     wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = after.ru_utime + after.ru_stime - children.ru_utime - children.ru_stime
     fast = pd.read_csv(metrics_csv, keep_default_na=False, na_values=[""])
     fast["warnings"] = fast["warnings"].fillna("").astype(str)
-    print(f"{args.n} designs through vibroopt evaluate in {wall:.0f} s; status "
+    print(f"{args.n} designs through vibroopt evaluate in {wall:.0f} s wall, {cpu:.0f} s CPU; status "
           f"{fast['status'].value_counts().to_dict()}; warnings {metrics.warning_counts(fast['warnings'])}")
 
-    design = designs_from_table(load_config(args.config), read_designs(designs_csv))
+    design = designs_from_table(load_config(base), read_designs(designs_csv))
     sample = np.sort(np.random.default_rng(args.seed + 1).choice(args.n, args.check, replace=False))
-    rows = {}
+    rows, cpu = {}, 0.0
+    start = time.perf_counter()
     with mp.get_context("fork").Pool(args.processes) as pool:
-        for i, m, s in pool.imap_unordered(_reference, [(design, int(i)) for i in sample]):
-            rows[i] = dict(m, status=s)
+        for i, m, s, c in pool.imap_unordered(_reference, [(design.row(int(i)), int(i)) for i in sample]):
+            rows[i], cpu = dict(m, status=s), cpu + c
     ref = pd.DataFrame([rows[int(i)] for i in sample])
     classes = pd.Series(classify(fast.iloc[sample].reset_index(drop=True), ref, design.take(sample)))
-    print(f"checked {args.check} rows against the reference (compiled engine):")
+    pd.DataFrame({"row": sample, "class": classes, "warnings": fast["warnings"].iloc[sample].to_numpy(),
+                  "reference_status": ref["status"]}).to_csv(out / "checked.csv", index=False)
+    print(f"checked {args.check} rows against the reference (compiled engine, {args.processes} workers) in "
+          f"{time.perf_counter() - start:.0f} s wall, {cpu:.0f} s CPU:")
     print(classes.value_counts().to_string())
     return 0 if not classes.str.startswith("UNEXPLAINED").any() else 1
 
