@@ -372,7 +372,7 @@ def resistance(
     config: Annotated[Path, _config_arg("Config with a hull: section (hull: and water: are enough; "
                                            "planing: adds Savitsky 1964).")],
     speeds: Annotated[Optional[str], typer.Option("--speeds", help="Speeds [m/s]: START:STOP:STEP or V1,V2,... "
-                                                  "[default: propeller.speeds_m_s, else 0.5:10.75:0.25].",
+                                                  "[default: propeller.speeds_m_s, else 0.1-0.4 and 0.5:10.75:0.25].",
                                                   show_default=False)] = None,
     out: Annotated[Optional[Path], _out_option("results/<config stem>-resistance/")] = None,
     force: Force = False,

@@ -180,9 +180,10 @@ def test_verified_rows_carry_the_propeller_at_the_reference_speed():
     assert out["propeller_power_delivered_kW"].iloc[0] == pytest.approx(float(power))
 
 
-def test_a_search_whose_designs_do_not_follow_the_mass_says_so(write_config, config_dict):
-    """A search freeing m_A with hull.displacement_follows_mass: the warning line appears
-    exactly when the decoded designs lack Design.drag_from_mass."""
+def test_a_search_freeing_the_mass_gives_each_design_its_own_forward_branch(write_config, config_dict):
+    """hull.displacement_follows_mass in a search: every decoded design's forward branch is
+    the method's at that design's m_A (the single-design config at the same mass), and the
+    two ends of the mass range differ."""
     from vibroopt.search.variables import design_space
 
     hull = yaml.safe_load(HULL_13M.read_text(encoding="utf-8"))
@@ -194,11 +195,19 @@ def test_a_search_whose_designs_do_not_follow_the_mass_says_so(write_config, con
     search = copy.deepcopy(SEARCH)
     search["variables"]["mass_ratio"] = {"low": 10.0, "high": 20.0}
     data.update({"search": search, "algorithm": {"population": 8, "generations": 2, "seed": 3}})
-    cfg = load_config(write_config(data))
-    space = design_space(cfg)
-    follows = space.decode(np.vstack([space.xl, space.xu])).design.drag_from_mass is not None
-    line = wp.forward_warning(cfg)
-    assert ("hull.displacement_follows_mass" in line) == (not follows)
-    # without the mass free there is nothing to follow
-    del search["variables"]["mass_ratio"]
-    assert "displacement_follows_mass" not in wp.forward_warning(load_config(write_config(data, "fixed.yaml")))
+    space = design_space(load_config(write_config(data)))
+    design = space.decode(np.vstack([space.xl, space.xu])).design
+    v = np.array([0.5, 2.0, 4.0])
+    for i, mass in enumerate(design.vessel_mass):
+        single = copy.deepcopy(data)
+        del single["search"], single["algorithm"]
+        single["vessel"]["mass"] = float(mass)
+        alone = load_config(write_config(single, f"m{i}.yaml")).to_design().drag
+        np.testing.assert_allclose(_forward(design.drag, i, v), _forward(alone, 0, v), rtol=1e-12)
+    assert not np.allclose(_forward(design.drag, 0, v), _forward(design.drag, 1, v), rtol=1e-3)
+    assert "displacement_follows_mass" not in (wp.forward_warning(load_config(write_config(data, "s.yaml"))) or "")
+
+
+def _forward(curve, row, v):
+    """Drag [N] of row ``row`` of a (possibly batched) drag curve at speeds v [m/s]."""
+    return (curve.row(row) if curve.n_curves > 1 else curve)(v)

@@ -80,7 +80,8 @@ class IdealDragSpace:
         M, C = self.split(X)
         t = self.template
         values = design_values(t, n, {f: M[:, i] for i, f in enumerate(self.fields)})
-        design = Design(drag=self.curve(C), ramp_shape=np.repeat(t.ramp_shape, n), **values)
+        design = Design(drag=self.curve(C), ramp_shape=np.repeat(t.ramp_shape, n), drag_from_mass=t.drag_from_mass,
+                        **values)
         table = {"mass_ratio": design.mass_ratio, "vessel.mass_kg": design.vessel_mass}
         for i, key in enumerate(self.machine_names):
             if key not in ("mass_ratio", "vessel.mass"):

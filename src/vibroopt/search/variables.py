@@ -197,7 +197,8 @@ class DesignSpace:
         values["window_start"] = np.full(n, np.nan if start is None else float(start))
         values["window_end"] = np.full(n, np.nan if end is None else float(end))
         curve, cap_share, mult = self.drag(X)
-        design = Design(drag=curve, ramp_shape=np.repeat(t.ramp_shape, n), isolator=t.isolator, **values)
+        design = Design(drag=curve, ramp_shape=np.repeat(t.ramp_shape, n), isolator=t.isolator,
+                        drag_from_mass=t.drag_from_mass, **values)
         if mount:
             design = design.replace(**mount)
 

@@ -394,27 +394,7 @@ def forward_warning(cfg):
 
     drag = getattr(cfg, "drag", None)
     note = validity_note(getattr(drag, "forward_validity", None)) if drag is not None else None
-    lag = _search_mass_note(cfg)
-    return note if lag is None else (lag if note is None else f"{note}; {lag}")
-
-
-def _search_mass_note(cfg):
-    """A warning when a search frees m_A, the forward branch should follow it
-    (``hull.displacement_follows_mass``) and the decoded designs do not carry
-    ``Design.drag_from_mass``; None otherwise."""
-    search, hull = getattr(cfg, "search", None), getattr(cfg, "hull", None)
-    if search is None or hull is None or not hull.displacement_follows_mass or cfg.drag.forward is None:
-        return None
-    v = search.variables
-    if v.mass_ratio is None and v.vessel_mass is None:
-        return None
-    from ..search.variables import design_space
-
-    space = design_space(cfg)
-    if space.decode(np.vstack([space.xl, space.xu])).design.drag_from_mass is not None:
-        return None
-    return ("warning: hull.displacement_follows_mass: the search's designs keep the base config's forward "
-            f"branch (vessel.mass {cfg.vessel.mass:g} kg): its decoder does not pass Design.drag_from_mass on")
+    return note
 
 
 # ---------------------------------------------------------------------------------------
