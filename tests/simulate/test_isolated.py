@@ -315,7 +315,11 @@ def test_fast_path_never_says_ok_to_a_run_it_cannot_follow():
     for i in range(len(r)):
         st, warn = r["status"][i], r["warnings"][i].split(";")
         if st in (isolated.RINGING, isolated.FAST_PASSAGE):
+            # refused: no run, the steady state kept
             assert st in warn
+            assert r.loc[i, list(isolated.RUN_METRICS)].isna().all()
+            assert np.isfinite(r.loc[i, ["steady_speed_mean_m_s", "steady_eta_effective", "mount_force_peak_N"]]
+                               .to_numpy(dtype=float)).all()
         if st == "ok":
             assert not flagged[i] and isolated.RINGING not in warn and isolated.FAST_PASSAGE not in warn
     assert set(r["status"]) == {isolated.RINGING, isolated.FAST_PASSAGE, "ok"}

@@ -76,6 +76,8 @@ RINGING_MAX = 1e-3
 #: distance errors of -39 %, -25 %, +0.4 %; 41 (zeta 0.2, 1 s ramp) 2e-3
 FAST_PASSAGE = "mount_fast_passage"
 PASSAGE_MIN = 1.0
+#: the metrics of the run (NaN where it is refused)
+RUN_METRICS = ("distance_m",) + metrics.STATE_METRICS
 
 
 def evaluate(design: Design, isolator: Isolator | None = None, *, transient: bool = True, chunk_size: int = 2048,
@@ -102,33 +104,28 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
     design. The column ``mount_ringing_at_window`` (``ringing_at_window``) says how much of
     a free vibration started at the last resonance passed on the start-up ramp is left at
     t_a: above ``RINGING_MAX`` the quasi-static window state and distance miss it, and such
-    a design's status is ``RINGING`` (its metrics kept: the steady ones hold, the run's
-    are the quasi-static estimate). ``warnings`` as ``steady.evaluate``'s, plus ``RINGING``.
+    a design's status is ``RINGING``; a start-up ramp that passes a forced resonance faster
+    than the mode settles (``_quasi_static``) makes it ``FAST_PASSAGE``. With either the run
+    is refused: ``distance_m`` and the window's metrics are NaN, the steady ones (which
+    hold) are kept. ``warnings`` as ``steady.evaluate``'s, plus these two codes.
     """
     n = design.n
     isolator = (design.isolator if isolator is None else isolator).broadcast(n)
     out = {name: np.full(n, np.nan) for name in ISOLATED_METRIC_NAMES}
     status = np.empty(n, dtype=object)
     ringing = np.full(n, np.nan)
-    slopes = np.full(n, np.nan)
     nodes = node_count(design.eccentricity)
     blocks = [(g, np.flatnonzero(nodes == g)) for g in np.unique(nodes)]
     blocks = [(g, idx[i:i + chunk_size]) for g, idx in blocks for i in range(0, idx.size, max(int(chunk_size), 1))]
     for n_nodes, rows in blocks:
         part, mounts = (design, isolator) if rows.size == n else (design.take(rows), isolator.take(rows))
         values, st = _evaluate_chunk(part, mounts, transient, int(n_nodes))
-        slope = values.pop("_slope")
+        ringing[rows] = values.pop("_ringing")
         for name, v in values.items():
             out[name][rows] = v
         status[rows] = st
-        slopes[rows] = slope
-        with np.errstate(all="ignore"):
-            ringing[rows] = ringing_at_window(part, mounts, slope)
         if progress is not None:
             progress(rows.size)
-    if transient:
-        status[(status == STATUS_OK) & (ringing > RINGING_MAX)] = RINGING
-        status[(status == STATUS_OK) & ~_quasi_static(design, isolator, slopes)] = FAST_PASSAGE
     warnings = _warnings(out, design, status, transient)
     frame = pd.DataFrame(out, columns=list(ISOLATED_METRIC_NAMES), copy=False)
     frame["warnings"] = warnings
@@ -205,15 +202,26 @@ def _evaluate_chunk(design, isolator, transient, n_nodes):
         _kink_step(curve, turn, par, body, kinks, orbit)
         status = np.where((status == STATUS_OK) & ~orbit.converged, "diverged", status)
         values = _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator)
+        ringing = ringing_at_window(design, isolator, orbit.slope)
+        # the runs the quasi-static transient cannot follow: refused (their steady state holds)
+        refused = np.where(ringing > RINGING_MAX, RINGING,
+                           np.where(_quasi_static(design, isolator, orbit.slope), STATUS_OK, FAST_PASSAGE))
+        refused = np.where(transient & (status == STATUS_OK), refused, STATUS_OK)
         if transient:
-            values.update(_transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes))
-    checked = [k for k in values if k.startswith(metrics.STEADY) or (transient and k in metrics.STATE_METRICS)]
+            values.update(_transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes,
+                                             refused != STATUS_OK))
+            for k in RUN_METRICS:
+                values[k] = np.where(refused != STATUS_OK, np.nan, values[k])
+    checked = [k for k in values if k.startswith(metrics.STEADY)]
     finite = np.all([np.isfinite(values[k]) for k in checked], axis=0)
+    if transient:
+        finite &= (refused != STATUS_OK) | np.all([np.isfinite(values[k]) for k in metrics.STATE_METRICS], axis=0)
     status = np.where((status == STATUS_OK) & ~finite, "nan", status)
-    failed = status != STATUS_OK
+    status = np.where(status == STATUS_OK, refused, status)
+    failed = (status != STATUS_OK) & (status != RINGING) & (status != FAST_PASSAGE)
     for k in values:
         values[k] = np.where(failed, np.nan, values[k])
-    values["_slope"] = orbit.slope
+    values["_ringing"] = np.where(failed, np.nan, ringing)
     return values, status
 
 
@@ -487,7 +495,9 @@ def _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator):
 # ----------------------------------------------------------------------------------------
 # transient: the turn-averaged momentum equation with the isolated ripple at omega_m(t)
 
-def _transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes):
+def _transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes, refused):
+    """``distance_m`` and the window state from the turn-averaged run; the ``refused`` rows
+    (their results discarded) get the rigid path's steps a ramp."""
     drive = steady._Drive.of(design)
     nd = design.n
     up, hold, down = design.ramp_up, design.steady, design.ramp_down
@@ -498,7 +508,8 @@ def _transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes):
         lam = np.abs(orbit.slope) / par.inertia[:, 0]
         level = np.ceil(np.log2(np.maximum(steady.MAX_STEP_S * lam / steady.STIFF_STEP, 1.0)))
     level = np.clip(np.nan_to_num(level, nan=0.0), 0, 8).astype(int)
-    steps = _rk_steps(marks, drive, steady.MAX_STEP_S / 2.0**level, _ramp_steps(design, body, orbit))
+    ramp_steps = np.where(refused, steady.RAMP_STEPS, _ramp_steps(design, body, orbit))
+    steps = _rk_steps(marks, drive, steady.MAX_STEP_S / 2.0**level, ramp_steps)
     at = _run(curve, turn, body, orbit, drive, marks, steps)
     p_at, y_at, r_at = at
 
