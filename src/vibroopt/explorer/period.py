@@ -16,8 +16,9 @@ from ..physics.loads import paper_power
 from ..physics.metrics import RPM
 from ..physics.motion import hull_acceleration, hull_velocity, relative_momentum, relative_momentum_rate
 
-#: RK4 steps per crank turn (uniform in theta_v)
-STEPS = 720
+#: RK4 steps per crank turn (uniform in theta_v): the period within ~2e-6 of the reference
+#: integrator's (720: 5e-7), far below the page's quantisation (1/4000 of a series' range)
+STEPS = 360
 #: Newton iterations on the start momentum, at most
 MAX_NEWTON = 8
 #: convergence: |p(T) - p(0)|/M_h relative to 1 + |p(0)|/M_h [-]

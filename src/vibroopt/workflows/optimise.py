@@ -117,21 +117,13 @@ def paper_designs() -> list:
     return [cfg.to_design() for cfg in case_configs()]
 
 
-def submit_paper_designs(jobs) -> list:
-    """Futures of the fast figures (transient run) of each Table 3 design on ``jobs``: the
-    cases have their own drag grids, so one job a case."""
-    from ..search.batch import evaluate_chunk, submit
-
-    return [submit(jobs, evaluate_chunk, d, True, 4096) for d in paper_designs()]
-
-
 def paper_points(problem, evaluated: list | None = None) -> pd.DataFrame:
     """The paper's Table 3 designs: published values beside this model's fast figures.
 
     Also, per case, whether the design meets the search's constraints and how close its
     backward branch comes to the search's physical cap (max over the table of
     |F(v)| / cap(v), v < 0; > 1 is a stern beyond the cap). ``evaluated``: the fast
-    simulator's table (one row) of each case, already computed (``submit_paper_designs``).
+    simulator's table (one row) of each case, already computed (default: computed here).
     """
     from ..search.variables import bluff_body_cap
     from ..simulate.steady import evaluate
@@ -289,16 +281,16 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
 
 
 def _start_ahead(prep: Prepared, jobs, warm: bool) -> dict:
-    """What does not need the search, submitted before it: the paper's Table 3 designs and
-    (``warm``, this process's pool) the reference kernels loaded in every worker."""
-    ahead = {"paper": None}
+    """What does not need the search, submitted before it: (``warm``, this process's pool)
+    the reference kernels loaded in every worker, for the picks' reference runs. (The
+    paper's Table 3 designs run here after the search: a worker would first have to load
+    the fast simulator, which costs it more than the 14 designs.)"""
+    ahead = {}
     if warm and getattr(jobs, "n_workers", 1) > 1 and prep.config.search.decision.verify:
         from ..search.batch import submit
         from ..simulate.compiled import warm_up
 
         ahead["warm"] = [submit(jobs, warm_up) for _ in range(jobs.n_workers)]
-    if prep.config.search.compare_paper_table3:
-        ahead["paper"] = submit_paper_designs(jobs)
     return ahead
 
 
@@ -345,15 +337,8 @@ def decide(prep: Prepared, state, executor=None, progress: bool = True, ahead: d
     pending["periods"] = _submit_periods(space, front, picks, jobs)
     paper = None
     if search.compare_paper_table3:
-        submitted = ahead.get("paper")
-        with stage("the paper's Table 3 designs under this model", total=len(submitted) if submitted else None,
-                   unit="designs", enabled=progress) as st:
-            evaluated = None
-            if submitted is not None:
-                from ..search.verify import collect
-
-                evaluated = collect(submitted, tick=st.tick, done=lambda: st.update(1))
-            paper = paper_points(problem, evaluated)
+        with stage("the paper's Table 3 designs under this model", enabled=progress):
+            paper = paper_points(problem)
     with stage("the propeller beside the picks, the knee's astern sensitivity", enabled=progress):
         comparison = search_comparison(cfg, space, front, picks, pd.DataFrame())
     picks = comparison["picks"]
