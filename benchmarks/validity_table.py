@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import multiprocessing as mp
-import resource
 import subprocess
 import sys
 import time
@@ -150,6 +149,7 @@ def main(argv=None):
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / ".cache" / "validity"))
     args = ap.parse_args(argv)
 
+    from accuracy import BAR_METRICS, errors
     from vibroopt.config import load_config
     from vibroopt.physics import metrics
     from vibroopt.workflows.evaluate import designs_from_table, read_designs
@@ -162,15 +162,13 @@ def main(argv=None):
     commit = subprocess.run(["git", "-C", str(ROOT), "describe", "--always", "--dirty"], capture_output=True,
                             text=True).stdout.strip()
     print(f"code {commit or 'not a git checkout'} at {ROOT}; base {args.config} without its window")
-    start, children = time.perf_counter(), resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
     subprocess.run([sys.executable, "-m", "vibroopt.cli", "evaluate", str(designs_csv), "--config", str(base),
                     "--out", str(metrics_csv), "--force"], check=True)
-    wall = time.perf_counter() - start
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = after.ru_utime + after.ru_stime - children.ru_utime - children.ru_stime
+    wall = time.perf_counter() - start  # (its CPU is not countable here: the fork server reaps the workers)
     fast = pd.read_csv(metrics_csv, keep_default_na=False, na_values=[""])
     fast["warnings"] = fast["warnings"].fillna("").astype(str)
-    print(f"{args.n} designs through vibroopt evaluate in {wall:.0f} s wall, {cpu:.0f} s CPU; status "
+    print(f"{args.n} designs through vibroopt evaluate in {wall:.0f} s wall; status "
           f"{fast['status'].value_counts().to_dict()}; warnings {metrics.warning_counts(fast['warnings'])}")
 
     design = designs_from_table(load_config(base), read_designs(designs_csv))
@@ -181,9 +179,13 @@ def main(argv=None):
         for i, m, s, c in pool.imap_unordered(_reference, [(design.row(int(i)), int(i)) for i in sample]):
             rows[i], cpu = dict(m, status=s), cpu + c
     ref = pd.DataFrame([rows[int(i)] for i in sample])
-    classes = pd.Series(classify(fast.iloc[sample].reset_index(drop=True), ref, design.take(sample)))
-    pd.DataFrame({"row": sample, "class": classes, "warnings": fast["warnings"].iloc[sample].to_numpy(),
-                  "reference_status": ref["status"]}).to_csv(out / "checked.csv", index=False)
+    checked_fast = fast.iloc[sample].reset_index(drop=True)
+    classes = pd.Series(classify(checked_fast, ref, design.take(sample)))
+    err = errors(checked_fast, ref, design.take(sample))[[n for n in metrics.METRIC_NAMES
+                                                           if n.removeprefix(metrics.STEADY) in BAR_METRICS]]
+    pd.DataFrame({"row": sample, "class": classes, "warnings": checked_fast["warnings"],
+                  "reference_status": ref["status"], "worst_metric": err.fillna(0.0).idxmax(axis=1),
+                  "worst_error": err.max(axis=1)}).to_csv(out / "checked.csv", index=False)
     print(f"checked {args.check} rows against the reference (compiled engine, {args.processes} workers) in "
           f"{time.perf_counter() - start:.0f} s wall, {cpu:.0f} s CPU:")
     print(classes.value_counts().to_string())
