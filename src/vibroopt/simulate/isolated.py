@@ -496,10 +496,21 @@ def _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator):
 # transient: the turn-averaged momentum equation with the isolated ripple at omega_m(t)
 
 def _transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes, refused):
-    """``distance_m`` and the window state from the turn-averaged run; the ``refused`` rows
-    (their results discarded) get the rigid path's steps a ramp."""
-    drive = steady._Drive.of(design)
+    """``distance_m`` and the window state from the turn-averaged run; NaN for the ``refused`` rows
+    (not run)."""
     nd = design.n
+    if refused.any():
+        rows = np.flatnonzero(~refused)
+        out = {name: np.full(nd, np.nan) for name in RUN_METRICS}
+        if rows.size:
+            pick = lambda obj: steady._rows_of(obj, rows, nd)
+            part = _transient_metrics(curve.take(rows) if curve.n_curves > 1 else curve, pick(turn), pick(par),
+                                      pick(body), steady._kinks_rows(kinks, rows, nd), pick(orbit), design.take(rows),
+                                      n_nodes, np.zeros(rows.size, dtype=bool))
+            for name, v in part.items():
+                out[name][rows] = v
+        return out
+    drive = steady._Drive.of(design)
     up, hold, down = design.ramp_up, design.steady, design.ramp_down
     end = drive_duration(up, hold, down)
     t_a, t_b = design.window_start, design.window_end
@@ -508,8 +519,7 @@ def _transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes, re
         lam = np.abs(orbit.slope) / par.inertia[:, 0]
         level = np.ceil(np.log2(np.maximum(steady.MAX_STEP_S * lam / steady.STIFF_STEP, 1.0)))
     level = np.clip(np.nan_to_num(level, nan=0.0), 0, 8).astype(int)
-    ramp_steps = np.where(refused, steady.RAMP_STEPS, _ramp_steps(design, body, orbit))
-    steps = _rk_steps(marks, drive, steady.MAX_STEP_S / 2.0**level, ramp_steps)
+    steps = _rk_steps(marks, drive, steady.MAX_STEP_S / 2.0**level, _ramp_steps(design, body, orbit))
     at = _run(curve, turn, body, orbit, drive, marks, steps)
     p_at, y_at, r_at = at
 
