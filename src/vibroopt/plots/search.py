@@ -1,6 +1,7 @@
 """The figures of a design search: the Pareto front, convergence, backward drag of the picks."""
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -149,16 +150,15 @@ def plot_pareto(run_dir, paths=None, name=None):
             labels += [(r[f"paper:{xm}"], r[f"paper:{ym}"], str(k), "0.45")
                        for k, (_, r) in enumerate(paper.iterrows(), start=1)]
 
-        ax.text(1.0, -0.11, "Table 3 cases: " + ", ".join(key), transform=ax.transAxes, fontsize=6, ha="right",
-                va="top", wrap=True, color="0.25")
+        # wrapped here, not by matplotlib (its wrap lays the text out again for every word at every draw)
+        ax.text(1.0, -0.11, textwrap.fill("Table 3 cases: " + ", ".join(key), 110), transform=ax.transAxes, fontsize=6,
+                ha="right", va="top", color="0.25")
     _set_limits(ax, _limits(pd.concat(xs_all)), _limits(pd.concat(ys_all)))
     ax.set_xlabel(_label(xm, xs))
     ax.set_ylabel(_label(ym, ys))
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="best", framealpha=0.85)
     cons = summary.get("constraints") or {}
-    import textwrap
-
     con_text = textwrap.fill("; ".join(constraint_text(k, v) for k, v in cons.items()) or "none", 120)
     fig.suptitle(f"{name}: Pareto front ({summary['algorithm'].upper()}, {summary['n_eval']} designs, "
                  f"seed {results.read_json(run_dir / SEARCH_FILES['run']).get('seed')})", fontsize=11)
