@@ -532,7 +532,8 @@ def _transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes, re
     distance = hull_displacement(y_at[:, 3] - c(body.md) * x_end, th_end, design.gear_phase, c(par.m), c(par.r),
                                  c(par.delta), c(body.mass))
     out = {"distance_m": distance}
-    out.update(_window_metrics(curve, par, body, kinks, design, drive, p_at[:, 4:6], r_at[:, 4:6], n_nodes))
+    out.update(_window_metrics(curve, par, body, kinks, design, drive, p_at[:, 4:6], r_at[:, 4:6], n_nodes,
+                               orbit))
     return out
 
 
@@ -609,13 +610,14 @@ def _run(curve, turn_fine, body, orbit, drive, marks, steps):
     return np.stack([np.take_along_axis(a, inv, axis=1) for a in out])
 
 
-def _window_metrics(curve, par, body, kinks, design, drive, p_ab, r_ab, n):
+def _window_metrics(curve, par, body, kinks, design, drive, p_ab, r_ab, n, orbit):
     """The window state from P and dP/dt at t_a, t_b: the ripples at both ends' speeds.
 
     Time-uniform nodes from t_a, n a turn; y_H' = V(t) + ripple, V the cubic Hermite
     through the RK4 states, the ripple (solved at fixed V at each end, on the turn that
-    starts at the window's phase) interpolated linearly in time. Windows of whole turns at
-    constant speed (the usual, in the hold); others are taken at the speed at t_a.
+    starts at the window's phase, from the steady orbit's ripple shifted to that phase)
+    interpolated linearly in time. Windows of whole turns at constant speed (the usual, in
+    the hold); others are taken at the speed at t_a.
     """
     nd = design.n
     t_a, t_b = design.window_start, design.window_end
@@ -634,10 +636,15 @@ def _window_metrics(curve, par, body, kinks, design, drive, p_ab, r_ab, n):
     rows = np.arange(nd)[:, None]
     j = np.minimum(idx, cells[:, None]) % n
     blend = {}
+    # the steady ripple at the window's phase: a time shift, e^(i h theta_a) on harmonic h
+    shift = np.exp(1j * np.arange(n // 2 + 1)[None, :] * np.mod(th_a, 2.0 * np.pi)[:, None])
+    ripple = np.fft.irfft(np.fft.rfft(orbit.v - orbit.speed[:, None], axis=1) * shift, n=n, axis=1)
     for p_end, weight in ((p_a, 1.0 - frac), (p_b, frac)):
-        orb = _solve_orbit(curve, turn, wpar, body, speed=p_end / mass[:, 0], fixed_speed=True, tol=1e-9)
+        orb = _solve_orbit(curve, turn, wpar, body, speed=p_end / mass[:, 0], fixed_speed=True, tol=1e-9,
+                           ripple=np.where(np.isfinite(ripple), ripple, 0.0))
         mo = _bodies_motion(curve, turn, wpar, body, orb.v, omega)
         mo["ripple"] = orb.v - orb.speed[:, None]
+        ripple = mo["ripple"]  # the start at t_b
         for key in ("ripple", "x_dot", "acc_h", "acc_d"):  # the last three have zero turn means
             blend[key] = blend.get(key, 0.0) + weight * mo[key][rows, j]
     hermite = (frac, p_a[:, None], p_b[:, None], (r_a * span)[:, None], (r_b * span)[:, None])
