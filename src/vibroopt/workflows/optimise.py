@@ -272,7 +272,7 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
         return None
 
     decided = decide(prep, state, jobs, progress, ahead)
-    decided, summary = _write(out, prep, state, decided, started, progress, on_generation.session["elapsed_at_start"])
+    summary = _write(out, prep, state, decided, started, progress, on_generation.session["elapsed_at_start"])
     ckpt.unlink(missing_ok=True)
     result = OptimiseResult(out, decided.front, decided.picks, decided.verified, decided.convergence, summary,
                             paper=decided.paper)
@@ -313,9 +313,9 @@ class Decided(NamedTuple):
 
 def decide(prep: Prepared, state, executor=None, progress: bool = True, ahead: dict | None = None) -> Decided:
     """The front of a finished search and its picks; their reference re-simulations and the
-    front's periods (for the explorer) submitted to ``executor`` (collected by
-    ``verify_picks`` and ``_write``); the paper's Table 3 designs and the propeller beside
-    the picks."""
+    front's periods (for the explorer) submitted to ``executor``; meanwhile the paper's
+    Table 3 designs and the propeller beside the picks; then the picks verified (the
+    periods are collected by ``_write``, after the figures)."""
     from ..results import stage
     from ..search import decision
     from ..search import front as fr
@@ -343,8 +343,9 @@ def decide(prep: Prepared, state, executor=None, progress: bool = True, ahead: d
         comparison = search_comparison(cfg, space, front, picks, pd.DataFrame())
     picks = comparison["picks"]
     knee = picks.iloc[0] if len(picks) else None
-    return Decided(history, comparison["front"], conv, ideal, nadir, picks, pd.DataFrame(), paper, comparison, knee,
-                   pd.DataFrame(), pending)
+    decided = Decided(history, comparison["front"], conv, ideal, nadir, picks, pd.DataFrame(), paper, comparison,
+                      knee, pd.DataFrame(), pending)
+    return verify_picks(prep, decided, progress)
 
 
 def _submit_periods(space, front: pd.DataFrame, picks: pd.DataFrame, jobs) -> Optional[dict]:
@@ -464,20 +465,23 @@ def _summary(prep: Prepared, state, decided: Decided, session_start: float) -> d
 
 def _write(out: Path, prep: Prepared, state, decided: Decided, started: float, progress: bool,
            session_start: float = 0.0):
-    """The run folder: the tables, the figures (while the picks' reference runs finish on the
-    workers), their verification, metrics.json and run.json, and the explorer page.
-    Returns the verified ``Decided`` and the run's summary."""
+    """The run folder: the tables, metrics.json and run.json, the figures (while the front's
+    periods finish on the workers) and the explorer page. Returns the run's summary."""
     from .. import plots
+    from ..physics.metrics import METRIC_NAMES
     from ..results import run_folder, run_metadata, stage, write_json, write_table
 
     cfg, space, search = prep.config, prep.space, prep.config.search
+    history, front, conv, _, _, picks, verified, paper, comparison, knee, knee_ver, _ = decided
+    summary = _summary(prep, state, decided, session_start)
     meta = run_metadata(cfg.to_dict(), cfg.algorithm.seed)
     with run_folder(out) as run_dir:
-        history, front, conv, _, _, picks, _, paper, comparison, _, _, _ = decided
         write_table(run_dir / HISTORY, history)
         write_table(run_dir / PARETO, front)
         write_table(run_dir / CONVERGENCE, conv)
         write_table(run_dir / DECISIONS, picks)
+        if len(verified):
+            write_table(run_dir / VERIFIED, verified)
         if paper is not None:
             write_table(run_dir / PAPER_POINTS, paper)
         drag_table = picked_drag(space, picks, ("fid4", "fid7") if search.compare_paper_table3 else ())
@@ -487,19 +491,6 @@ def _write(out: Path, prep: Prepared, state, decided: Decided, started: float, p
             write_table(run_dir / PROPULSION_FILES["propeller"], comparison["propeller"])
         if comparison["sensitivity"] is not None:
             write_table(run_dir / PROPULSION_FILES["astern_sensitivity"], comparison["sensitivity"])
-        summary = _summary(prep, state, decided, session_start)  # the figures read it; completed below
-        summary["wall_time_s"] = time.perf_counter() - started
-        write_json(run_dir / RUN_JSON, dict(meta, summary=summary))
-        with stage("plots", enabled=progress):
-            plots.plot_search(run_dir, name=out.name)
-
-        decided = verify_picks(prep, decided, progress)
-        verified, knee, knee_ver = decided.verified, decided.knee, decided.knee_verified
-        if len(verified):
-            write_table(run_dir / VERIFIED, verified)
-        summary = _summary(prep, state, decided, session_start)
-        from ..physics.metrics import METRIC_NAMES
-
         knee_metrics = {m: float(knee[m]) for m in METRIC_NAMES} if knee is not None else {}
         knee_ref = {r["metric"]: r["reference"] for _, r in knee_ver.iterrows()}
         summary["wall_time_s"] = time.perf_counter() - started
@@ -507,11 +498,13 @@ def _write(out: Path, prep: Prepared, state, decided: Decided, started: float, p
         write_json(run_dir / SEARCH_FILES["metrics"], {"metrics": knee_metrics, "reference_metrics": knee_ref,
                                               "comparison": knee_comparison, "info": summary, "metadata": meta})
         write_json(run_dir / RUN_JSON, dict(meta, summary=summary))
+        with stage("plots", enabled=progress):
+            plots.plot_search(run_dir, name=out.name)
         with stage("explorer page", enabled=progress):
             write_explorer(run_dir, title=out.name, periods=_explorer_periods(decided))
         summary["wall_time_s"] = time.perf_counter() - started
         write_json(run_dir / RUN_JSON, dict(meta, summary=summary))
-    return decided, summary
+    return summary
 
 
 def format_number(value):
