@@ -30,8 +30,8 @@ from ..physics.gears import crank_kinematics, gear_k, gear_ratio
 from ..physics.motion import relative_momentum, relative_momentum_rate
 from .design import Design
 from .isolated_design import Isolator
-from .reference import Dop853Engine, ReferenceResult
-from .reference import _integrate_run, _Model as _RigidModel, _state_at
+from .reference import Dop853Engine
+from .reference import _integrate_run, _Model as _RigidModel, _result, _state_at
 
 #: metrics of the isolated model beyond ``metrics.METRIC_NAMES`` (steady periodic state)
 ISOLATOR_METRICS = (
@@ -348,17 +348,4 @@ def simulate_isolated_reference(design: Design, isolator: Isolator, progress=Non
         out = {name: math.nan for name in ISOLATED_METRIC_NAMES}
         series = window = steady = empty
     out.update(fixed)
-    info["warnings"] = ""
-    if info["status"] == "ok":
-        d = model.d
-        flags = metrics.warning_flags(out, d["limiting_speed"] * metrics.RPM, d["dynamic_load_rating"],
-                                      metrics.power_scale(d["rotor_mass"], d["radius"], d["speed"]))
-        if flags["degenerate_forcing"]:  # the etas would be ratios of round-off
-            out.update({name: math.nan for name in metrics.ETA_METRICS})
-        info["warnings"] = str(metrics.warning_text(flags)[0])
-    if progress is not None:
-        progress(1.0)
-    info["n_rhs_calls"] = model.nfev
-    info["wall_time_s"] = time.perf_counter() - start
-    return ReferenceResult(metrics={name: float(out[name]) for name in ISOLATED_METRIC_NAMES},
-                           series=series, window=window, steady=steady, info=info)
+    return _result(model, out, info, ISOLATED_METRIC_NAMES, (series, window, steady), start, progress)

@@ -442,6 +442,13 @@ def simulate_reference(design: Design, progress=None, samples_per_period=40, win
         info["status"] = f"failed: {exc}"
         out = {name: math.nan for name in metrics.METRIC_NAMES}
         series = window = steady = empty
+    return _result(model, out, info, metrics.METRIC_NAMES, (series, window, steady), start, progress)
+
+
+def _result(model, out, info, names, tables, start, progress=None):
+    """The ``ReferenceResult`` of a finished run: the warnings (the etas NaN under degenerate
+    forcing), the calls and the wall time since ``start``."""
+    d = model.d
     info["warnings"] = ""
     if info["status"] == "ok":
         flags = metrics.warning_flags(out, d["limiting_speed"] * metrics.RPM, d["dynamic_load_rating"],
@@ -453,5 +460,6 @@ def simulate_reference(design: Design, progress=None, samples_per_period=40, win
         progress(1.0)
     info["n_rhs_calls"] = model.nfev
     info["wall_time_s"] = time.perf_counter() - start
-    return ReferenceResult(metrics={name: float(out[name]) for name in metrics.METRIC_NAMES},
+    series, window, steady = tables
+    return ReferenceResult(metrics={name: float(out[name]) for name in names},
                            series=series, window=window, steady=steady, info=info)
