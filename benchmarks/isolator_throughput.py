@@ -1,10 +1,12 @@
 """Throughput of the isolated fast path against the rigid one, measured side by side.
 
     python benchmarks/isolator_throughput.py [--sizes 80 4096] [--repeat 2] [--profile]
+                                             [--mount K C M_D]
 
 The designs of configs/designs-10k.csv on the paper's fid4-mA7000 base (as
 benchmarks/throughput.py: the 40 s profile), the first N of them, on random isolators over
-``isolated_design.BOUNDS`` (``isolator_accuracy.random_isolators``, seed 13). For each block
+``isolated_design.BOUNDS`` (``isolator_accuracy.random_isolators``, seed 13), or all on one
+``--mount`` (k [N/m], c [N s/m], m_D [kg]). For each block
 size N, steady-only and with the run: the CPU time per design of one block in process, the
 rigid path's ``steady._evaluate_chunk`` and ``isolated.evaluate`` (which runs in process,
 one block a node count), measured alternately (rigid, isolated, rigid, ...) so that both see
@@ -28,6 +30,7 @@ from isolator_accuracy import random_isolators  # noqa: E402
 
 from vibroopt.config import load_config  # noqa: E402
 from vibroopt.simulate import isolated, steady  # noqa: E402
+from vibroopt.simulate.isolated_design import Isolator  # noqa: E402
 from vibroopt.workflows.evaluate import designs_from_table, read_designs  # noqa: E402
 
 BASE = ROOT / "configs/paper/fid4-mA7000.yaml"
@@ -45,10 +48,11 @@ def main(argv=None):
     ap.add_argument("--sizes", type=int, nargs="+", default=[80, 4096])
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--profile", action="store_true")
+    ap.add_argument("--mount", type=float, nargs=3, default=None, help="one mount for all: k c m_D")
     args = ap.parse_args(argv)
 
     design = designs_from_table(load_config(BASE), read_designs(DESIGNS))
-    mounts = random_isolators(design.n, 13)
+    mounts = random_isolators(design.n, 13) if args.mount is None else Isolator(*args.mount).broadcast(design.n)
     small = slice(0, 16)
     for transient in (False, True):  # load the kernels
         steady._evaluate_chunk(design.take(small), transient)
