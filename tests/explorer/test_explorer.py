@@ -281,3 +281,36 @@ def test_explorer_in_a_browser(run_dir, tmp_path):
             assert errors == [] and requests == []
         finally:
             ctx.close()
+
+
+def test_periods_in_blocks_are_the_periods_of_the_whole_front(run_dir):
+    """A workflow computes the front's periods in a block per worker: each design's period
+    does not depend on the others in its block (bit for bit)."""
+    from vibroopt.explorer.build import _space, join_periods, period_jobs
+
+    front = results.read_table(run_dir / FILES["pareto"])
+    space = _space(results.read_json(run_dir / FILES["run"])["config"])
+    design, _ = space.decode(front[space.x_columns()].to_numpy(dtype=float))
+    guess = front["steady_speed_mean_m_s"].to_numpy()
+    whole = steady_period(design, guess, samples=90)
+    jobs = period_jobs(design, guess, samples=90, parts=3)
+    assert len(jobs) == min(3, design.n)
+    blocks = join_periods([fn(*args) for fn, args in jobs])
+    for key, value in whole.items():
+        np.testing.assert_array_equal(blocks[key], value, err_msg=key)
+
+
+def test_precomputed_periods_are_the_page_periods(run_dir):
+    """explorer_data with the periods a workflow computed equals the one computing them."""
+    from vibroopt.explorer.build import _space
+
+    front = results.read_table(run_dir / FILES["pareto"])
+    space = _space(results.read_json(run_dir / FILES["run"])["config"])
+    design, _ = space.decode(front[space.x_columns()].to_numpy(dtype=float))
+    fast = steady_period(design, front["steady_speed_mean_m_s"].to_numpy())
+    fast_180 = steady_period(design, front["steady_speed_mean_m_s"].to_numpy(), samples=180)
+    own = explorer_data(run_dir, reference=False)["period"]
+    given = explorer_data(run_dir, reference=False, periods={"fast": fast_180})["period"]
+    assert given == own
+    # periods of another sampling are not taken for the page's
+    assert explorer_data(run_dir, reference=False, periods={"fast": fast})["period"] == own

@@ -112,3 +112,19 @@ def test_results_come_back_in_the_order_of_the_designs(monkeypatch):
         out = vf.run_reference([0, 1, 2], ex)
     assert [r["design"] for r in out] == [0, 1, 2]
     assert vf.run_reference([], ex) == []
+
+
+def test_one_local_worker_runs_the_jobs_here_in_order():
+    """LocalPool(1) (``--workers 1``, or inside a worker) runs each job in this process when its
+    result is asked for; ``collect`` returns them in the order submitted."""
+    calls = []
+
+    def job(i):
+        calls.append(i)
+        return i * i
+
+    pool = vf.LocalPool(1)
+    futures = [pool.submit(job, i) for i in range(3)]
+    assert calls == [] and all(f.done() for f in futures)
+    assert vf.collect(futures) == [0, 1, 4] and calls == [0, 1, 2]
+    assert futures[0].result() == 0 and calls == [0, 1, 2]  # run once

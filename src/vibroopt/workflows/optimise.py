@@ -117,13 +117,12 @@ def paper_designs() -> list:
     return [cfg.to_design() for cfg in case_configs()]
 
 
-def paper_points(problem, evaluated: list | None = None) -> pd.DataFrame:
+def paper_points(problem) -> pd.DataFrame:
     """The paper's Table 3 designs: published values beside this model's fast figures.
 
     Also, per case, whether the design meets the search's constraints and how close its
     backward branch comes to the search's physical cap (max over the table of
-    |F(v)| / cap(v), v < 0; > 1 is a stern beyond the cap). ``evaluated``: the fast
-    simulator's table (one row) of each case, already computed (default: computed here).
+    |F(v)| / cap(v), v < 0; > 1 is a stern beyond the cap).
     """
     from ..search.variables import bluff_body_cap
     from ..simulate.steady import evaluate
@@ -131,8 +130,7 @@ def paper_points(problem, evaluated: list | None = None) -> pd.DataFrame:
 
     table = paper_table3()
     designs = paper_designs()
-    if evaluated is None:
-        evaluated = [evaluate(design, transient=True) for design in designs]
+    evaluated = [evaluate(design, transient=True) for design in designs]
     rows = []
     cap_cfg = problem.search.backward_config.cap
     for (_, case), design, metrics_table in zip(table.iterrows(), designs, evaluated):
@@ -262,7 +260,7 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
 
     algo = cfg.algorithm
     jobs = executor if executor is not None else LocalPool()
-    ahead = _start_ahead(prep, jobs, warm=executor is None)  # on the pool while the search runs
+    _start_ahead(prep, jobs, warm=executor is None)  # on the pool while the search runs
     bar, on_generation = _progress(f"optimise {Path(config_path).name}", algo.max_generations, progress,
                                    ckpt if progress else None)  # batch notes what it keeps itself
     with bar:
@@ -271,7 +269,7 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
     if not state.finished:
         return None
 
-    decided = decide(prep, state, jobs, progress, ahead)
+    decided = decide(prep, state, jobs, progress)
     summary = _write(out, prep, state, decided, started, progress, on_generation.session["elapsed_at_start"])
     ckpt.unlink(missing_ok=True)
     result = OptimiseResult(out, decided.front, decided.picks, decided.verified, decided.convergence, summary,
@@ -280,18 +278,17 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
     return result
 
 
-def _start_ahead(prep: Prepared, jobs, warm: bool) -> dict:
-    """What does not need the search, submitted before it: (``warm``, this process's pool)
-    the reference kernels loaded in every worker, for the picks' reference runs. (The
-    paper's Table 3 designs run here after the search: a worker would first have to load
-    the fast simulator, which costs it more than the 14 designs.)"""
-    ahead = {}
-    if warm and getattr(jobs, "n_workers", 1) > 1 and prep.config.search.decision.verify:
-        from ..search.batch import submit
-        from ..simulate.compiled import warm_up
+def _start_ahead(prep: Prepared, jobs, warm: bool) -> list:
+    """What does not need the search, submitted before it (futures): (``warm``, this
+    process's pool) the reference kernels loaded in every worker, for the picks' reference
+    runs. (The paper's Table 3 designs run here after the search: a worker would first
+    have to load the fast simulator, which costs it more than the 14 designs.)"""
+    if not (warm and getattr(jobs, "n_workers", 1) > 1 and prep.config.search.decision.verify):
+        return []
+    from ..search.batch import submit
+    from ..simulate.compiled import warm_up
 
-        ahead["warm"] = [submit(jobs, warm_up) for _ in range(jobs.n_workers)]
-    return ahead
+    return [submit(jobs, warm_up) for _ in range(jobs.n_workers)]
 
 
 class Decided(NamedTuple):
@@ -311,7 +308,7 @@ class Decided(NamedTuple):
     pending: dict                  # futures still running: "verify" (the picks), "periods" (explorer)
 
 
-def decide(prep: Prepared, state, executor=None, progress: bool = True, ahead: dict | None = None) -> Decided:
+def decide(prep: Prepared, state, executor=None, progress: bool = True) -> Decided:
     """The front of a finished search and its picks; their reference re-simulations and the
     front's periods (for the explorer) submitted to ``executor``; meanwhile the paper's
     Table 3 designs and the propeller beside the picks; then the picks verified (the
@@ -324,7 +321,6 @@ def decide(prep: Prepared, state, executor=None, progress: bool = True, ahead: d
 
     cfg, space, problem = prep.config, prep.space, prep.problem
     jobs = executor if executor is not None else LocalPool()
-    ahead = ahead or {}
     objectives = problem.objectives
     history = state.history_table()
     front = fr.pareto_front(history, objectives, space.x_columns())
