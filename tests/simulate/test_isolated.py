@@ -323,3 +323,18 @@ def test_fast_path_never_says_ok_to_a_run_it_cannot_follow():
         if st == "ok":
             assert not flagged[i] and isolated.RINGING not in warn and isolated.FAST_PASSAGE not in warn
     assert set(r["status"]) == {isolated.RINGING, isolated.FAST_PASSAGE, "ok"}
+
+
+def test_eta_input_counts_the_mount_losses():
+    # towing power over the exact input power: eta_E P_mav / P_in, and P_in = P_mav + c<x'^2>;
+    # on a stiff mount (no dissipation) it is eta_E
+    r = isolated.evaluate(design(eccentricity=np.full(2, 0.3)), Isolator(np.array([2e8, 1e12]), 2e4, 500.0),
+                          transient=False)
+    assert (r["status"] == "ok").all()
+    expected = r["steady_eta_effective"] * r["steady_power_mean_kW"] / r["steady_power_input_mean_kW"]
+    assert np.allclose(r["steady_eta_input"], expected, rtol=1e-12)
+    # the energy balance: P_in = P_mav (1 + share); this mount near resonance loses 92x P_mav
+    share = r["mount_dissipation_share"]
+    assert np.allclose(r["steady_eta_input"], r["steady_eta_effective"] / (1 + share), rtol=1e-3)
+    assert share[0] > 10
+    assert r["steady_eta_input"][1] == pytest.approx(r["steady_eta_effective"][1], rel=1e-3)

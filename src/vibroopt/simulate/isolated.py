@@ -44,7 +44,7 @@ from . import _quadrature as quad
 from . import steady
 from .design import Design
 from .isolated_design import Isolator
-from .isolated_reference import ISOLATED_METRIC_NAMES
+from .isolated_reference import ETA_INPUT, ISOLATED_METRIC_NAMES
 
 #: time-uniform nodes per turn by gear eccentricity (the gears' harmonics fall like e^n):
 #: (largest e, nodes); measured to keep the steady metrics within ~1e-4 of 1024 nodes
@@ -139,7 +139,7 @@ def _warnings(values, design, status, transient):
     place, the eta metrics NaN under degenerate forcing."""
     flags = metrics.warning_flags(values, design.limiting_speed * metrics.RPM, design.dynamic_load_rating,
                                   metrics.power_scale(design.rotor_mass, design.radius, design.speed))
-    for k in metrics.ETA_METRICS:  # ratios of round-off, not efficiencies
+    for k in metrics.ETA_METRICS + (ETA_INPUT,):  # ratios of round-off, not efficiencies
         values[k] = np.where(flags["degenerate_forcing"], np.nan, values[k])
     kept = (status == STATUS_OK) | (status == RINGING) | (status == FAST_PASSAGE)  # metrics kept
     flags = {k: f & kept for k, f in flags.items()}
@@ -484,6 +484,8 @@ def _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator):
         "stroke_amplitude_m": 0.5 * (quad.periodic_peak(mo["x"]) + quad.periodic_peak(-mo["x"])),
         "mount_dissipation_kW": dissipation / 1e3,
         "mount_dissipation_share": dissipation / (out[metrics.STEADY + "power_mean_kW"] * 1e3),
+        ETA_INPUT: metrics.eta_effective(curve(orbit.speed), orbit.speed,
+                                         out[metrics.STEADY + "power_input_mean_kW"] * 1e3),
         "mount_natural_frequency_Hz": wn / (2.0 * np.pi),
         "mount_frequency_ratio": iso.frequency_ratio(design.speed, wn),
         "mount_damping_ratio": iso.damping_ratio(isolator.stiffness, isolator.damping,

@@ -42,7 +42,11 @@ ISOLATOR_METRICS = (
     "mount_natural_frequency_Hz",
     "mount_frequency_ratio",
     "mount_damping_ratio",
+    "steady_eta_input",
 )
+#: towing power at the mean speed over the exact input power (mount losses included): eta_E
+#: with P_in for P_mav; in the rigid model the two are equal over a period
+ETA_INPUT = "steady_eta_input"
 ISOLATED_METRIC_NAMES = metrics.METRIC_NAMES + ISOLATOR_METRICS
 
 _N_STATES = 4       # u_D, u_H, xi, y_H
@@ -341,6 +345,9 @@ def simulate_isolated_reference(design: Design, isolator: Isolator, progress=Non
         out.update(_load_metrics(model, sol_s))
         out["mount_dissipation_kW"] = w_diss / model.period / 1e3
         out["mount_dissipation_share"] = out["mount_dissipation_kW"] / out["steady_power_mean_kW"]
+        speed = out["steady_speed_mean_m_s"]
+        out[ETA_INPUT] = metrics.eta_effective(float(model.curve(np.atleast_1d(speed))[0]), speed,
+                                               out["steady_power_input_mean_kW"] * 1e3)
         ts = np.linspace(0.0, model.period, window_samples_per_period + 1)
         steady = model.frame(ts, sol_s(ts), steady=True, full=True)
     except (FloatingPointError, ValueError, RuntimeError, np.linalg.LinAlgError) as exc:
@@ -348,4 +355,5 @@ def simulate_isolated_reference(design: Design, isolator: Isolator, progress=Non
         out = {name: math.nan for name in ISOLATED_METRIC_NAMES}
         series = window = steady = empty
     out.update(fixed)
-    return _result(model, out, info, ISOLATED_METRIC_NAMES, (series, window, steady), start, progress)
+    return _result(model, out, info, ISOLATED_METRIC_NAMES, (series, window, steady), start, progress,
+                   etas=metrics.ETA_METRICS + (ETA_INPUT,))

@@ -445,16 +445,16 @@ def simulate_reference(design: Design, progress=None, samples_per_period=40, win
     return _result(model, out, info, metrics.METRIC_NAMES, (series, window, steady), start, progress)
 
 
-def _result(model, out, info, names, tables, start, progress=None):
-    """The ``ReferenceResult`` of a finished run: the warnings (the etas NaN under degenerate
-    forcing), the calls and the wall time since ``start``."""
+def _result(model, out, info, names, tables, start, progress=None, etas=metrics.ETA_METRICS):
+    """The ``ReferenceResult`` of a finished run: the warnings (the ``etas`` NaN under
+    degenerate forcing), the calls and the wall time since ``start``."""
     d = model.d
     info["warnings"] = ""
     if info["status"] == "ok":
         flags = metrics.warning_flags(out, d["limiting_speed"] * metrics.RPM, d["dynamic_load_rating"],
                                       metrics.power_scale(d["rotor_mass"], d["radius"], d["speed"]))
         if flags["degenerate_forcing"]:  # the etas would be ratios of round-off
-            out.update({name: math.nan for name in metrics.ETA_METRICS})
+            out.update({name: math.nan for name in etas})
         info["warnings"] = str(metrics.warning_text(flags)[0])
     if progress is not None:
         progress(1.0)
