@@ -42,7 +42,8 @@ def test_evaluate_writes_the_mount_columns(write_config, config_dict, tmp_path):
     designs = tmp_path / "d.csv"
     designs.write_text("isolator.stiffness_N_m,isolator.device_mass_kg\n1e8,500\n4e8,500\n")
     rigid = tmp_path / "rigid.csv"
-    assert main(["evaluate", str(_rigid_designs(tmp_path)), "--config", str(write_config(config_dict)), "--out", str(rigid), "--steady-only"]) == 0
+    assert main(["evaluate", str(_rigid_designs(tmp_path)), "--config", str(write_config(config_dict)),
+                 "--out", str(rigid), "--steady-only"]) == 0
     assert not set(ISOLATOR_METRICS) & set(pd.read_csv(rigid).columns)
     config_dict["isolator"] = MOUNT
     out = tmp_path / "m.csv"
