@@ -1,10 +1,15 @@
 # NSGA-II design search on the paper's 13 m boat with its drive on vibration isolators
 # (docs/isolator.md): configs/nsga2-13m-engineering.yaml (the same boat, profile, drag
-# assumptions, objectives and machine limits) with the mount's stiffness and damping free
-# (log-scaled) and two limits of the mount:
+# assumptions, with Holtrop's forward branch on the same grid, distance and machine limits)
+# with the mount's stiffness and damping free (log-scaled) and two limits of the mount:
 #   peak transmitted force <= 500 kN   what the hull's mount seats carry (the rigid drive's
 #                                      inertial force m r omega^2 is ~5 MN at 3000 rpm, 0.1 m)
 #   stroke amplitude <= 20 mm          a rubber/spring mount's travel
+# The efficiency maximised is steady_eta_input = F_id(V) V / <P_in>, the towing power over the
+# exact input power (the mount's losses included), and the engine's 400 kW limits <P_in>:
+# eta_E = F_id(V) V / P_mav leaves the mount's dissipation out (P_mav is the two bodies'
+# Eq. 3) and rewards a mount that burns the input power near a resonance. In the rigid model
+# <P_in> = P_mav over a period, so this is the rigid front's steady_eta_effective.
 # A design whose mount still rings at the window after passing a resonance on the start-up
 # ramp (status mount_ringing: its window and distance are not the run's) counts as failed.
 # Smaller population and fewer generations than the rigid search (the isolated transient is
@@ -29,7 +34,10 @@ drive:
   ramp_shape: linear
 # no window: section: each design's window is five of its own periods from mid-hold
 drag:
-  table: fid4.csv         # forward branch: semi-empirical (its backward branch is replaced)
+  table: fid4.csv         # the backward range and a valid curve only: both branches are replaced
+  forward:                # v > 0: Holtrop (1984) on hull-13m, as configs/nsga2-13m-engineering.yaml
+    method: holtrop_1984
+    velocity_m_s: [0.02, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1, 1.25, 1.5, 2, 2.5, 3, 3.5, 4, 4.5, 5, 5.5, 6, 7, 8]
 hull: hull-13m.yaml       # the conventional side (vibroopt resistance / propeller): beside this config, else shipped
 bearing:                  # SKF C 2137 CARB toroidal roller bearing (paper Fig. 19)
   dynamic_load_rating_N: 540000
@@ -60,14 +68,14 @@ search:
     grid_step_m_s: 0.25
     cap: {drag_coefficient: 1.42, area_m2: 1.364, density_kg_m3: 1025.9, add_forward_resistance: true}
   objectives:
-    - {metric: steady_eta_effective, sense: max}
+    - {metric: steady_eta_input, sense: max}    # towing power / exact input power (mount losses in)
     - {metric: distance_m, sense: max}
   constraints:
     bearing_static_safety_min: 1.0
     bearing_life_min_h: 5000
     crank_speed_within_bearing_limit: true
     motor_torque_peak_max_Nm: 5000
-    engine_power_max_kW: 400
+    engine_power_max_kW: 400        # on the exact input power <P_in> (P_mav + the mount's losses)
     time_outside_data_frac_max: 0.0
     # and none of the warnings that mean the machine breaks (docs/model.md, warnings)
     forbid_warnings: [static_overload, dynamic_overload, crank_over_limiting_speed]

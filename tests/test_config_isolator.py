@@ -82,3 +82,14 @@ def test_design_replace_and_selection_slice_the_isolator(write_config, config_di
         concat_designs([many.row(0), many.row(0).replace(isolator=None)])
     with pytest.raises(ValueError, match="no isolator"):
         d.replace(isolator=None).replace(**{"isolator.stiffness": 1e6})
+
+
+def test_isolator_metric_as_objective_needs_the_section(write_config, config_dict):
+    config_dict["search"] = {"variables": {"gear.eccentricity": {"low": 0.0, "high": 0.4}},
+                             "objectives": [{"metric": "steady_eta_input", "sense": "max"},
+                                            {"metric": "steady_speed_mean_m_s", "sense": "max"}]}
+    config_dict["algorithm"] = {"population": 8, "generations": 2, "seed": 1}
+    message = error_of(write_config, config_dict)
+    assert "objectives.0.metric: steady_eta_input" in message and "needs an isolator: section" in message, message
+    config_dict["isolator"] = MOUNT
+    assert load_config(write_config(config_dict)).search.objectives[0].metric == "steady_eta_input"

@@ -73,3 +73,26 @@ def test_isolated_search_end_to_end(write_config, config_dict, tmp_path):
     assert np.all((k >= 1e6) & (k <= 1e10))
     # the front's mounts respect the mount's limits
     assert np.all(front["mount_force_peak_N"] <= 5e7) and np.all(front["stroke_amplitude_m"] <= 0.3)
+
+
+def test_engine_power_limit_is_on_the_input_power_of_a_dissipating_mount(write_config, config_dict):
+    """A mount near resonance (k 2e8 N/m, c 2e4 N s/m, e = 0.3, 3000 rpm: r ~ 0.8) burns most
+    of the input power; P_mav (the bodies' Eq. 3) leaves that out, the engine supplies it."""
+    from vibroopt.search.problem import DesignProblem
+
+    search = copy.deepcopy(SEARCH)
+    search["objectives"][0]["metric"] = "steady_eta_input"
+    search["constraints"] = {"engine_power_max_kW": 1e9}
+    X = np.array([[0.3, np.log10(2.0e8), np.log10(2.0e4)]])  # e, log10 k, log10 c
+    cfg = load_config(write_config(tiny(config_dict, search)))
+    t = DesignProblem(design_space(cfg), cfg.search).evaluate_table(X).table
+    p_mav, p_in, lost = (float(t[c].iloc[0]) for c in
+                         ("steady_power_mean_kW", "steady_power_input_mean_kW", "mount_dissipation_kW"))
+    assert p_in > 10 * p_mav  # the premise: the mount dissipates much
+    # energy balance over the period: <P_in> = <F y_H'> + <c x'^2>
+    assert abs(p_in - (p_mav + lost)) < 1e-5 * p_in
+    # a 400 kW-like limit between the two: met by P_mav, violated by the input power
+    search["constraints"] = {"engine_power_max_kW": float(np.sqrt(p_mav * p_in))}
+    cfg = load_config(write_config(tiny(config_dict, search)))
+    t = DesignProblem(design_space(cfg), cfg.search).evaluate_table(X).table
+    assert t["g:engine_power_max_kW"].iloc[0] > 0 and not t["feasible"].iloc[0]

@@ -10,6 +10,7 @@ from typing import Annotated, Literal, Optional
 from pydantic import Field, StrictBool, model_validator
 
 from ..physics.metrics import METRIC_NAMES, STATE_METRICS, WARNINGS
+from ..simulate.isolated_reference import ISOLATOR_METRICS
 from .base import Fraction, NonNegative, Number, Positive, PositiveInt, Section
 from .base import fail as _base_fail
 from .parameters import FREEABLE
@@ -184,14 +185,15 @@ class BackwardDragConfig(Section):
 
 
 class Objective(Section):
-    """A metric of docs/model.md (window or ``steady_``) and whether to maximise it."""
+    """A metric of docs/model.md (window or ``steady_``), or of docs/isolator.md with an
+    ``isolator:`` section (e.g. ``steady_eta_input``), and whether to maximise it."""
 
     metric: str
     sense: Literal["max", "min"]
 
     @model_validator(mode="after")
     def _known(self):
-        if self.metric not in METRIC_NAMES:
+        if self.metric not in METRIC_NAMES and self.metric not in ISOLATOR_METRICS:
             raise _fail("metric", f"unknown metric {self.metric!r} (e.g. eta_paper, "
                                   f"steady_eta_effective, distance_m, power_mean_kW)")
         return self
@@ -199,6 +201,10 @@ class Objective(Section):
     @property
     def needs_transient(self) -> bool:
         return self.metric in TRANSIENT_METRICS
+
+    @property
+    def needs_isolator(self) -> bool:
+        return self.metric in ISOLATOR_METRICS
 
 
 class Constraints(Section):
@@ -208,7 +214,9 @@ class Constraints(Section):
     - ``bearing_life_min_h``: L10h >= this many hours
     - ``crank_speed_within_bearing_limit``: peak crank speed <= bearing.limiting_speed_rpm
     - ``hull_accel_peak_max_g``: peak |y''| in the steady state <= this many g
-    - ``engine_power_max_kW``: P_mav of the converged state (steady_power_mean_kW) <= this
+    - ``engine_power_max_kW``: the exact input power of the converged state, the mean of
+      M_v theta' (steady_power_input_mean_kW) <= this; on isolators it carries the mount's
+      losses, which P_mav leaves out; in the rigid model it is P_mav (equal over a period)
     - ``motor_torque_peak_max_Nm``: peak |M_m| on the driving gear <= this
     - ``time_outside_data_frac_max``: share of a steady period outside the drag table <= this
     - ``mount_force_peak_max_N``, ``stroke_amplitude_max_m``: the isolator's transmitted force
@@ -393,6 +401,9 @@ def check_against_design(search: SearchConfig | None, algorithm: AlgorithmConfig
                               "so that each design's window is five of its own periods from mid-hold")
     mount = [var.key(n) for n in var.free() if var.key(n).startswith("isolator.")]
     mount += [f"constraints.{n}" for n in search.constraints.active() if n.startswith(("mount_", "stroke_"))]
+    for i, o in enumerate(search.objectives):
+        if o.needs_isolator and design_cfg.isolator is None:
+            raise _fail(f"objectives.{i}.metric", f"{o.metric} is a metric of the isolated model: needs an isolator: section")
     if mount and design_cfg.isolator is None:
         raise _fail(mount[0], "needs an isolator: section (the mount's other values)")
     if algorithm.name in ("nsga3", "unsga3") and len(search.objectives) > 6:

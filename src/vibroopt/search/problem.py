@@ -9,7 +9,7 @@ g <= 0 form, each normalised by its limit so that violations are comparable:
     bearing_life_min_h             g = log10(limit / L10h)
     crank_speed_within_bearing_limit  g = peak crank speed / bearing limiting speed - 1
     hull_accel_peak_max_g          g = peak |y''| / (limit g0) - 1
-    engine_power_max_kW            g = steady_power_mean_kW / limit - 1
+    engine_power_max_kW            g = steady_power_input_mean_kW / limit - 1
     motor_torque_peak_max_Nm       g = motor_torque_peak_Nm / limit - 1
     time_outside_data_frac_max     g = time_outside_data_frac - limit
     mount_force_peak_max_N         g = mount_force_peak_N / limit - 1    (isolator)
@@ -50,7 +50,8 @@ CONSTRAINTS: dict[str, tuple[tuple[str, ...], Callable]] = {
     "hull_accel_peak_max_g": (
         ("hull_accel_peak_m_s2",), lambda t, lim, d: t["hull_accel_peak_m_s2"] / (lim * G0) - 1.0),
     "engine_power_max_kW": (
-        ("steady_power_mean_kW",), lambda t, lim, d: t["steady_power_mean_kW"] / lim - 1.0),
+        # the exact input power: on isolators P_mav leaves out the mount's losses; rigid, the two are equal
+        ("steady_power_input_mean_kW",), lambda t, lim, d: t["steady_power_input_mean_kW"] / lim - 1.0),
     "motor_torque_peak_max_Nm": (
         ("motor_torque_peak_Nm",), lambda t, lim, d: t["motor_torque_peak_Nm"] / lim - 1.0),
     "time_outside_data_frac_max": (
