@@ -12,9 +12,9 @@
 # <P_in> = P_mav over a period, so this is the rigid front's steady_eta_effective.
 # A design whose mount still rings at the window after passing a resonance on the start-up
 # ramp (status mount_ringing: its window and distance are not the run's) counts as failed.
-# Smaller population and fewer generations than the rigid search (the isolated transient is
-# ~5-10x slower); the picks are not re-simulated (verify: false: the isolated reference takes
-# minutes a design on the 40 s profile).
+# The rigid search's population and generations, so that the two fronts compare (~35 s on 2
+# cores); the picks are not re-simulated (verify: false: the isolated reference takes minutes
+# a design on the 40 s profile).
 vessel:
   mass: 7000              # kg, m_A (free: mass_ratio)
   added_mass_coeff: 0.0
@@ -89,6 +89,6 @@ search:
 
 algorithm:
   name: nsga2
-  population: 40
-  generations: 30
+  population: 80
+  generations: 60
   seed: 1
