@@ -403,7 +403,8 @@ def check_against_design(search: SearchConfig | None, algorithm: AlgorithmConfig
     mount += [f"constraints.{n}" for n in search.constraints.active() if n.startswith(("mount_", "stroke_"))]
     for i, o in enumerate(search.objectives):
         if o.needs_isolator and design_cfg.isolator is None:
-            raise _fail(f"objectives.{i}.metric", f"{o.metric} is a metric of the isolated model: needs an isolator: section")
+            raise _fail(f"objectives.{i}.metric",
+                        f"{o.metric} is a metric of the isolated model: needs an isolator: section")
     if mount and design_cfg.isolator is None:
         raise _fail(mount[0], "needs an isolator: section (the mount's other values)")
     if algorithm.name in ("nsga3", "unsga3") and len(search.objectives) > 6:
