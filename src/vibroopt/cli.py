@@ -88,7 +88,9 @@ def _out_option(default: str = "results/<config stem>/", what: str = "Run folder
 
 def _run_folder(out, config: Path, *, suffix: str = "", force: bool = False) -> Path:
     """A command's run folder, results/<config stem><suffix>/ by default, checked before computing."""
-    return _outputs(Path("results") / f"{config.stem}{suffix}" if out is None else out, force=force, inputs=[config])
+    from .results import default_run_folder
+
+    return _outputs(default_run_folder(config, suffix) if out is None else out, force=force, inputs=[config])
 
 
 def _outputs(out, *, kind: str = "folder", force: bool = False, inputs=()) -> Path:
@@ -272,10 +274,9 @@ def optimise(
 ):
     """Search designs (NSGA-II by default); write the front, plots and verified picks."""
     _use_workers(workers)
-    from .workflows.optimise import default_out
     from .workflows.optimise import optimise as run_optimise
 
-    out = _outputs(default_out(config) if out is None else out, force=force, inputs=[config])
+    out = _run_folder(out, config, force=force)
     result = run_optimise(config, out, resume=resume)
     typer.echo(result.text)
 

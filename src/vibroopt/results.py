@@ -290,6 +290,11 @@ def _write_run_json(run_dir: Path, meta: dict, summary: dict, started: float) ->
     write_json(run_dir / RUN_FILE, dict(meta, summary=summary))
 
 
+def default_run_folder(config_path, suffix: str = "") -> Path:
+    """``results/<config stem><suffix>/``: a command's run folder when no ``--out`` is given."""
+    return Path("results") / f"{Path(config_path).stem}{suffix}"
+
+
 def finish_run(run_dir: Path | str, meta: dict, summary: dict, started: float, figures) -> None:
     """The last steps of a run folder: run.json (the figures read it), ``figures()``, and
     run.json again so that its ``wall_time_s`` (from ``started``, ``time.perf_counter``)
@@ -313,12 +318,18 @@ def warning_counts_of(**tables: pd.DataFrame) -> dict:
             for label, t in tables.items()}
 
 
-def warnings_line(counts: dict) -> str:
+def warnings_text(counts: dict | None) -> str:
+    """``code: n / m; ...``: the designs of each group of ``warning_counts_of`` that carry each
+    code, or ``none``."""
+    groups = list((counts or {}).values())
+    codes = dict.fromkeys(c for group in groups for c in group)
+    return "; ".join(f"{c}: " + " / ".join(str(g.get(c, 0)) for g in groups) for c in codes) or "none"
+
+
+def warnings_line(counts: dict, labels=None) -> str:
     """A summary's warnings line from ``warning_counts_of``: ``warnings (a / b): code: n / m;
-    ...`` (designs of each table with the code), or ``none``."""
-    codes = dict.fromkeys(c for group in counts.values() for c in group)
-    return f"warnings ({' / '.join(counts)}): " + ("; ".join(
-        f"{c}: " + " / ".join(str(group.get(c, 0)) for group in counts.values()) for c in codes) or "none")
+    ...``; ``labels`` name the groups (default: their keys)."""
+    return f"warnings ({' / '.join(labels or counts)}): {warnings_text(counts)}"
 
 
 # ---------------------------------------------------------------------------------------
@@ -629,7 +640,7 @@ def wait_all(futures, st: Optional[Stage] = None, per_result=None):
     return results
 
 
-__all__ = [
+__all__ = ["default_run_folder", "warnings_text", 
     "METRICS_FILE", "RUN_FILE", "RUN_MARKERS", "SERIES_FILE", "WINDOW_FILE", "STEADY_FILE", "DRAG_FILE", "PLOTS_DIR",
     "FIGURES", "SEARCH_FILES", "SEARCH_FIGURES", "BATCH_SUMMARY", "IDEAL_DRAG_FILES", "IDEAL_DRAG_FIGURES",
     "MATCH_STERN_FILES", "MATCH_STERN_FIGURES", "CALIBRATION_FILES", "TABLE3_FILES",

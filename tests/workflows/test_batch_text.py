@@ -1,7 +1,8 @@
 """The batch summary text: the warnings line per config and the propeller beside the knee."""
 import pandas as pd
 
-from vibroopt.workflows.optimise import batch_text, warnings_text
+from vibroopt.results import warnings_text
+from vibroopt.workflows.optimise import batch_text
 
 
 def _row(name, **extra):

@@ -16,7 +16,7 @@ from ..results import INTERRUPTED, check_interrupted, warning_counts_of, warning
 
 from ..config.parameters import parameter
 from ..explorer import write_explorer
-from ..results import IDEAL_DRAG_FILES
+from ..results import IDEAL_DRAG_FILES, default_run_folder
 from ..design_flow.space import IdealDragProblem, IdealDragSpace
 from .optimise import format_number
 
@@ -385,10 +385,6 @@ class IdealDragResult:
     extra: dict = field(default_factory=dict)
 
 
-def default_out(config_path) -> Path:
-    return Path("results") / Path(config_path).stem
-
-
 class NsgaFront(NamedTuple):
     """NSGA-II over the decision space: its state, every evaluation, the front and its picks."""
 
@@ -412,7 +408,7 @@ def ideal_drag(config_path, out=None, *, progress: bool = True, executor=None) -
     started = time.perf_counter()
     prep = prepare(config_path)
     cfg = prep.config.ideal_drag
-    out = Path(out) if out is not None else default_out(config_path)
+    out = Path(out) if out is not None else default_run_folder(config_path)
     check_replaceable(out)
     nsga = search_front(prep, progress)
     n_jobs = (len(cfg.refine.target_values) if cfg.refine.target_values else cfg.refine.targets) + 1

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from ..config import ConfigError
-from ..results import MATCH_STERN_FILES, warnings_line
+from ..results import MATCH_STERN_FILES, default_run_folder, warnings_line
 
 PERF = ("steady_eta_effective", "steady_speed_mean_m_s", "distance_m", "steady_power_mean_kW")
 
@@ -247,10 +247,6 @@ class MatchSternResult:
     extra: dict = field(default_factory=dict)
 
 
-def default_out(config_path) -> Path:
-    return Path("results") / Path(config_path).stem
-
-
 class Weighting(NamedTuple):
     """Where the target's steady motion dissipates its power, on the comparison grid."""
 
@@ -329,7 +325,7 @@ def _load(path: Path, out):
     cfg = load_config(path)
     if cfg.match_stern is None:
         raise ConfigError(f"{path}: match_stern: missing required key (match-stern needs a match_stern: section)")
-    out = Path(out) if out is not None else default_out(path)
+    out = Path(out) if out is not None else default_run_folder(path)
     check_replaceable(out)
     return cfg, out
 

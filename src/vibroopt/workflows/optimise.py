@@ -14,7 +14,8 @@ import pandas as pd
 
 from ..config.search import constraint_text
 from ..explorer import write_explorer
-from ..results import BATCH_SUMMARY, PROPULSION_FILES, SEARCH_FILES
+from ..results import (BATCH_SUMMARY, PROPULSION_FILES, SEARCH_FILES, default_run_folder, warning_counts_of,
+                       warnings_line, warnings_text)
 
 PARETO = SEARCH_FILES["pareto"]
 HISTORY = SEARCH_FILES["history"]
@@ -54,10 +55,6 @@ def checkpoint_path(out) -> Path:
     """Where the run's checkpoint lives while it runs: beside the run folder."""
     out = Path(out)
     return out.with_name(f"{out.name}.checkpoint.pkl")
-
-
-def default_out(config_path) -> Path:
-    return Path("results") / Path(config_path).stem
 
 
 def prepare(config_path, chunk_size: int = 128) -> Prepared:
@@ -254,7 +251,7 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
     started = time.perf_counter()
     prep = prepared or prepare(config_path)
     cfg, space, problem = prep.config, prep.space, prep.problem
-    out = Path(out) if out is not None else default_out(config_path)
+    out = Path(out) if out is not None else default_run_folder(config_path)
     check_replaceable(out)
     ckpt = _checkpoint(out, resume)
 
@@ -446,10 +443,7 @@ def _summary(prep: Prepared, state, decided: Decided, session_start: float) -> d
         "knee_max_rel_error": float(knee_ver["rel_error"].max()) if len(knee_ver) else None,
     }
     summary["constraint_stats"] = constraint_stats(history, front, problem)
-    from ..physics.metrics import warning_counts
-
-    summary["warning_counts"] = {"history": warning_counts(history["warnings"]) if "warnings" in history else {},
-                                 "front": warning_counts(front["warnings"]) if "warnings" in front else {}}
+    summary["warning_counts"] = warning_counts_of(history=history, front=front)
     summary["propeller"] = ({"installation": comparison["installation"], "picks": comparison["records"]}
                             if comparison["baseline"] is not None else None)
     summary["comparison_lines"] = comparison["lines"]
@@ -465,7 +459,7 @@ def _write(out: Path, prep: Prepared, state, decided: Decided, started: float, p
     periods finish on the workers) and the explorer page. Returns the run's summary."""
     from .. import plots
     from ..physics.metrics import METRIC_NAMES
-    from ..results import run_folder, run_metadata, stage, write_json, write_table
+    from ..results import finish_run, run_folder, run_metadata, stage, write_json, write_table
 
     cfg, space, search = prep.config, prep.space, prep.config.search
     history, front, conv, _, _, picks, verified, paper, comparison, knee, knee_ver, _ = decided
@@ -493,13 +487,14 @@ def _write(out: Path, prep: Prepared, state, decided: Decided, started: float, p
         knee_comparison = comparison["records"].get(knee["role"]) if knee is not None else None
         write_json(run_dir / SEARCH_FILES["metrics"], {"metrics": knee_metrics, "reference_metrics": knee_ref,
                                               "comparison": knee_comparison, "info": summary, "metadata": meta})
-        write_json(run_dir / RUN_JSON, dict(meta, summary=summary))
-        with stage("plots", enabled=progress):
-            plots.plot_search(run_dir, name=out.name)
-        with stage("explorer page", enabled=progress):
-            write_explorer(run_dir, title=out.name, periods=_explorer_periods(decided))
-        summary["wall_time_s"] = time.perf_counter() - started
-        write_json(run_dir / RUN_JSON, dict(meta, summary=summary))
+
+        def figures():
+            with stage("plots", enabled=progress):
+                plots.plot_search(run_dir, name=out.name)
+            with stage("explorer page", enabled=progress):
+                write_explorer(run_dir, title=out.name, periods=_explorer_periods(decided))
+
+        finish_run(run_dir, meta, summary, started, figures)
     return summary
 
 
@@ -509,13 +504,6 @@ def format_number(value):
         return "-"
     a = abs(value)
     return f"{value:.4g}" if (a == 0 or 1e-3 <= a < 1e6) else f"{value:.4e}"
-
-
-def warnings_text(counts: dict | None) -> str:
-    """The summary's warning counts, ``code: evaluated / front; ...`` ("none" without any)."""
-    counts = counts or {}
-    front = counts.get("front", {})
-    return "; ".join(f"{k}: {v} / {front.get(k, 0)}" for k, v in counts.get("history", {}).items()) or "none"
 
 
 def summary_text(result: OptimiseResult, space) -> str:
@@ -535,7 +523,7 @@ def summary_text(result: OptimiseResult, space) -> str:
                  f"({100 * v['violated_share']:.1f} % / {100 * v['active_on_front_share']:.0f} %)"
                  for name, v in stats.items()]
         lines.append("constraints (designs violating / front at the limit): " + "; ".join(parts))
-    lines.append("warnings (evaluated / front): " + warnings_text(s.get("warning_counts")))
+    lines.append(warnings_line(s.get("warning_counts") or {"history": {}, "front": {}}, labels=("evaluated", "front")))
     if result.front.empty:
         lines.append("no feasible design: nothing to pick or verify")
         return "\n".join(lines)
@@ -708,6 +696,6 @@ def batch_text(summary: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["optimise_batch", "BatchResult", "batch_text", "BATCH_SUMMARY", "optimise", "prepare", "paper_points", "checkpoint_path", "default_out", "summary_text",
+__all__ = ["optimise_batch", "BatchResult", "batch_text", "BATCH_SUMMARY", "optimise", "prepare", "paper_points", "checkpoint_path", "summary_text",
            "OptimiseResult", "Prepared", "PARETO", "HISTORY", "CONVERGENCE", "DECISIONS", "VERIFIED",
            "PAPER_POINTS", "RUN_JSON"]
