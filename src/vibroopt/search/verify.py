@@ -10,8 +10,6 @@ parallel on an executor (anything with ``submit(fn, *args)`` returning a future 
 """
 from __future__ import annotations
 
-import atexit
-import multiprocessing.util
 import time
 
 import numpy as np
@@ -66,18 +64,6 @@ class _Deferred:
             fn, args = self._job
             self._value, self._job = fn(*args), None
         return self._value
-
-
-def _stop_local_pool():
-    from ..simulate.steady import _stop_pool
-
-    _stop_pool()
-
-
-# registered after multiprocessing's own exit handler, so run before it: that handler
-# removes the fork server's socket, which stopping the pool afterwards would look for
-multiprocessing.util  # noqa: B018 - imported (above) before the registration
-atexit.register(_stop_local_pool)
 
 
 class LocalPool:

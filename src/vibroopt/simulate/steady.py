@@ -60,6 +60,7 @@ from __future__ import annotations
 
 import atexit
 import multiprocessing as mp
+import multiprocessing.util  # noqa: F401 - its exit handler registered before _stop_pool, so run after it
 import os
 import signal
 from dataclasses import dataclass
@@ -232,7 +233,10 @@ def _stop_pool():
         # counts as this process's children's (getrusage, /usr/bin/time)
         server = getattr(getattr(mp, "forkserver", None), "_forkserver", None)
         if getattr(server, "_forkserver_pid", None) is not None:
-            server._stop()
+            try:
+                server._stop()
+            except OSError:  # its socket's folder already removed at exit
+                pass
 
 
 def _chunk_job(args):
