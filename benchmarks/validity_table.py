@@ -97,8 +97,8 @@ def explains(code, name):
         return True
     if code == "degenerate_forcing":  # the powers are round-off, the etas NaN
         return name in metrics.ETA_METRICS or "power" in name
-    if code == "window_not_steady":  # the window's P_mav is a small difference while the hull accelerates
-        return name in metrics.STATE_METRICS
+    if code == "window_not_steady":  # the run never settles: the window and the distance are the transient's,
+        return name in metrics.STATE_METRICS or name == "distance_m"  # whose bias is set at the steady orbit
     return False
 
 

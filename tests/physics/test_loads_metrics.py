@@ -115,3 +115,16 @@ def test_warning_counts():
     assert metrics.warning_counts(cells) == {"outside_drag_data": 1, "static_overload": 2}
     assert list(metrics.warning_counts(cells)) == ["outside_drag_data", "static_overload"]  # WARNINGS order
     assert metrics.warning_counts(["", ""]) == {}
+
+
+def test_window_not_steady_has_no_speed_floor():
+    # near rest a window at a quarter of the steady speed is unsettled however small the gap
+    # (the window's etas are ratios: off by > 1e-3 at a 0.6 mm/s gap, tests/simulate/test_validity_rules.py);
+    # within WINDOW_STEADY_TOL, or both at rest, it is not
+    steady = np.array([8e-4, 8e-4, 1e-8, 2.0, 0.0])
+    window = np.array([2e-4, 7.8e-4, 1.5e-9, 1.95, 0.0])
+    values = {"time_outside_data_frac": np.zeros(5), "crank_speed_peak_rpm": np.full(5, 3000.0),
+              "bearing_static_safety": np.full(5, 2.0), "bearing_load_equivalent_N": np.full(5, 1e5),
+              "steady_power_mean_kW": np.full(5, 10.0), "steady_speed_mean_m_s": steady, "speed_mean_m_s": window}
+    flags = metrics.warning_flags(values, 3200.0, 5e5)["window_not_steady"]
+    assert flags.tolist() == [True, False, True, False, False]

@@ -104,9 +104,11 @@ WARNINGS = (
     "static_overload",            # s_0 < 1: peak bearing load above C_0; no rating life
     "dynamic_overload",           # equivalent load P >= C; no rating life
     "degenerate_forcing",         # steady input power below DEGENERATE_POWER of the drive's scale: etas NaN
-    "window_not_steady",          # window and steady mean speeds differ by more than WINDOW_STEADY_TOL
+    "window_not_steady",          # window and steady mean speeds differ by more than WINDOW_STEADY_TOL: the
+                                  # window metrics and the distance are those of a run that never settles
     "beyond_validated_range",     # outside the range where the fast path is checked against the reference
-                                  # (e > 0.95: refused; ramps under 10 crank turns; tables finer than 5 mm/s)
+                                  # (e > 0.95: refused; ramps under 10 crank turns; tables finer than 5 mm/s;
+                                  # the hull's rate times the crank period above 0.1)
     "mount_ringing",              # isolator: the mount still rings at the window from a resonance passed on the
                                   # start-up ramp; the fast path's window and distance miss it (status too)
     "mount_fast_passage",         # isolator: the start-up ramp passes a forced resonance faster than the mode
@@ -116,9 +118,10 @@ WARNINGS = (
 #: share of the drive's power scale m r^2 omega_m^3 (1.6e8 W for the paper's drive: 0.16 uW) [-]
 DEGENERATE_POWER = 1e-15
 #: relative gap between the window's and the steady mean speed that flags an unsettled
-#: window [-], and its absolute floor [m/s] (the speeds' accuracy bar)
+#: window [-]. No absolute floor: the window's powers and etas are ratios with no speed
+#: scale, and near rest (drag ~ v^2 gives the hull no damping) they are off by > 1e-3 at
+#: gaps of 6e-4, 4e-8 and 8e-9 m/s (docs/model.md)
 WINDOW_STEADY_TOL = 0.05
-WINDOW_STEADY_FLOOR_M_S = 1e-3
 #: the ratios of the input power: NaN under degenerate forcing
 ETA_METRICS = ("eta_paper", "eta_effective", STEADY + "eta_paper", STEADY + "eta_effective")
 
@@ -149,7 +152,7 @@ def warning_flags(values, limiting_speed_rpm, dynamic_load_rating, power_scale_w
             "dynamic_overload": get("bearing_load_equivalent_N") >= dynamic_load_rating,
             "degenerate_forcing": (get(STEADY + "power_mean_kW") * 1e3 < DEGENERATE_POWER * power_scale_w)
             if power_scale_w is not None else np.zeros(steady_speed.shape, dtype=bool),
-            "window_not_steady": (gap > WINDOW_STEADY_TOL * np.abs(steady_speed)) & (gap > WINDOW_STEADY_FLOOR_M_S),
+            "window_not_steady": gap > WINDOW_STEADY_TOL * np.abs(steady_speed),
             "beyond_validated_range": np.zeros(steady_speed.shape, dtype=bool),
             "mount_ringing": np.zeros(steady_speed.shape, dtype=bool),
             "mount_fast_passage": np.zeros(steady_speed.shape, dtype=bool),
