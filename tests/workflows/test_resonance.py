@@ -1,6 +1,12 @@
 """vibroopt resonance end to end on a tiny config: the table, the figure, the rigid line."""
 from __future__ import annotations
 
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np
 import pandas as pd
 import pytest
@@ -8,8 +14,11 @@ import pytest
 from vibroopt import results
 from vibroopt.cli import main
 from vibroopt.config import load_config
+from vibroopt.plots.resonance import resonance_figure
 from vibroopt.simulate import steady
 from vibroopt.workflows import resonance
+
+CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 
 
 @pytest.fixture
@@ -46,6 +55,47 @@ def test_resonance_command_end_to_end(write_config, config_dict, tmp_path, small
     # an existing folder is refused without --force (the shared output check)
     assert main(["resonance", str(path), "--out", str(out)]) == 2
     assert "fastest" in capsys.readouterr().out
+
+    # the true efficiency: the towing power over <P_in> = P_mav + <c x'^2> (the mount is passive), so
+    # never above eta_E, which divides by P_mav alone
+    for col in ("steady_eta_input", "steady_power_input_mean_kW", "mount_dissipation_kW",
+                resonance.INPUT_SHARE):
+        assert col in table and table[col].notna().all(), col
+    np.testing.assert_allclose(table["steady_power_mean_kW"] + table["mount_dissipation_kW"],
+                               table["steady_power_input_mean_kW"], rtol=1e-3)
+    assert (table["steady_eta_input"] <= table["steady_eta_effective"] * (1 + 1e-12)).all()
+    np.testing.assert_allclose(table[resonance.INPUT_SHARE],
+                               table["mount_dissipation_kW"] / table["steady_power_input_mean_kW"], rtol=1e-12)
+    assert info["rigid"]["steady_eta_input"] == pytest.approx(float(
+        rigid["steady_eta_effective"] * rigid["steady_power_mean_kW"] / rigid["steady_power_input_mean_kW"]), rel=1e-12)
+
+    # the efficiency panel's curves are steady_eta_input (eta_E only as the dashed twin), the rigid line too
+    fig = resonance_figure(table, info)
+    lines = {line.get_gid(): line for ax in fig.axes for line in ax.get_lines() if line.get_gid()}
+    ok = table[table["family"] == "config"].sort_values("mount_frequency_ratio")
+    solid, dashed = lines["steady_eta_input:config"], lines["steady_eta_effective:config"]
+    assert solid.axes is dashed.axes is lines["steady_eta_input:rigid"].axes
+    np.testing.assert_allclose(solid.get_xdata(), ok["mount_frequency_ratio"], rtol=1e-12)
+    np.testing.assert_allclose(solid.get_ydata(), ok["steady_eta_input"], rtol=1e-12)
+    np.testing.assert_allclose(dashed.get_ydata(), ok["steady_eta_effective"], rtol=1e-12)
+    assert solid.get_linestyle() == "-" and dashed.get_linestyle() == "--"
+    assert lines["steady_eta_input:rigid"].get_ydata()[0] == pytest.approx(info["rigid"]["steady_eta_input"])
+    assert "P_in" in solid.axes.get_ylabel()
+    plt.close(fig)
+
+
+def test_eta_input_equals_eta_e_in_the_rigid_limit():
+    """A stiff mount (r = 1e-4, omega_n = 1e4 omega_m) loses nothing: eta_in = eta_E = the rigid eta.
+
+    On the shipped config (fid4 drag data); the tiny config's five-point drag, whose hull speed
+    crosses the kink at 0, leaves the isolated path's <P_in> 2.7e-4 off P_mav at any stiffness."""
+    d = load_config(CONFIGS / "resonance-13m.yaml").to_design()
+    table = resonance.resonance_sweep(d, r=[1e-4], damping_ratios=(0.05,))
+    rigid = resonance.rigid_values(d)
+    np.testing.assert_allclose(table["steady_eta_input"], table["steady_eta_effective"], rtol=1e-4)
+    np.testing.assert_allclose(table["steady_eta_input"], rigid["steady_eta_input"], rtol=1e-4)
+    assert (table[resonance.INPUT_SHARE] < 1e-6).all()
+    assert rigid["steady_eta_input"] == pytest.approx(rigid["steady_eta_effective"], rel=1e-4)
 
 
 def test_resonance_needs_an_isolator(write_config, config_dict, tmp_path, capsys):

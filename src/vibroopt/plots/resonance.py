@@ -8,12 +8,16 @@ import pandas as pd
 
 from .. import results
 from ..results import RESONANCE_FILES
+from matplotlib.lines import Line2D
 from matplotlib.ticker import FormatStrFormatter, NullFormatter
 
 from .style import _figure, _save
 
+#: the efficiency panel's secondary series, drawn dashed behind steady_eta_input
+_ETA_E = "steady_eta_effective"
 _PANELS = (
-    ("steady_eta_effective", "η_E = F_id(ẏ_m) ẏ_m / P_mav [-]"),
+    ("steady_eta_input", "solid: η_in = F_id(ẏ_m) ẏ_m / ⟨P_in⟩, true efficiency [-]\n"
+                         "dashed: η_E = F_id(ẏ_m) ẏ_m / P_mav, no mount losses"),
     ("steady_speed_mean_m_s", "hull mean speed ẏ_m [m/s]"),
     ("mount_force_peak_N", "peak transmitted force |k x + c ẋ| [N]"),
     ("hull_accel_peak_m_s2", "peak hull acceleration [m/s²]"),
@@ -28,6 +32,12 @@ def plot_resonance(run_dir, name=None) -> Path:
     run_dir = Path(run_dir)
     table = pd.read_csv(run_dir / RESONANCE_FILES["table"])
     info = results.read_json(run_dir / RESONANCE_FILES["run"])
+    return _save(resonance_figure(table, info, name), run_dir / RESONANCE_FILES["figure"])
+
+
+def resonance_figure(table, info, name=None):
+    """The sweep's figure (2 x 3 panels); each curve's gid is ``"metric:family"``, the rigid line's
+    ``"metric:rigid"``."""
     rigid, own = info["rigid"], info["config_mount"]
     f_m = info["drive_frequency_Hz"]
     r_all = table["mount_frequency_ratio"].to_numpy(dtype=float)
@@ -43,10 +53,15 @@ def plot_resonance(run_dir, name=None) -> Path:
             keep = y > 0
             text = f"c = {rows['isolator.damping_N_s_m'].iloc[0]:.3g} N s/m (config)" if fam == "config" and len(rows) \
                 else fam.replace("zeta", "ζ")
+            colour = _COLOURS.get(fam, cmap[i % len(cmap)])
             ax.plot(rows["mount_frequency_ratio"][keep], y[keep], lw=1.4 if fam == "config" else 1.0,
-                    color=_COLOURS.get(fam, cmap[i % len(cmap)]), label=text)
+                    color=colour, label=text, gid=f"{metric}:{fam}")
+            if metric == "steady_eta_input" and _ETA_E in rows:
+                y_e = rows[_ETA_E].to_numpy(dtype=float)
+                ax.plot(rows["mount_frequency_ratio"][y_e > 0], y_e[y_e > 0], ls="--", lw=0.8, alpha=0.7,
+                        color=colour, gid=f"{_ETA_E}:{fam}")
         if metric in rigid and np.isfinite(rigid[metric]) and rigid[metric] > 0:
-            ax.axhline(rigid[metric], color="0.4", ls="--", lw=1.0, label="rigid drive")
+            ax.axhline(rigid[metric], color="0.4", ls="-.", lw=1.0, label="rigid drive", gid=f"{metric}:rigid")
         if own.get(metric, 0) > 0:
             ax.plot(own["mount_frequency_ratio"], own[metric], marker="*", ms=11, color="gold", mec="black",
                     ls="none", label="config's mount", zorder=5)
@@ -71,20 +86,30 @@ def plot_resonance(run_dir, name=None) -> Path:
     for ax in axes[1]:
         ax.set_xlabel("frequency ratio r = ω_m / ω_n [-]")
     axes[0, 1].legend(fontsize=7, loc="upper left")
+    eta = axes[0, 0]
+    eta.legend(handles=[Line2D([], [], color="black", lw=1.4, label="η_in over ⟨P_in⟩ (mount losses in)"),
+                        Line2D([], [], color="black", lw=0.8, ls="--", alpha=0.7,
+                               label="η_E over P_mav (mount losses out)"),
+                        Line2D([], [], color="0.4", lw=1.0, ls="-.", label="rigid drive (η_in = η_E)")],
+               fontsize=7, loc="lower left", bbox_to_anchor=(0.0, 0.07))
     head = f"{name}: " if name else ""
     fig.suptitle(f"{head}the drive on mounts swept through its resonances: drive {f_m:.1f} Hz, steady state, "
                  f"m_D = {table['isolator.device_mass_kg'].iloc[0]:g} kg\n(r → 0 rigid, r > √2 isolating; "
                  "dotted n: the resonance ω_n = n ω_m of harmonic n, the peaks further left are the gears' higher harmonics)",
                  fontsize=10)
-    return _save(fig, run_dir / RESONANCE_FILES["figure"])
+    return fig
 
 
-
-
-
-def plot_fronts(rigid_dir, isolated_dir, path, x="distance_m", y="steady_eta_effective") -> Path:
+def plot_fronts(rigid_dir, isolated_dir, path, x="distance_m", y_rigid="steady_eta_effective",
+                y_isolated="steady_eta_input", twins=None, y_label=None, x_label=None, title=None) -> Path:
     """The isolated search's front against the rigid one (two ``optimise`` folders) in one figure;
-    the isolated designs coloured by their mount's frequency ratio r = omega_m / omega_n."""
+    the isolated designs coloured by their mount's frequency ratio r = omega_m / omega_n.
+
+    ``y_rigid`` and ``y_isolated`` are each front's column: by default the towing power over the
+    exact input power, ``steady_eta_input`` on mounts and eta_E for the rigid drive (equal there
+    over a period). ``twins``, a table of designs evaluated without their mount, is drawn as crosses
+    on ``y_rigid``; ``x`` is drawn on a log axis.
+    """
     from matplotlib.colors import LogNorm
 
     from ..results import SEARCH_FILES
@@ -96,21 +121,28 @@ def plot_fronts(rigid_dir, isolated_dir, path, x="distance_m", y="steady_eta_eff
     ax = axes[0, 0]
     n_eval = [results.read_json(Path(d) / SEARCH_FILES["metrics"]).get("info", {}).get("n_eval") for d in
               (rigid_dir, isolated_dir)]
-    ax.plot(rigid[x], rigid[y], "o-", color="0.35", ms=4, lw=1.0,
+    ax.plot(rigid[x], rigid[y_rigid], "o-", color="0.35", ms=4, lw=1.0, gid="rigid",
             label=f"rigid drive ({len(rigid)} on the front of {n_eval[0]} evaluated)")
-    ax.plot(mounted[x], mounted[y], "-", color="tab:blue", lw=0.8, alpha=0.6)
+    ax.plot(mounted[x], mounted[y_isolated], "-", color="tab:blue", lw=0.8, alpha=0.6, gid="isolated")
     if "mount_frequency_ratio" in mounted:
-        sc = ax.scatter(mounted[x], mounted[y], c=mounted["mount_frequency_ratio"], cmap="coolwarm",
-                        norm=LogNorm(vmin=0.1, vmax=1.0), s=26, edgecolors="black", linewidths=0.4, zorder=3,
+        sc = ax.scatter(mounted[x], mounted[y_isolated], c=mounted["mount_frequency_ratio"], cmap="coolwarm",
+                        norm=LogNorm(vmin=0.01, vmax=1.0), s=26, edgecolors="black", linewidths=0.4, zorder=3,
                         label=f"on isolators ({len(mounted)} on the front of {n_eval[1]} evaluated)")
-        fig.colorbar(sc, ax=ax, label="mount frequency ratio r = ω_m / ω_n  (r → 0 rigid; ω_n = n ω_m at r = 1/n)")
-    ax.set_xlabel(_label(x, "max"))
-    ax.set_ylabel(_label(y, "max"))
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
-    fig.suptitle("The engineering search's front, rigid and on vibration isolators (same limits; "
-                 "mount force ≤ 500 kN, stroke ≤ 20 mm)", fontsize=10)
+        fig.colorbar(sc, ax=ax, label="mount frequency ratio r = ω_m / ω_n  (r → 0: rigid)")
+    if twins is not None:
+        ok = twins["status"].eq("ok").to_numpy()
+        ax.scatter(twins[x][ok], twins[y_rigid][ok], marker="x", s=18, color="black", lw=0.7, zorder=4,
+                   label="the isolated front's designs with the mount made rigid")
+    ax.set_xscale("log")
+    ax.set_xlabel(x_label or _label(x, "max"))
+    ax.set_ylabel(y_label or f"{_label(y_isolated, 'max')} (rigid: {y_rigid})", fontsize=8)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8, loc="lower left")
+    fig.suptitle(title or "The engineering search's front, rigid and on vibration isolators (same limits)",
+                 fontsize=9)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     return _save(fig, path)
-__all__ = ["plot_resonance", "plot_fronts"]
+
+
+__all__ = ["plot_resonance", "resonance_figure", "plot_fronts"]
