@@ -20,6 +20,9 @@
 # every speed; cap_fraction_mean_max = 0.5 asks for at most half of the way from the
 # mirrored forward branch to the cap on average, so each design has to spend its backward
 # drag at the speeds where its hull really goes astern.
+# hull: adds the conventional side: the twin propellers' eta_D(v) (B-series on Holtrop 1984,
+# vibroopt propeller) over the fronts and beside every target's eta_E. The fronts' own forward
+# branch stays fid4.csv (not Holtrop): the summary says so, with both resistances at the knee.
 vessel:
   mass: 7000              # kg, m_A
   added_mass_coeff: 0.0
@@ -42,6 +45,7 @@ window:
   end_s: 20.1
 drag:
   table: fid4.csv         # forward branch kept; the backward branch is the search's
+hull: hull-13m.yaml       # the propeller baseline beside the fronts (propeller.csv): beside this config, else shipped
 bearing:
   dynamic_load_rating_N: 540000
   static_load_rating_N: 600000

@@ -181,6 +181,9 @@ def test_ideal_drag_command_writes_targets_that_simulate(ideal_config, write_con
     for name in ("run.json", "history.parquet", "pareto.csv", "refined.csv", "eps_front.csv", "curves.csv",
                  "ideal_drag_curves.png", "ideal_drag_fronts.png"):
         assert (out / name).is_file(), name
+    # no hull: no propeller baseline, in the folder, the summary or the explorer page
+    assert not (out / "propeller.csv").exists() and "eta_D" not in text
+    assert '"propeller":null' in (out / "explorer.html").read_text(encoding="utf-8")
     # the warnings line counts the codes of every evaluated design, of the front and of the targets
     [line] = [row for row in text.splitlines() if row.startswith("warnings (")]
     tables = [pd.read_parquet(out / "history.parquet"), pd.read_csv(out / "pareto.csv", keep_default_na=False),
@@ -221,3 +224,65 @@ def test_config_errors_are_one_line_with_the_key(ideal_config, write_config, cha
         load_config(write_config(ideal_config))
     assert message in str(err.value)
     assert "\n" not in str(err.value)
+
+
+# ---------------------------------------------------------------------------------------
+# the propeller beside the fronts
+
+
+def _propeller_lines(ax, propeller):
+    """The axes' lines whose points are rows of propeller.csv's (speed, eta_D), each >= 2 points."""
+    speed, eta = propeller["speed_m_s"].to_numpy(float), propeller["eta_D"].to_numpy(float)
+    found = []
+    for line in ax.get_lines():
+        x, y = (np.asarray(d, dtype=float) for d in line.get_data())
+        if x.size < 2 or not np.all(np.isin(x, speed)):
+            continue
+        if np.allclose(y, eta[np.searchsorted(speed, x)], rtol=0, atol=0, equal_nan=True):
+            found.append(x)
+    return found
+
+
+def test_with_hull_the_run_writes_the_propeller_and_draws_its_eta_d_over_the_fronts(
+        ideal_config, write_config, tmp_path, capsys, monkeypatch):
+    import matplotlib.figure
+
+    from vibroopt.plots.ideal_drag import plot_ideal_drag_fronts
+
+    ideal_config["hull"] = "hull-13m.yaml"  # not beside the config: the shipped one
+    ideal_config["ideal_drag"]["nsga2"].update(population=8, generations=2)
+    out = tmp_path / "run"
+    assert main(["ideal-drag", str(write_config(ideal_config)), "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    propeller = pd.read_csv(out / "propeller.csv")
+    assert {"speed_m_s", "eta_D", "power_delivered_kW", "valid"} <= set(propeller.columns)
+    assert np.all(np.diff(propeller["speed_m_s"]) > 0)
+    ok = np.isfinite(propeller["eta_D"])
+    assert ok.any() and np.all((propeller["eta_D"][ok] > 0) & (propeller["eta_D"][ok] < 1))
+
+    # the summary: each refined target's eta_E beside eta_D at its own mean speed, interpolated in propeller.csv
+    eps = pd.read_csv(out / "eps_front.csv")
+    for _, row in eps.iterrows():
+        [line] = [ln for ln in text.splitlines() if ln.strip().startswith(row["target_id"]) and "eta_D" in ln]
+        v = row["steady_speed_mean_m_s"]
+        d = np.interp(v, propeller["speed_m_s"][ok], propeller["eta_D"][ok])
+        assert f"eta_E {row['steady_eta_effective']:.3g}" in line and f"eta_D {d:.3g}" in line
+    assert any(ln.strip().startswith("NSGA-II knee") and "eta_D" in ln for ln in text.splitlines())
+    # the fronts' forward branch is the table's, not the propeller's resistance method: said so
+    assert "forward branch: the config's drag table (fid4.csv), not holtrop_1984" in text
+
+    # the fronts figure: a line on the propeller's (speed, eta_D) rows, over the fronts' speed range
+    figures = []
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", lambda self, *a, **k: figures.append(self))
+    plot_ideal_drag_fronts(out, path=tmp_path / "fronts.png")
+    [ax] = figures[0].axes
+    drawn = _propeller_lines(ax, propeller)
+    assert drawn, "no line with propeller.csv's eta_D"
+    x = np.concatenate(drawn)
+    lo, hi = eps["steady_speed_mean_m_s"].min(), eps["steady_speed_mean_m_s"].max()
+    assert x.min() <= lo and x.max() >= hi
+
+    # the explorer page carries the propeller rows
+    page = (out / "explorer.html").read_text(encoding="utf-8")
+    assert '"propeller":{"speed_m_s":[' in page
+

@@ -8,7 +8,7 @@ import pandas as pd
 
 from .. import results
 from .style import _eta_colours, _figure, _label, _limits, _save_as, _set_limits
-from ..results import IDEAL_DRAG_FIGURES, IDEAL_DRAG_FILES
+from ..results import IDEAL_DRAG_FIGURES, IDEAL_DRAG_FILES, PROPULSION_FILES
 
 
 def plot_ideal_drag_curves(run_dir, path=None, name=None):
@@ -99,8 +99,10 @@ def plot_ideal_drag_fronts(run_dir, path=None, name=None):
     """NSGA-II's front against the epsilon-constraint (IPOPT) front on the same objectives,
     every feasible design evaluated behind them, an arrow from each refinement's start to
     its result (grey when the result was not better and the start was returned), the
-    hypervolumes in the legend. Reads history.parquet, pareto.csv, refined.csv,
-    eps_front.csv, run.json."""
+    hypervolumes in the legend; with propeller.csv (a config with ``hull:``) the twin
+    propellers' eta_D(v) over the fronts, dashed where its resistance method is outside its
+    validity. Reads history.parquet, pareto.csv, refined.csv, eps_front.csv, run.json
+    (and propeller.csv)."""
     run_dir = Path(run_dir)
     name = run_dir.name if name is None else name
     summary = results.read_json(run_dir / IDEAL_DRAG_FILES["run"])["summary"]
@@ -140,16 +142,56 @@ def plot_ideal_drag_fronts(run_dir, path=None, name=None):
     ax.plot([], [], color="tab:red", lw=0.4, ls="--", alpha=0.5, label="epsilon targets")
     xs = pd.concat([front[m2], eps[m2]])
     ys = pd.concat([front[m1], eps[m1]])
-    _set_limits(ax, _limits(xs, 0.08), _limits(ys, 0.1))
+    lim_x = _limits(xs, 0.08)
+    prop_path = run_dir / PROPULSION_FILES["propeller"]
+    over = prop_path.is_file() and m2 in _SPEEDS and lim_x is not None
+    if over:
+        ys = pd.concat([ys, _plot_propeller(ax, results.read_table(prop_path), lim_x, summary)])
+    _set_limits(ax, lim_x, _limits(ys, 0.1))
     ax.set_xlabel(_label(m2, s2))
-    ax.set_ylabel(_label(m1, s1))
+    ax.set_ylabel(_label(m1, s1) + ("; η_D of the twin propellers [-]" if over else ""))
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="best", framealpha=0.9)
+    if over:
+        from matplotlib.lines import Line2D
+
+        handles, labels = ax.get_legend_handles_labels()
+        handles += [Line2D([], [], color="k", lw=1.1, ls="--", alpha=0.45)]
+        labels += ["η_D dashed: the resistance method outside its validity"]
+        ax.legend(handles, labels, fontsize=7, loc="best", framealpha=0.9)
+    else:
+        ax.legend(fontsize=7, loc="best", framealpha=0.9)
     ref = summary["hypervolume"].get("reference_point")
     ax.set_title("hypervolume normalised by the union's ideal and nadir; reference point "
                  + (", ".join(f"{m} = {v:.4g}" for m, v in zip((m1, m2), ref)) if ref else "-"), fontsize=7)
     fig.suptitle(f"{name}: NSGA-II against the gradient-based epsilon-constraint front", fontsize=11)
     return _save_as(fig, path or run_dir / IDEAL_DRAG_FIGURES["fronts"], "png")
+
+
+#: mean-speed metrics: the fronts' axis the propellers' eta_D(v) can be drawn against
+_SPEEDS = ("steady_speed_mean_m_s", "speed_mean_m_s")
+
+
+def _plot_propeller(ax, propeller: pd.DataFrame, lim_x, summary) -> pd.Series:
+    """The propellers' eta_D(v) over the fronts' x range (and one row beyond each end), the
+    refined knee's eta_E against it; returns the eta_D values drawn (for the limits)."""
+    from .propulsion import plot_validity
+
+    v = propeller["speed_m_s"].to_numpy(float)
+    inside = np.flatnonzero((v >= lim_x[0]) & (v <= lim_x[1]))
+    if not inside.size:
+        return pd.Series(dtype=float)
+    shown = propeller.iloc[max(inside[0] - 1, 0):inside[-1] + 2]
+    method = ((summary.get("propeller") or {}).get("installation") or {}).get("resistance_method", "")
+    plot_validity(ax, shown["speed_m_s"].to_numpy(float), shown["eta_D"].to_numpy(float), shown["valid"],
+                  "k", f"twin propellers η_D(V) (propeller.csv{', on ' + method if method else ''})", lw=2.0)
+    for label, rec in ((summary.get("propeller") or {}).get("designs") or {}).items():
+        if "(knee)" in label and np.isfinite(rec["propeller_eta_D"]):
+            x, e, d = rec["speed_m_s"], rec["eta_E"], rec["propeller_eta_D"]
+            ax.plot([x, x], [e, d], color="tab:red", lw=0.9, ls=":")
+            ax.annotate(f"{label.split()[0].replace('target_', '')}: η_E {e:.3f}, propellers η_D {d:.3f} "
+                        f"(×{d / e:.2f}) at {x:.2f} m/s", (x, 0.5 * (e + d)), xytext=(6, 0),
+                        textcoords="offset points", fontsize=7, color="tab:red", va="center")
+    return shown["eta_D"][np.isfinite(shown["eta_D"].to_numpy(float))]
 
 
 def _staircase(x, y, sx, sy):

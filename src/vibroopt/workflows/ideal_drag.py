@@ -16,7 +16,7 @@ from ..results import INTERRUPTED, check_interrupted, warning_counts_of, warning
 
 from ..config.parameters import parameter
 from ..explorer import write_explorer
-from ..results import IDEAL_DRAG_FILES, default_run_folder
+from ..results import IDEAL_DRAG_FILES, PROPULSION_FILES, default_run_folder
 from ..design_flow.space import IdealDragProblem, IdealDragSpace
 from .optimise import format_number
 
@@ -418,7 +418,9 @@ def ideal_drag(config_path, out=None, *, progress: bool = True, executor=None) -
     hv = hypervolumes(nsga.front, eps.table, prep.problem.objectives)
     verified = verify_targets(prep, eps, ref.model, executor, progress)
     summary = _summary(prep, nsga, ref, eps, hv, verified)
-    _write(out, prep, nsga, ref, eps, verified, summary, started, progress)
+    propeller = propeller_comparison(prep, nsga, eps)
+    summary.update(propeller.summary)
+    _write(out, prep, nsga, ref, eps, verified, summary, started, progress, propeller.table)
     result = IdealDragResult(out, nsga.front, ref, verified, summary)
     result.text = summary_text(result, eps.table)
     return result
@@ -572,9 +574,51 @@ def _summary(prep: Prepared, nsga: NsgaFront, ref: Refinement, eps: EpsilonFront
     return summary
 
 
+class PropellerSide(NamedTuple):
+    """The twin propellers beside the fronts (a config with ``hull:``)."""
+
+    table: pd.DataFrame | None  # propeller.csv (None without hull:)
+    summary: dict               # run.json summary keys: propeller, comparison_lines, drag_forward
+
+
+def propeller_comparison(prep: Prepared, nsga: NsgaFront, eps: EpsilonFront) -> PropellerSide:
+    """The propeller baseline's eta_D and P_D at the mean speeds of the NSGA-II knee and of
+    every refined target (``workflows.propulsion``), and a line on which forward branch the
+    fronts' eta_E rests: the config's table or a resistance method."""
+    from ..search import decision
+    from ..search import front as fr
+    from .propulsion import (comparison_baseline, comparison_line, comparison_record, forward_warning,
+                             propeller_table)
+
+    cfg = prep.config
+    b, inst = comparison_baseline(cfg, prep.path)
+    if b is None:
+        return PropellerSide(None, {"propeller": None, "comparison_lines": [], "drag_forward": forward_warning(cfg)})
+    method = inst["resistance_method"]
+    knee = nsga.picks[nsga.picks["role"].str.contains("knee")].iloc[0]
+    designs = [("NSGA-II knee", knee)]
+    eps_knee = decision.knee_index(fr.minimised(eps.table, prep.problem.objectives)) if len(eps.table) else None
+    for i, (_, row) in enumerate(eps.table.iterrows()):
+        designs.append((str(row["target_id"]) + (" (knee)" if i == eps_knee else ""), row))
+    records = {label: comparison_record(b, inst, row) for label, row in designs}
+    lines = [comparison_line(b, row, "  " + label, method) for label, row in designs]
+    note = forward_warning(cfg)
+    if cfg.drag.forward_validity is None:  # the search's forward branch is the drag table's
+        row = eps.table.iloc[eps_knee] if eps_knee is not None else knee
+        v = float(row["steady_speed_mean_m_s"])
+        r_method = np.interp(v, b.speed_m_s, b.thrust_N * (1.0 - b.thrust_deduction))
+        r_table = float(prep.space.template.drag(np.array([v]))[0])
+        note = (f"forward branch: the config's drag table ({Path(cfg.drag.table).name}), not {method}: the fronts' "
+                f"eta_E rests on it, the propellers' eta_D on {method} of the hull (at {v:.3g} m/s: "
+                f"{r_table / 1e3:.3g} kN against {r_method / 1e3:.3g} kN)")
+    return PropellerSide(propeller_table(b), {"propeller": {"installation": inst, "designs": records},
+                                              "comparison_lines": lines, "drag_forward": note})
+
+
 def _write(out: Path, prep: Prepared, nsga: NsgaFront, ref: Refinement, eps: EpsilonFront,
-           verified: pd.DataFrame, summary: dict, started: float, progress: bool):
-    """The run folder: tables, targets, run.json, the figures and the explorer page."""
+           verified: pd.DataFrame, summary: dict, started: float, progress: bool, propeller=None):
+    """The run folder: tables, targets, run.json, propeller.csv (``propeller``: a config with
+    ``hull:``), the figures and the explorer page."""
     from .. import plots
     from ..results import finish_run, run_folder, run_metadata, stage, write_table
 
@@ -589,6 +633,8 @@ def _write(out: Path, prep: Prepared, nsga: NsgaFront, ref: Refinement, eps: Eps
                                                                 front[space.x_columns()].to_numpy(float), eps.X))
         if len(verified):
             write_table(run_dir / RUN_FILES["verified"], verified)
+        if propeller is not None:
+            write_table(run_dir / PROPULSION_FILES["propeller"], propeller)
         summary["targets"] = export_targets(run_dir, space, eps.table, eps.X, prep.config.to_dict(), objectives)
 
         def figures():
@@ -648,6 +694,12 @@ def summary_text(result: IdealDragResult, eps: pd.DataFrame) -> str:
                     parts.append(f"{g['metric']} {format_number(g['reference'])} (casadi {g['casadi_rel_error']:+.1e}, "
                                  f"fast {g['fast_rel_error']:+.1e})")
             lines.append(f"  {tid} [{grp['role'].iloc[0]}]: " + "; ".join(parts))
+    if s.get("comparison_lines"):
+        lines.append("")
+        lines.append("twin propellers (propeller.csv) at each design's mean speed:")
+        lines += s["comparison_lines"]
+    if s.get("drag_forward"):
+        lines.append(s["drag_forward"])
     lines.append("")
     lines.append(f"wall time {s['wall_time_s']:.1f} s; target curves in {result.out}/targets/")
     return "\n".join(lines)
@@ -655,4 +707,5 @@ def summary_text(result: IdealDragResult, eps: pd.DataFrame) -> str:
 
 __all__ = ["IdealDragSpace", "prepare", "refine_front", "better", "choose_start", "ideal_drag",
            "export_targets", "curves_table", "IdealDragResult", "Refinement", "RUN_FILES", "summary_text",
-           "search_front", "NsgaFront", "epsilon_front", "EpsilonFront", "hypervolumes", "verify_targets"]
+           "search_front", "NsgaFront", "epsilon_front", "EpsilonFront", "hypervolumes", "verify_targets",
+           "propeller_comparison", "PropellerSide"]
