@@ -87,6 +87,8 @@ def resonance_figure(table, info, name=None):
         ax.set_xlabel("frequency ratio r = ω_m / ω_n [-]")
     axes[0, 1].legend(fontsize=7, loc="upper left")
     eta = axes[0, 0]
+    low = min(np.min(line.get_ydata()) for line in eta.get_lines() if line.get_gid() and len(line.get_ydata()))
+    eta.set_ylim(bottom=low / 100.0)  # room for the line styles' legend below the curves
     eta.legend(handles=[Line2D([], [], color="black", lw=1.4, label="η_in over ⟨P_in⟩ (mount losses in)"),
                         Line2D([], [], color="black", lw=0.8, ls="--", alpha=0.7,
                                label="η_E over P_mav (mount losses out)"),
