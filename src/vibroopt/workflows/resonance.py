@@ -28,11 +28,11 @@ REFINE = 21
 HARMONICS = (1, 2, 3)
 #: damping ratios zeta of the swept families (besides the config's own damping)
 DAMPING_RATIOS = (0.01, 0.05, 0.2)
-#: the figures' metrics (steady state); eta_E is drawn dashed behind steady_eta_input
 #: mount dissipation over the exact input power <c x'^2>/<P_in> [-]
 INPUT_SHARE = "mount_dissipation_input_frac"
-METRICS = ("steady_eta_input", "steady_eta_effective", "steady_speed_mean_m_s", "mount_force_peak_N", "hull_accel_peak_m_s2",
-           "bearing_load_peak_N", "stroke_amplitude_m")
+#: the figures' metrics (steady state); eta_E is drawn dashed behind steady_eta_input
+METRICS = ("steady_eta_input", "steady_eta_effective", "steady_speed_mean_m_s", "mount_force_peak_N",
+           "hull_accel_peak_m_s2", "bearing_load_peak_N", "stroke_amplitude_m")
 
 
 def ratios(low=None, high=None, n=None):
@@ -131,7 +131,8 @@ def resonance_text(table, rigid, info):
     and the fastest mount."""
     lines = [f"drive {info['drive_frequency_Hz']:.1f} Hz; rigid: eta_in {rigid['steady_eta_input']:.4g} "
              f"(eta_E {rigid['steady_eta_effective']:.4g}), "
-             f"mean speed {rigid['steady_speed_mean_m_s']:.4g} m/s, hull accel {rigid['hull_accel_peak_m_s2']:.4g} m/s^2, "
+             f"mean speed {rigid['steady_speed_mean_m_s']:.4g} m/s, "
+             f"hull accel {rigid['hull_accel_peak_m_s2']:.4g} m/s^2, "
              f"bearing load {rigid['bearing_load_peak_N']:.4g} N"]
     ok = table[table["status"] == "ok"]
     for family, rows in ok.groupby("family", sort=False):
