@@ -349,13 +349,7 @@ def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False,
         if fixed_speed:
             v_new = V
         else:
-            l, h = lo[active], hi[active]
-            l = np.where(mean <= 0, np.maximum(l, V), l)
-            h = np.where(mean >= 0, np.minimum(h, V), h)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                v_new = V - mean / slope
-            inside = (v_new >= l) & (v_new <= h) & np.isfinite(v_new)
-            v_new = np.where(inside, v_new, 0.5 * (l + h))
+            v_new, l, h = steady._bracketed_newton(V, mean, slope, lo[active], hi[active])
             dw = np.max(np.abs(w_new - w), axis=1)
             lo[active] = np.maximum(l - dw, -w_new.max(axis=1))
             hi[active] = np.minimum(h + dw, -w_new.min(axis=1))
@@ -577,9 +571,10 @@ def _transient_module():
     from ..physics import drag as _drag
     from . import compiled, isolated_kernels, transient_kernels
 
-    roots = (drive_motion, transient_kernels.drive_rate, _drag._hermite, _drag._hermite_slope)
+    roots = (drive_motion, transient_kernels.drive_rate, transient_kernels.rk4_pieces, _drag._hermite,
+             _drag._hermite_slope)
     return compiled._generated_module("isolated_transient", roots,
-                                      isolated_kernels, (), ("table_drag_slope", "turn_ripple",
+                                      isolated_kernels, ("rk4_pieces",), ("table_drag_slope", "turn_ripple",
                                                              "isolated_mean_drag", "isolated_transient_run"),
                                       inline_roots=False)
 

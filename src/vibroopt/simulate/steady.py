@@ -551,6 +551,21 @@ class _Orbit:
     outside: np.ndarray = None  # (N,) bool: y' leaves the drag table somewhere
 
 
+def _bracketed_newton(v, mean, slope, lo, hi):
+    """One safeguarded Newton step on <F>(v) = 0 per row: (v_new, lo, hi).
+
+    The bracket [lo, hi] shrinks to v on the side the sign of the mean drag <F> [N] rules
+    out (<F> grows with v); the Newton step v - <F>/slope (slope = d<F>/dv [N s/m]) is
+    taken inside it, else the bracket's midpoint (bisection).
+    """
+    lo = np.where(mean <= 0, np.maximum(lo, v), lo)
+    hi = np.where(mean >= 0, np.minimum(hi, v), hi)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        v_new = v - mean / slope
+    inside = (v_new >= lo) & (v_new <= hi) & np.isfinite(v_new)
+    return np.where(inside, v_new, 0.5 * (lo + hi)), lo, hi
+
+
 def _solve_orbit(curve, turn, par, kinks=None, speed0=None, ripple0=None, tol=None):
     """Converged periodic orbit at constant omega_m: <F(y')> = 0 jointly with p~.
 
@@ -594,13 +609,7 @@ def _solve_orbit(curve, turn, par, kinks=None, speed0=None, ripple0=None, tol=No
         force = cv(y)
         mean = np.sum(sub.weight * force, axis=1)
         slope = np.sum(sub.weight * cv.slope(y), axis=1)
-        # shrink the bracket with the sign of <F>; Newton inside it, else bisect
-        lo = np.where(mean <= 0, np.maximum(lo, v), lo)
-        hi = np.where(mean >= 0, np.minimum(hi, v), hi)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            v_new = v - mean / slope
-        inside = (v_new >= lo) & (v_new <= hi) & np.isfinite(v_new)
-        v_new = np.where(inside, v_new, 0.5 * (lo + hi))
+        v_new, lo, hi = _bracketed_newton(v, mean, slope, lo, hi)
         pt_new = _ripple(force, mean, sub, om)
         dpt = np.max(np.abs(pt_new - pt), axis=1) / mh[:, 0]
         done = (np.abs(v_new - v) <= tol * (1.0 + np.abs(v))) & (dpt <= tol * (1.0 + np.abs(v)))
