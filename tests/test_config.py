@@ -288,3 +288,53 @@ def test_default_bearing_is_a_roller_bearing(write_config, config_dict):
 def test_bad_bearing_type(write_config, config_dict):
     message = error_of(write_config, set_key(config_dict, "bearing.type", "needle"))
     assert message.startswith("bearing.type: must be one of 'roller' or 'ball', got 'needle'"), message
+
+
+def test_the_schema_accepts_only_designs_the_simulators_can_evaluate():
+    """Every registry parameter with a Design field in simulate.design.DOMAIN: the config's
+    bounds (SI) lie inside the simulators' domain, so a valid config never fails the fast
+    path's own check; and the domain's bounds are the fast path's (a value outside one is
+    "invalid")."""
+    import math
+
+    import numpy as np
+
+    from vibroopt.config.parameters import BY_FIELD
+    from vibroopt.simulate.design import DOMAIN, in_domain
+
+    # bounded by a cross-field check instead (window.start_s >= drive.ramp_up_s > 0)
+    cross_checked = {"window_start"}
+    checked = 0
+    for field_name, (low, high, low_strict, high_strict) in DOMAIN.items():
+        p = BY_FIELD[field_name]
+        if field_name in cross_checked:
+            checked += 1
+            continue
+        lo, hi, lo_strict, hi_strict = p.bounds
+        if low is not None:
+            assert lo is not None, f"{p.path}: the schema has no lower bound, the simulators need {low}"
+            lo_si = p.to_si(lo)
+            assert lo_si > low or (lo_si == low and (lo_strict or not low_strict)), p.path
+        if high is not None:
+            assert hi is not None, f"{p.path}: the schema has no upper bound, the simulators need {high}"
+            hi_si = p.to_si(hi)
+            assert hi_si < high or (hi_si == high and (hi_strict or not high_strict)), p.path
+        # the domain's own edge: the bound itself is in or out as stated
+        if low is not None:
+            assert bool(in_domain(field_name, low)) is (not low_strict)
+            assert not in_domain(field_name, low - 1e-9 * max(1.0, abs(low)))
+        if high is not None:
+            assert bool(in_domain(field_name, high)) is (not high_strict)
+        assert not in_domain(field_name, math.nan)
+        checked += 1
+    assert checked == len(DOMAIN) >= 8
+    assert np.array_equal(in_domain("eccentricity", [0.0, 0.5, 0.999, 1.0, -0.1]), [True, True, True, False, False])
+
+
+def test_a_window_before_the_start_is_refused_by_the_schema(write_config, config_dict):
+    import copy
+
+    data = copy.deepcopy(config_dict)
+    data["window"] = {"start_s": -1.0, "end_s": 1.0}
+    with pytest.raises(ConfigError, match=r"window\.start_s: must be >= drive\.ramp_up_s"):
+        load_config(write_config(data))

@@ -17,6 +17,36 @@ from ..physics.drag import DragCurve
 from ..physics.motion import hull_inertia, total_mass
 from .isolated_design import Isolator, concat_isolators
 
+#: where the simulators can evaluate a Design field (SI): (low, high, low_strict, high_strict),
+#: None where open. The config's schema is at least as strict (its bounds are the validated
+#: ranges; tests/test_config.py checks every registry entry against this table).
+DOMAIN = {
+    "vessel_mass": (0.0, None, False, False),
+    "rotor_mass": (0.0, None, True, False),
+    "radius": (0.0, None, False, False),
+    "eccentricity": (0.0, 1.0, False, True),
+    "speed": (0.0, None, True, False),
+    "n_split": (0.0, None, True, False),
+    "ramp_up": (0.0, None, True, False),
+    "steady": (0.0, None, False, False),
+    "ramp_down": (0.0, None, True, False),
+    "window_start": (0.0, None, False, False),
+}
+
+
+def in_domain(name: str, values) -> np.ndarray:
+    """Whether each value of Design field ``name`` lies in its ``DOMAIN`` (NaN: False)."""
+    low, high, low_strict, high_strict = DOMAIN[name]
+    v = np.asarray(values, dtype=float)
+    ok = np.isfinite(v)
+    with np.errstate(invalid="ignore"):
+        if low is not None:
+            ok &= (v > low) if low_strict else (v >= low)
+        if high is not None:
+            ok &= (v < high) if high_strict else (v <= high)
+    return ok
+
+
 @dataclass(frozen=True)
 class Design:
     """N designs. Numeric fields are float arrays of shape (N,), angles in rad, speeds in rad/s.

@@ -71,12 +71,12 @@ import pandas as pd
 
 from ..physics import loads, metrics
 from ..physics.drag import DragCurve
-from ..physics.drive import drive_duration, drive_motion
+from ..physics.drive import RAMP_SHAPES, drive_duration, drive_motion
 from ..physics.gears import crank_kinematics, gear_k
 from ..physics.motion import (hull_acceleration, hull_displacement, hull_velocity,
                               relative_momentum, relative_momentum_rate, slider_offset)
 from . import _quadrature as quad
-from .design import Design
+from .design import DOMAIN, Design, in_domain
 
 #: phase nodes per turn: the periodic orbit, its metrics, the window
 N_STEADY = 64
@@ -312,13 +312,9 @@ def _check(design):
     curve_finite, curve_shape = (np.broadcast_to(a, (n,)) for a in _curve_rows_ok(design.drag))
     status[~(finite & curve_finite)] = "nan"
     with np.errstate(invalid="ignore"):
-        valid = ((design.eccentricity >= 0) & (design.eccentricity < 1) & (design.rotor_mass > 0)
-                 & (design.vessel_mass >= 0) & (design.hull_inertia > 0) & (design.radius >= 0)
-                 & (design.speed > 0) & (design.ramp_up > 0) & (design.ramp_down > 0)
-                 & (design.steady >= 0) & (design.n_split > 0)
-                 & (design.window_end > design.window_start) & (design.window_start >= 0)
-                 & (design.window_end <= design.duration)
-                 & np.isin(design.ramp_shape, ("linear", "cosine")))
+        valid = np.all([in_domain(name, getattr(design, name)) for name in DOMAIN], axis=0)
+        valid &= ((design.hull_inertia > 0) & (design.window_end > design.window_start)
+                  & (design.window_end <= design.duration) & np.isin(design.ramp_shape, RAMP_SHAPES))
     status[(status == STATUS_OK) & ~valid] = "invalid"
     status[(status == STATUS_OK) & ~curve_shape] = "no_bracket"
     status[(status == STATUS_OK) & (design.eccentricity > E_VALIDATED)] = STATUS_BEYOND
