@@ -37,7 +37,7 @@ import pandas as pd
 
 from ..physics import isolator as iso
 from ..physics import loads, metrics
-from ..physics.drive import drive_duration, drive_motion
+from ..physics.drive import drive_motion
 from ..physics.gears import crank_kinematics, gear_k
 from ..physics.motion import hull_displacement
 from . import _quadrature as quad
@@ -507,14 +507,8 @@ def _transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes, re
                 out[name][rows] = v
         return out
     drive = steady._Drive.of(design)
-    up, hold, down = design.ramp_up, design.steady, design.ramp_down
-    end = drive_duration(up, hold, down)
-    t_a, t_b = design.window_start, design.window_end
-    marks = np.stack([np.zeros(nd), up, up + hold, end, t_a, t_b], axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        lam = np.abs(orbit.slope) / par.inertia[:, 0]
-        level = np.ceil(np.log2(np.maximum(steady.MAX_STEP_S * lam / steady.STIFF_STEP, 1.0)))
-    level = np.clip(np.nan_to_num(level, nan=0.0), 0, 8).astype(int)
+    marks, end = steady.run_marks(design)
+    level = steady.step_level(orbit.slope, par.inertia[:, 0])
     steps = _rk_steps(marks, drive, steady.MAX_STEP_S / 2.0**level, _ramp_steps(design, body, orbit))
     at = _run(curve, turn, body, orbit, drive, marks, steps)
     p_at, y_at, r_at = at

@@ -26,12 +26,12 @@ from ..physics import isolator as iso
 from ..physics import loads, metrics
 from ..physics._xp import SCALAR
 from ..physics.drive import drive_motion
-from ..physics.gears import crank_kinematics, gear_k, gear_ratio
+from ..physics.gears import crank_kinematics, gear_ratio
 from ..physics.motion import relative_momentum, relative_momentum_rate
 from .design import Design
 from .isolated_design import Isolator
 from .reference import Dop853Engine
-from .reference import _integrate_run, _Model as _RigidModel, _result, _state_at
+from .reference import _integrate_run, _Model as _RigidModel, _result, _state_at, motion_metrics
 
 #: metrics of the isolated model beyond ``metrics.METRIC_NAMES`` (steady periodic state)
 ISOLATOR_METRICS = (
@@ -230,27 +230,10 @@ def _load_metrics(model, sol, per_period=20000):
     loads_1, loads_2 = fr["bearing_load_N"].to_numpy(), fr["bearing_load_2_N"].to_numpy()
     peak = float(max(loads_1.max(), loads_2.max()))
     mean = float(max(loads_1.mean(), loads_2.mean()))
-    d = model.d
-    exponent = d["bearing_life_exponent"]
-    # ISO 281 weights the load by revolutions: on uniform time samples, by theta_v'
-    theta_dot = fr["crank_speed_rad_s"].to_numpy()
-    equivalent = float(max(loads.equivalent_dynamic_load(b, theta_dot, exponent) for b in (loads_1, loads_2)))
-    safety = float(loads.static_safety(d["static_load_rating"], peak))
-    rpm = model.omega * metrics.RPM
     x = fr["stroke_m"].to_numpy()
     return {
-        "hull_accel_peak_m_s2": float(np.abs(fr["hull_accel_m_s2"]).max()),
-        "hull_speed_min_m_s": float(v.min()),
-        "hull_speed_max_m_s": float(v.max()),
-        "time_outside_data_frac": float(np.mean(model.curve.outside(v))),
-        "crank_speed_peak_rpm": float(model.omega / gear_k(model.e) * metrics.RPM),
-        "motor_torque_peak_Nm": float(np.abs(fr["motor_torque_Nm"]).max()),
-        "bearing_load_peak_N": peak,
-        "bearing_load_mean_N": mean,
-        "bearing_load_equivalent_N": equivalent,
-        "bearing_static_safety": safety,
-        "bearing_life_L10h": float(loads.bearing_life_hours(d["dynamic_load_rating"], equivalent, rpm,
-                                                            exponent, safety)),
+        **motion_metrics(model, fr, v, np.stack([loads_1, loads_2]), fr["crank_speed_rad_s"].to_numpy(),
+                         model.d, peak, mean),
         "mount_force_peak_N": float(np.abs(fr["mount_force_N"]).max()),
         "stroke_amplitude_m": 0.5 * float(x.max() - x.min()),
     }

@@ -347,10 +347,17 @@ def _load_metrics(model, sol, design_scalars, per_period=20000):
     v = fr["hull_speed_m_s"].to_numpy()
     bearing = fr["bearing_load_N"].to_numpy()
     peak = float(bearing.max())
-    d = design_scalars
+    mean = float(bearing.mean())
+    return motion_metrics(model, fr, v, bearing, fr["crank_speed_rad_s"].to_numpy(), design_scalars, peak, mean)
+
+
+def motion_metrics(model, fr, v, bearings, crank_speed, d, peak, mean):
+    """The steady period's ranges and bearing figures from its samples ``fr`` (uniform in
+    time): ``bearings`` one or more bearings' load series [N] (the most loaded counts),
+    ``crank_speed`` theta_v' [rad/s], ``d`` the design's scalars, ``peak``/``mean`` loads [N]."""
     exponent = d["bearing_life_exponent"]
     # ISO 281 weights the load by revolutions: on uniform time samples, by theta_v'
-    equivalent = float(loads.equivalent_dynamic_load(bearing, fr["crank_speed_rad_s"].to_numpy(), exponent))
+    equivalent = float(max(loads.equivalent_dynamic_load(b, crank_speed, exponent) for b in np.atleast_2d(bearings)))
     safety = float(loads.static_safety(d["static_load_rating"], peak))
     rpm = model.omega * metrics.RPM
     return {
@@ -361,7 +368,7 @@ def _load_metrics(model, sol, design_scalars, per_period=20000):
         "crank_speed_peak_rpm": float(model.omega / gear_k(model.e) * metrics.RPM),
         "motor_torque_peak_Nm": float(np.abs(fr["motor_torque_Nm"]).max()),
         "bearing_load_peak_N": peak,
-        "bearing_load_mean_N": float(bearing.mean()),
+        "bearing_load_mean_N": mean,
         "bearing_load_equivalent_N": equivalent,
         "bearing_static_safety": safety,
         "bearing_life_L10h": float(loads.bearing_life_hours(d["dynamic_load_rating"], equivalent, rpm,

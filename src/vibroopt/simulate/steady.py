@@ -803,21 +803,29 @@ class _Drive:
         return tuple(np.where(sel, y, x) for x, y in zip(a, b))
 
 
+def run_marks(design):
+    """(marks, end): each design's times 0, the hold's start and end, the run's end, t_a and
+    t_b [s], shape (N, 6), and the run's end (N,)."""
+    up, hold, down = design.ramp_up, design.steady, design.ramp_down
+    end = drive_duration(up, hold, down)
+    marks = np.stack([np.zeros(design.n), up, up + hold, end, design.window_start, design.window_end], axis=1)
+    return marks, end
+
+
+def step_level(slope, inertia):
+    """The RK4 step per design, as halvings of MAX_STEP_S: the hull's rate lambda =
+    (d<F>/dV)/M_h at the steady orbit (about the largest along the run), h <= STIFF_STEP/lambda."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        level = np.ceil(np.log2(np.maximum(MAX_STEP_S * np.abs(slope) / inertia / STIFF_STEP, 1.0)))
+    return np.clip(np.nan_to_num(level, nan=0.0), 0, 8).astype(int)
+
+
 def _transient_metrics(curve, turn, par, kinks, orbit, design):
     """``distance_m`` and the window state from the turn-averaged run."""
     drive = _Drive.of(design)
     nd = design.n
-    up, hold, down = design.ramp_up, design.steady, design.ramp_down
-    end = drive_duration(up, hold, down)
-    t_a, t_b = design.window_start, design.window_end
-    marks = np.stack([np.zeros(nd), up, up + hold, end, t_a, t_b], axis=1)
-
-    # the RK4 step per design: the hull's rate lambda = (d<F>/dV)/M_h at the steady orbit
-    # (about the largest along the run): h <= STIFF_STEP/lambda, in halvings of MAX_STEP_S
-    with np.errstate(invalid="ignore", divide="ignore"):
-        lam = np.abs(orbit.slope) / par.inertia[:, 0]
-        level = np.ceil(np.log2(np.maximum(MAX_STEP_S * lam / STIFF_STEP, 1.0)))
-    level = np.clip(np.nan_to_num(level, nan=0.0), 0, 8).astype(int)
+    marks, end = run_marks(design)
+    level = step_level(orbit.slope, par.inertia[:, 0])
     # rows whose steady orbit leaves the drag table: the v|v| extension's kink in F' costs
     # the node rule O(h^2) and moves with the state, so their transient <F> is corrected too
     outside = orbit.outside if TRANSIENT_KINKS is False else np.ones(nd, dtype=bool)
