@@ -31,7 +31,7 @@ from ..physics.motion import relative_momentum, relative_momentum_rate
 from .design import Design
 from .isolated_design import Isolator
 from .reference import Dop853Engine
-from .reference import _integrate_run, _Model as _RigidModel, _result, _state_at, motion_metrics
+from .reference import _integrate_run, _Model as _RigidModel, _result, _state_at, motion_metrics, power_metrics
 
 #: metrics of the isolated model beyond ``metrics.METRIC_NAMES`` (steady periodic state)
 ISOLATOR_METRICS = (
@@ -186,16 +186,8 @@ def _state_metrics(model, sol, t0, t1, steady):
     pieces = metrics.forward_pieces(roots, start_positive, t0, t1, periodic=steady)
     energy = [model.mass * sum(sol(b)[4] - sol(a)[4] for a, b in piece) for piece in pieces]
     duration = [sum(b - a for a, b in piece) for piece in pieces]
-    p_fwd = metrics.power_forward(energy, duration)
-    drag_mean = float(model.curve(np.atleast_1d(speed_mean))[0])
-    return {
-        "speed_mean_m_s": speed_mean,
-        "power_mean_kW": power_mean / 1e3,
-        "power_input_mean_kW": power_input / 1e3,
-        "power_forward_kW": p_fwd / 1e3,
-        "eta_paper": metrics.eta_paper(p_fwd, power_mean),
-        "eta_effective": metrics.eta_effective(drag_mean, speed_mean, power_mean),
-    }, len(pieces)
+    return power_metrics(model.curve, speed_mean, power_mean, power_input, metrics.power_forward(energy, duration)), \
+        len(pieces)
 
 
 def _periodic_state(model, engine, s_guess, max_iter=20):

@@ -299,17 +299,21 @@ def _state_metrics(model, sol, t0, t1, steady):
     pieces = metrics.forward_pieces(roots, start_positive, t0, t1, periodic=steady)
     energy = [model.inertia * sum(sol(b)[3] - sol(a)[3] for a, b in piece) for piece in pieces]
     duration = [sum(b - a for a, b in piece) for piece in pieces]
-    p_fwd = metrics.power_forward(energy, duration)
-    drag_mean = float(model.curve(np.array(speed_mean)))
-    out = {
+    return power_metrics(model.curve, speed_mean, power_mean, power_input, metrics.power_forward(energy, duration)), \
+        len(pieces)
+
+
+def power_metrics(curve, speed_mean, power_mean, power_input, power_forward):
+    """The mean speed, powers (W in, kW out) and efficiencies of an interval."""
+    drag_mean = float(curve(np.atleast_1d(speed_mean))[0])
+    return {
         "speed_mean_m_s": speed_mean,
         "power_mean_kW": power_mean / 1e3,
         "power_input_mean_kW": power_input / 1e3,
-        "power_forward_kW": p_fwd / 1e3,
-        "eta_paper": metrics.eta_paper(p_fwd, power_mean),
+        "power_forward_kW": power_forward / 1e3,
+        "eta_paper": metrics.eta_paper(power_forward, power_mean),
         "eta_effective": metrics.eta_effective(drag_mean, speed_mean, power_mean),
     }
-    return out, len(pieces)
 
 
 def _periodic_momentum(model, p_guess, engine=None):
