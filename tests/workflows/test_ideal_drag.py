@@ -270,6 +270,20 @@ def test_with_hull_the_run_writes_the_propeller_and_draws_its_eta_d_over_the_fro
     assert any(ln.strip().startswith("NSGA-II knee") and "eta_D" in ln for ln in text.splitlines())
     # the fronts' forward branch is the table's, not the propeller's resistance method: said so
     assert "forward branch: the config's drag table (fid4.csv), not holtrop_1984" in text
+    # with both resistances at the knee's speed: the table's and Holtrop's (from their own modules)
+    from vibroopt import propulsion as pr
+    from vibroopt.config.hull import hull_objects
+
+    at = __import__("json").loads((out / "run.json").read_text())["summary"]["propeller"]["forward_resistance_at_knee"]
+    hull, water, _ = hull_objects(load_config(write_config(ideal_config)))
+    v = at["speed_m_s"]
+    assert at["table_N"] == pytest.approx(DragCurve.from_csv(data_path("fid4"))(np.array([v]))[0], rel=1e-12)
+    assert at["method_N"] == pytest.approx(pr.resistance("holtrop_1984", hull, water, np.array([v]))["total_N"][0],
+                                           rel=1e-12)
+    # and P_D = R V / eta_D of all the screws at that speed (propeller.csv, between its rows)
+    p_d = np.interp(v, propeller["speed_m_s"][ok], propeller["power_delivered_kW"][ok])
+    eta_d = np.interp(v, propeller["speed_m_s"][ok], propeller["eta_D"][ok])
+    assert p_d == pytest.approx(at["method_N"] * v / eta_d / 1e3, rel=0.03)
 
     # the fronts figure: a line on the propeller's (speed, eta_D) rows, over the fronts' speed range
     figures = []

@@ -149,17 +149,9 @@ def plot_ideal_drag_fronts(run_dir, path=None, name=None):
         ys = pd.concat([ys, _plot_propeller(ax, results.read_table(prop_path), lim_x, summary)])
     _set_limits(ax, lim_x, _limits(ys, 0.1))
     ax.set_xlabel(_label(m2, s2))
-    ax.set_ylabel(_label(m1, s1) + ("; η_D of the twin propellers [-]" if over else ""))
+    ax.set_ylabel(_label(m1, s1) + ("\nand η_D of the twin propellers [-]" if over else ""))
     ax.grid(alpha=0.3)
-    if over:
-        from matplotlib.lines import Line2D
-
-        handles, labels = ax.get_legend_handles_labels()
-        handles += [Line2D([], [], color="k", lw=1.1, ls="--", alpha=0.45)]
-        labels += ["η_D dashed: the resistance method outside its validity"]
-        ax.legend(handles, labels, fontsize=7, loc="best", framealpha=0.9)
-    else:
-        ax.legend(fontsize=7, loc="best", framealpha=0.9)
+    ax.legend(fontsize=7, loc="best", framealpha=0.9)
     ref = summary["hypervolume"].get("reference_point")
     ax.set_title("hypervolume normalised by the union's ideal and nadir; reference point "
                  + (", ".join(f"{m} = {v:.4g}" for m, v in zip((m1, m2), ref)) if ref else "-"), fontsize=7)
@@ -181,16 +173,20 @@ def _plot_propeller(ax, propeller: pd.DataFrame, lim_x, summary) -> pd.Series:
     if not inside.size:
         return pd.Series(dtype=float)
     shown = propeller.iloc[max(inside[0] - 1, 0):inside[-1] + 2]
-    method = ((summary.get("propeller") or {}).get("installation") or {}).get("resistance_method", "")
-    plot_validity(ax, shown["speed_m_s"].to_numpy(float), shown["eta_D"].to_numpy(float), shown["valid"],
-                  "k", f"twin propellers η_D(V) (propeller.csv{', on ' + method if method else ''})", lw=2.0)
+    method = ((summary.get("propeller") or {}).get("installation") or {}).get("resistance_method") or "its method"
+    valid = shown["valid"].to_numpy(bool)
+    state = ("dashed where " if valid.any() else "dashed: ") + f"{method} is outside its validity"
+    if valid.all():
+        state = f"{method} inside its validity"
+    plot_validity(ax, shown["speed_m_s"].to_numpy(float), shown["eta_D"].to_numpy(float), valid,
+                  "k", f"twin propellers η_D(V) on {method} (propeller.csv;\n{state})", lw=2.0)
     for label, rec in ((summary.get("propeller") or {}).get("designs") or {}).items():
         if "(knee)" in label and np.isfinite(rec["propeller_eta_D"]):
             x, e, d = rec["speed_m_s"], rec["eta_E"], rec["propeller_eta_D"]
             ax.plot([x, x], [e, d], color="tab:red", lw=0.9, ls=":")
-            ax.annotate(f"{label.split()[0].replace('target_', '')}: η_E {e:.3f}, propellers η_D {d:.3f} "
-                        f"(×{d / e:.2f}) at {x:.2f} m/s", (x, 0.5 * (e + d)), xytext=(6, 0),
-                        textcoords="offset points", fontsize=7, color="tab:red", va="center")
+            ax.annotate(f"knee {label.split()[0].replace('target_', '')} at {x:.2f} m/s:\nη_E {e:.3f}, "
+                        f"propellers η_D {d:.3f} (×{d / e:.1f})", (x, 0.5 * (e + d)), xytext=(-6, 0),
+                        textcoords="offset points", fontsize=7, color="tab:red", va="center", ha="right")
     return shown["eta_D"][np.isfinite(shown["eta_D"].to_numpy(float))]
 
 

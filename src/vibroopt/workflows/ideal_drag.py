@@ -602,16 +602,21 @@ def propeller_comparison(prep: Prepared, nsga: NsgaFront, eps: EpsilonFront) -> 
         designs.append((str(row["target_id"]) + (" (knee)" if i == eps_knee else ""), row))
     records = {label: comparison_record(b, inst, row) for label, row in designs}
     lines = [comparison_line(b, row, "  " + label, method) for label, row in designs]
-    note = forward_warning(cfg)
+    note, at_knee = forward_warning(cfg), None
     if cfg.drag.forward_validity is None:  # the search's forward branch is the drag table's
+        from .. import propulsion as pr
+        from ..config.hull import hull_objects
+
         row = eps.table.iloc[eps_knee] if eps_knee is not None else knee
         v = float(row["steady_speed_mean_m_s"])
-        r_method = np.interp(v, b.speed_m_s, b.thrust_N * (1.0 - b.thrust_deduction))
-        r_table = float(prep.space.template.drag(np.array([v]))[0])
+        hull, water, planing = hull_objects(cfg)
+        at_knee = {"speed_m_s": v, "table_N": float(prep.space.template.drag(np.array([v]))[0]),
+                   "method_N": float(pr.resistance(method, hull, water, np.array([v]), planing)["total_N"][0])}
         note = (f"forward branch: the config's drag table ({Path(cfg.drag.table).name}), not {method}: the fronts' "
-                f"eta_E rests on it, the propellers' eta_D on {method} of the hull (at {v:.3g} m/s: "
-                f"{r_table / 1e3:.3g} kN against {r_method / 1e3:.3g} kN)")
-    return PropellerSide(propeller_table(b), {"propeller": {"installation": inst, "designs": records},
+                f"eta_E rests on it, the propellers' eta_D on {method} of the hull (R at the refined knee's "
+                f"{v:.3g} m/s: {at_knee['table_N'] / 1e3:.3g} kN against {at_knee['method_N'] / 1e3:.3g} kN)")
+    return PropellerSide(propeller_table(b), {"propeller": {"installation": inst, "designs": records,
+                                                            "forward_resistance_at_knee": at_knee},
                                               "comparison_lines": lines, "drag_forward": note})
 
 
