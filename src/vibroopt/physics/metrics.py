@@ -108,7 +108,7 @@ WARNINGS = (
                                   # window metrics and the distance are those of a run that never settles
     "beyond_validated_range",     # outside the range where the fast path is checked against the reference
                                   # (e > 0.95: refused; ramps under 10 crank turns; tables finer than 5 mm/s;
-                                  # the hull's rate times the crank period above 0.1)
+                                  # the hull's rate times the crank period above 0.03)
     "mount_ringing",              # isolator: the mount still rings at the window from a resonance passed on the
                                   # start-up ramp; the fast path's window and distance miss it (status too)
     "mount_fast_passage",         # isolator: the start-up ramp passes a forced resonance faster than the mode

@@ -96,6 +96,10 @@ TABLE_SPACING_VALIDATED = 0.005
 #: so are ramps of fewer crank turns than this, for the distance and the window (a warning):
 #: over 1-5 turns the averaged transient is off by up to 6e-3
 RAMP_TURNS_VALIDATED = 10
+#: so is a hull that the drag settles quickly against a crank turn, lambda T above this
+#: (lambda = |d<F>/dV|/M_h at the steady orbit, T = 2 pi/omega_m; the averaged transient
+#: holds P over a turn): the distance is off by up to 0.032 lambda T (a warning)
+HULL_RATE_TURN_VALIDATED = 0.03
 #: largest RK4 step of the transient [s]
 MAX_STEP_S = 2.5
 #: RK4 step times the hull's rate lambda, at most [-]
@@ -400,10 +404,19 @@ def _evaluate_nodes(design, transient, n_nodes):
     flags = {k: f & ~failed for k, f in flags.items()}  # a failed row's figures are a stand-in's
     # the averaged transient freezes omega_m inside a turn: ramps of a few turns are not checked
     short_ramps = transient & (np.minimum(design.ramp_up, design.ramp_down) < RAMP_TURNS_VALIDATED * design.period)
+    # ... and holds P over a turn: a hull the drag settles within a few turns is not checked
+    with np.errstate(invalid="ignore"):
+        quick_hull = transient & (hull_rate_turn(orbit.slope, design) > HULL_RATE_TURN_VALIDATED)
     flags["beyond_validated_range"] = (status == STATUS_BEYOND) | (
-        ~failed & ((_table_spacing(curve) < TABLE_SPACING_VALIDATED * (1.0 - 1e-6)) | short_ramps))
+        ~failed & ((_table_spacing(curve) < TABLE_SPACING_VALIDATED * (1.0 - 1e-6)) | short_ramps | quick_hull))
     values[WARNINGS] = metrics.warning_text(flags)
     return values, status
+
+
+def hull_rate_turn(slope, design):
+    """lambda T = |d<F>/dV|/M_h * 2 pi/omega_m [-]: the share of a mean-speed change the drag
+    removes in one crank turn (``slope``: d<F>/dV at the steady orbit [N s/m], per design)."""
+    return np.abs(slope) / design.hull_inertia * design.period
 
 
 def _table_spacing(curve):
