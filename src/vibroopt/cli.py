@@ -338,6 +338,12 @@ def reproduce_table3(
     method: Annotated[Method, typer.Option("--method", help="reference: time-domain integrator; "
                                            "fast: vectorised steady-state simulator.")] = "reference",
     workers: Annotated[int, typer.Option("--workers", "-j", min=1, help="Processes for the reference runs.")] = 2,
+    # the choices are drag.forward's (propulsion.METHODS; tests/workflows/test_paper.py keeps them equal)
+    forward: Annotated[Optional[Literal["holtrop_mennen_1982", "holtrop_1984", "van_oortmerssen_1971",
+                                        "savitsky_1964"]],
+                       typer.Option("--forward", help="The cases' forward branch by this resistance method on "
+                                    "the hull (hull-13m.yaml), as the search configs' drag.forward; the backward "
+                                    "branch stays each case's table [default: the cases' own tables].")] = None,
     force: Force = False,
 ):
     """Run the paper's Table 3 cases; print and write the side-by-side table and plots."""
@@ -346,7 +352,7 @@ def reproduce_table3(
 
     out = _outputs(Path("results") / "table3" if out is None else out, force=force)
     with stage("Table 3 cases", total=14, unit="cases") as st:
-        text = run(out, method=method, workers=workers, progress=st.update)
+        text = run(out, method=method, workers=workers, progress=st.update, forward=forward)
     typer.echo(text)
 
 

@@ -144,7 +144,7 @@ def _generated_module(tag, roots, kernel_source, inlined, entries, inline_roots=
                           "(or use the DOP853 path, simulate_reference)") from None
     names, sources = _function_sources(roots)
     inlined = (names if inline_roots else []) + list(inlined)
-    entries = [name for name in ([] if inline_roots else names) if name not in inlined] + list(entries)
+    entries = ([] if inline_roots else names) + list(entries)
     text = "\n\n".join([_XP_SOURCE, *sources, inspect.getsource(kernel_source),
                         f"for _name in {inlined!r}:\n    globals()[_name] = njit(cache=True, inline='always')(globals()[_name])\n"
                         f"for _name in {tuple(entries)!r}:\n    globals()[_name] = njit(cache=True)(globals()[_name])\n"])
@@ -180,7 +180,7 @@ def _kernel_module():
 
 def transient_module():
     """The fast path's transient kernel (``transient_kernels``): a few seconds to compile, once."""
-    return _generated_module("transient", _TRANSIENT_PHYSICS, transient_kernels, ("table_drag", "rk4_pieces"),
+    return _generated_module("transient", _TRANSIENT_PHYSICS, transient_kernels, ("table_drag",),
                              _TRANSIENT_ENTRY, inline_roots=False)
 
 

@@ -2,7 +2,9 @@
 
 The paper's values live in one data file (``data/paper_table3.csv``, with its source); the
 14 cases are the paper's base boat (``data/paper_base.yaml``) with the case's m_A and drag
-curve. Every vibroopt figure here is computed when the table is made, never typed in.
+curve; ``forward=METHOD`` replaces each curve's forward branch by that resistance method on the
+base boat's hull, as the search configs do. Every vibroopt figure here is computed when the
+table is made, never typed in.
 """
 from __future__ import annotations
 
@@ -25,25 +27,39 @@ from ..simulate.steady import evaluate
 #: Table 3 rows -> vibroopt metric names
 PAPER_METRICS = {"eta_paper": "eta", "distance_m": "y_40s", "speed_mean_m_s": "ydot_m", "power_mean_kW": "P_mav"}
 
+#: forward speeds of ``drag.forward`` [m/s], the search configs' (configs/nsga2-13m.yaml): fine
+#: below 1 m/s, where interpolating from 0 to the tables' 1 m/s point would overstate R
+FORWARD_SPEEDS_M_S = (0.02, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1, 1.25, 1.5, 2, 2.5, 3, 3.5, 4, 4.5, 5,
+                      5.5, 6, 7, 8)
+
 
 def base_config_dict() -> dict:
     """The paper's boat as a config mapping (``data/paper_base.yaml``)."""
     return yaml.safe_load((DATA_DIR / "paper_base.yaml").read_text(encoding="utf-8"))
 
 
-def case_config_dict(case: pd.Series, base: dict | None = None) -> dict:
-    """Config mapping of one Table 3 case: the base boat with the case's m_A and curve."""
+def case_config_dict(case: pd.Series, base: dict | None = None, forward: str | None = None) -> dict:
+    """Config mapping of one Table 3 case: the base boat with the case's m_A and curve.
+
+    ``forward``: a ``drag.forward`` method; the case's table then keeps only its backward
+    branch, the forward one is the method's on the base boat's ``hull:`` (on
+    ``FORWARD_SPEEDS_M_S``, the hull's displacement as its file says, as the search configs).
+    """
     data = copy.deepcopy(base if base is not None else base_config_dict())
     data["vessel"]["mass"] = float(case["vessel_mass_kg"])
     data["rotor"]["mass"] = float(case["rotor_mass_kg"])
     data["drag"] = {"table": f"{case['curve']}.csv"}
+    if forward is not None:
+        data["drag"]["forward"] = {"method": forward, "velocity_m_s": list(FORWARD_SPEEDS_M_S)}
     return data
 
 
-def case_configs(base: dict | None = None):
-    """Validated ``Config`` of every Table 3 case, in table order."""
+def case_configs(base: dict | None = None, forward: str | None = None):
+    """Validated ``Config`` of every Table 3 case, in table order (``forward``: see
+    ``case_config_dict``)."""
     base = base if base is not None else base_config_dict()
-    return [validate_config(case_config_dict(row, base), base_dir=DATA_DIR, source=f"paper case {row['case']}")
+    return [validate_config(case_config_dict(row, base, forward), base_dir=DATA_DIR,
+                            source=f"paper case {row['case']}")
             for _, row in paper_table3().iterrows()]
 
 
@@ -76,17 +92,19 @@ def simulate_cases(configs, method="reference", workers=2, progress=None) -> pd.
     return pd.DataFrame(out)
 
 
-def compare_table3(method="reference", workers=2, progress=None) -> pd.DataFrame:
+def compare_table3(method="reference", workers=2, progress=None, forward=None) -> pd.DataFrame:
     """Paper against vibroopt for every Table 3 case.
 
     Columns: case, curve, vessel_mass_kg, then for each Table 3 metric ``<name>_paper``,
     ``<name>`` (vibroopt, window state as the paper) and ``<name>_rel_diff``
     ((vibroopt - paper)/paper); the same against the converged state (``steady_<name>``,
     ``steady_<name>_rel_diff``, where the metric has a steady twin), and ``eta_effective``
-    and ``steady_eta_effective``, which the paper does not report.
+    and ``steady_eta_effective``, which the paper does not report. ``forward``: the cases'
+    forward branch by that method (``case_config_dict``), then a last column
+    ``forward_branch`` names it.
     """
     table = paper_table3()
-    configs = case_configs()
+    configs = case_configs(forward=forward)
     sim = simulate_cases(configs, method=method, workers=workers, progress=progress)
     out = table[["case", "curve", "vessel_mass_kg"]].copy()
     for name in PAPER_METRICS:
@@ -107,6 +125,8 @@ def compare_table3(method="reference", workers=2, progress=None) -> pd.DataFrame
         cols = ["propeller_speed_m_s", "propeller_eta_D", "propeller_power_delivered_kW", "propeller_valid"]
         out[cols] = with_propeller(sim.reset_index(drop=True), b)[cols].to_numpy()
         out["propeller_valid"] = out["propeller_valid"].astype(bool)
+    if forward is not None:
+        out["forward_branch"] = forward
     return out
 
 
@@ -120,6 +140,17 @@ def table3_observations(rel_sigma=0.1) -> pd.DataFrame:
         out[name] = t[name]
         out[name + "_sigma"] = rel_sigma * t[name]
     return out
+
+
+def forward_line(forward: str, configs) -> str:
+    """The summary line naming the forward branch and where it leaves its method's validity."""
+    outside = sorted({v for c in configs for v, ok in zip(c.drag.forward_validity["speed_m_s"],
+                                                          c.drag.forward_validity["valid"]) if not ok})
+    n = len(FORWARD_SPEEDS_M_S)
+    where = (f"outside the method's validity at {len(outside)} of {n} speeds ({min(outside):g}-{max(outside):g} m/s)"
+             if outside else f"inside the method's validity at all {n} speeds")
+    return (f"forward branch (v > 0): {forward} on the hull (hull-13m.yaml), as the search configs; "
+            f"backward branch (v < 0): each case's own table; {where}")
 
 
 def summary_lines(df: pd.DataFrame) -> list[str]:
@@ -141,17 +172,23 @@ def summary_lines(df: pd.DataFrame) -> list[str]:
                      f"{df[STEADY + 'eta_effective'].max():.3f} (x{ratio.min():.1f}-x{ratio.max():.1f}); P_D "
                      f"{df['propeller_power_delivered_kW'].min():.3g}-{df['propeller_power_delivered_kW'].max():.3g} kW "
                      f"against steady P_mav {df[STEADY + 'power_mean_kW'].min():.3g}-{df[STEADY + 'power_mean_kW'].max():.3g} kW "
-                     "(P_D on the hull's resistance by propeller.resistance_method, P_mav on each case's drag table)"
+                     "(P_D on the hull's resistance by propeller.resistance_method, P_mav on "
+                     + ("each case's drag table)" if "forward_branch" not in df else
+                        f"the {df['forward_branch'].iloc[0]} forward branch and each case's backward branch)")
                      + (f"; {flagged} of {len(df)} cases with the resistance method outside its validity" if flagged else ""))
     return lines
 
 
-def reproduce_table3(out=None, method="reference", workers=2, progress=None) -> str:
-    """``vibroopt reproduce table3``: the side-by-side table, written and summarised."""
+def reproduce_table3(out=None, method="reference", workers=2, progress=None, forward=None) -> str:
+    """``vibroopt reproduce table3``: the side-by-side table, written and summarised.
+
+    ``forward``: a ``drag.forward`` method for every case's forward branch (None: the cases'
+    own tables), named in the summary, the table's ``forward_branch`` column and run.json.
+    """
     out = Path("results") / "table3" if out is None else Path(out)
     check_replaceable(out)
     start = time.perf_counter()
-    df = compare_table3(method=method, workers=workers, progress=progress)
+    df = compare_table3(method=method, workers=workers, progress=progress, forward=forward)
     wall = time.perf_counter() - start
     md = markdown_table(df)
     with run_folder(out) as run_dir:
@@ -164,9 +201,13 @@ def reproduce_table3(out=None, method="reference", workers=2, progress=None) -> 
         b, _ = comparison_baseline(case_configs()[0])
         if b is not None:
             write_table(run_dir / PROPELLER_FILE, propeller_table(b))
-        write_json(run_dir / RUN_FILE, {**run_metadata({"base": base_config_dict(), "method": method}),
-                                        "wall_time_s": wall})
-    return "\n".join([md, "", *summary_lines(df), "", f"{len(df)} cases ({method}) in {wall:.0f} s; results in {out}/"])
+        inputs = {"base": base_config_dict(), "method": method}
+        if forward is not None:
+            inputs["forward"] = {"method": forward, "velocity_m_s": list(FORWARD_SPEEDS_M_S)}
+        write_json(run_dir / RUN_FILE, {**run_metadata(inputs), "wall_time_s": wall})
+    head = [] if forward is None else [forward_line(forward, case_configs(forward=forward))]
+    return "\n".join([md, "", *head, *summary_lines(df), "",
+                      f"{len(df)} cases ({method}) in {wall:.0f} s; results in {out}/"])
 
 
 def markdown_table(df: pd.DataFrame) -> str:
@@ -189,8 +230,13 @@ def markdown_table(df: pd.DataFrame) -> str:
         lines.append("")
         lines.append("η_D, P_D: the twin-screw B-series baseline at the steady ẏ_m (vibroopt propeller); "
                      "* the resistance method outside its validity there.")
+    if "forward_branch" in df:
+        lines.append("")
+        lines.append(f"vibroopt columns: forward branch {df['forward_branch'].iloc[0]} on the hull (hull-13m.yaml), "
+                     "backward branch each case's own table.")
     return "\n".join(lines)
 
 
 __all__ = ["paper_table3", "case_configs", "case_config_dict", "simulate_cases", "compare_table3",
-           "markdown_table", "table3_observations", "reproduce_table3", "PAPER_METRICS"]
+           "markdown_table", "table3_observations", "reproduce_table3", "forward_line", "PAPER_METRICS",
+           "FORWARD_SPEEDS_M_S"]
