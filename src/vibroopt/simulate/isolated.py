@@ -565,10 +565,9 @@ def _transient_module():
     from ..physics import drag as _drag
     from . import compiled, isolated_kernels, transient_kernels
 
-    roots = (drive_motion, transient_kernels.drive_rate, transient_kernels.rk4_pieces, _drag._hermite,
-             _drag._hermite_slope)
+    roots = (drive_motion, transient_kernels.drive_rate, _drag._hermite, _drag._hermite_slope)
     return compiled._generated_module("isolated_transient", roots,
-                                      isolated_kernels, ("rk4_pieces",), ("table_drag_slope", "turn_ripple",
+                                      isolated_kernels, (), ("table_drag_slope", "turn_ripple",
                                                              "isolated_mean_drag", "isolated_transient_run"),
                                       inline_roots=False)
 

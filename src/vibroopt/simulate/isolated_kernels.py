@@ -125,6 +125,7 @@ def isolated_transient_run(rows, marks, steps, qre, qim, cos_t, sin_t, x, f, d, 
         memo[0] = -1.0  # a new design: no ripple solved yet
         bias = isolated_mean_drag(row[I_ORBIT_SPEED] * row[I_MASS], omega_s, row, qr, qi, cos_t, sin_t, x, fr, dr,
                                   hw, idx, w, w0, memo, reslope) / (omega_s * omega_s)
+        # the RK4 loop of transient_kernels.transient_run (why it is not shared: there)
         p = 0.0
         y_int = 0.0
         for m in range(3):

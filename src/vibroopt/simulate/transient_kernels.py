@@ -150,6 +150,8 @@ def transient_run(rows, marks, steps, q1, weight, dthm, dq2, x, f, d, hw, levels
         idx[:] = start
         bias = turn_mean_drag(row[R_ORBIT_SPEED] * inertia, omega_s, 0.0, qr, wr, tr, sr, inertia, x, fr, dr, hw,
                               idx, y, force, kinks, levels, k1r, k2r, k3r, dv) / (omega_s * omega_s)
+        # the RK4 loop stands in isolated_kernels too: one loop for both would call <F> with
+        # its arguments in a tuple (f(*args)), 7-9 % slower here (the arrays' reference counts)
         p = 0.0
         y_int = 0.0
         for m in range(3):
