@@ -114,6 +114,7 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
     out = {name: np.full(n, np.nan) for name in ISOLATED_METRIC_NAMES}
     status = np.empty(n, dtype=object)
     ringing = np.full(n, np.nan)
+    beyond = np.zeros(n, dtype=bool)
     nodes = node_count(design.eccentricity)
     blocks = [(g, np.flatnonzero(nodes == g)) for g in np.unique(nodes)]
     blocks = [(g, idx[i:i + chunk_size]) for g, idx in blocks for i in range(0, idx.size, max(int(chunk_size), 1))]
@@ -121,12 +122,13 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
         part, mounts = (design, isolator) if rows.size == n else (design.take(rows), isolator.take(rows))
         values, st = _evaluate_chunk(part, mounts, transient, int(n_nodes))
         ringing[rows] = values.pop("_ringing")
+        beyond[rows] = values.pop("_beyond")
         for name, v in values.items():
             out[name][rows] = v
         status[rows] = st
         if progress is not None:
             progress(rows.size)
-    warnings = _warnings(out, design, status, transient)
+    warnings = _warnings(out, design, status, beyond)
     frame = pd.DataFrame(out, columns=list(ISOLATED_METRIC_NAMES), copy=False)
     frame["warnings"] = warnings
     frame["status"] = status
@@ -134,19 +136,16 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
     return frame
 
 
-def _warnings(values, design, status, transient):
-    """The ``warnings`` cells (as ``steady.evaluate``'s, plus RINGING and FAST_PASSAGE); in
-    place, the eta metrics NaN under degenerate forcing."""
+def _warnings(values, design, status, beyond):
+    """The ``warnings`` cells (as ``steady.evaluate``'s, plus RINGING and FAST_PASSAGE; ``beyond``
+    the rows of ``steady.beyond_validated``); in place, the eta metrics NaN under degenerate forcing."""
     flags = metrics.warning_flags(values, design.limiting_speed * metrics.RPM, design.dynamic_load_rating,
                                   metrics.power_scale(design.rotor_mass, design.radius, design.speed))
     for k in metrics.ETA_METRICS + (ETA_INPUT,):  # ratios of round-off, not efficiencies
         values[k] = np.where(flags["degenerate_forcing"], np.nan, values[k])
     kept = (status == STATUS_OK) | (status == RINGING) | (status == FAST_PASSAGE)  # metrics kept
     flags = {k: f & kept for k, f in flags.items()}
-    short_ramps = transient & (np.minimum(design.ramp_up, design.ramp_down)
-                               < steady.RAMP_TURNS_VALIDATED * design.period)
-    spacing = steady._table_spacing(design.drag) < steady.TABLE_SPACING_VALIDATED * (1.0 - 1e-6)
-    flags["beyond_validated_range"] = (status == steady.STATUS_BEYOND) | (kept & (spacing | short_ramps))
+    flags["beyond_validated_range"] = (status == steady.STATUS_BEYOND) | (kept & beyond)
     flags[RINGING] = status == RINGING
     flags[FAST_PASSAGE] = status == FAST_PASSAGE
     return metrics.warning_text(flags)
@@ -222,6 +221,7 @@ def _evaluate_chunk(design, isolator, transient, n_nodes):
     for k in values:
         values[k] = np.where(failed, np.nan, values[k])
     values["_ringing"] = np.where(failed, np.nan, ringing)
+    values["_beyond"] = steady.beyond_validated(design, curve, orbit.slope, transient)
     return values, status
 
 

@@ -402,15 +402,22 @@ def _evaluate_nodes(design, transient, n_nodes):
     for k in values:
         values[k] = np.where(failed, np.nan, values[k])
     flags = {k: f & ~failed for k, f in flags.items()}  # a failed row's figures are a stand-in's
-    # the averaged transient freezes omega_m inside a turn: ramps of a few turns are not checked
-    short_ramps = transient & (np.minimum(design.ramp_up, design.ramp_down) < RAMP_TURNS_VALIDATED * design.period)
-    # ... and holds P over a turn: a hull the drag settles within a few turns is not checked
-    with np.errstate(invalid="ignore"):
-        quick_hull = transient & (hull_rate_turn(orbit.slope, design) > HULL_RATE_TURN_VALIDATED)
     flags["beyond_validated_range"] = (status == STATUS_BEYOND) | (
-        ~failed & ((_table_spacing(curve) < TABLE_SPACING_VALIDATED * (1.0 - 1e-6)) | short_ramps | quick_hull))
+        ~failed & beyond_validated(design, curve, orbit.slope, transient))
     values[WARNINGS] = metrics.warning_text(flags)
     return values, status
+
+
+def beyond_validated(design, curve, slope, transient):
+    """Rows the fast path evaluates outside its validated range (``beyond_validated_range``):
+    a drag table finer than TABLE_SPACING_VALIDATED; with the transient, ramps of fewer than
+    RAMP_TURNS_VALIDATED turns (it freezes omega_m inside a turn) or a hull the drag settles
+    within a few turns (it holds P over a turn: lambda T > HULL_RATE_TURN_VALIDATED)."""
+    fine = _table_spacing(curve) < TABLE_SPACING_VALIDATED * (1.0 - 1e-6)
+    short_ramps = transient & (np.minimum(design.ramp_up, design.ramp_down) < RAMP_TURNS_VALIDATED * design.period)
+    with np.errstate(invalid="ignore"):
+        quick_hull = transient & (hull_rate_turn(slope, design) > HULL_RATE_TURN_VALIDATED)
+    return fine | short_ramps | quick_hull
 
 
 def hull_rate_turn(slope, design):
