@@ -2,10 +2,10 @@
 # shape of the stern so as to obtain by the fluid dynamic simulations the same F_id(y)".
 #   vibroopt match-stern configs/match-stern-13m.yaml      (a few seconds)
 #
-# The design sections below are the phase-1 machine and its target curve: the knee of
-# `vibroopt ideal-drag configs/ideal-drag-13m.yaml` (its targets/target_02.yaml, copied;
-# the table is shipped as src/vibroopt/data/sterns/ideal_target_13m.csv). Rerunning phase
-# 1 and pointing drag.table at another targets/target_NN.csv (with its machine) matches
+# The design sections below are the phase-1 machine and its target curve: target_02 of
+# `vibroopt ideal-drag configs/ideal-drag-13m.yaml` (its targets/target_02.yaml, the
+# second-slowest design of the epsilon-constraint front, copied; the table is shipped as
+# src/vibroopt/data/sterns/ideal_target_13m.csv). Rerunning phase 1 and pointing drag.table at another targets/target_NN.csv (with its machine) matches
 # sterns to that target instead.
 #
 # The candidate sterns are ILLUSTRATIVE (src/vibroopt/data/sterns/README.md): a made-up
@@ -21,10 +21,10 @@ rotor:
   phase_delta: 0          # deg
   n_split: 20
 gear:
-  eccentricity: 0.5934455 # - (phase 1's knee)
+  eccentricity: 0.6       # - (phase 1's target_02)
   phase: 180              # deg
 drive:
-  speed_rpm: 1000         # rpm (phase 1's knee)
+  speed_rpm: 1057.2381    # rpm (phase 1's target_02)
   ramp_up_s: 10
   steady_s: 20
   ramp_down_s: 10
