@@ -5,8 +5,9 @@
 # The design sections below are the phase-1 machine and its target curve: target_02 of
 # `vibroopt ideal-drag configs/ideal-drag-13m.yaml` (its targets/target_02.yaml, the
 # second-slowest design of the epsilon-constraint front, copied; the table is shipped as
-# src/vibroopt/data/sterns/ideal_target_13m.csv). Rerunning phase 1 and pointing drag.table at another targets/target_NN.csv (with its machine) matches
-# sterns to that target instead.
+# src/vibroopt/data/sterns/ideal_target_13m.csv). Rerunning phase 1 and pointing
+# drag.table at another targets/target_NN.csv (with its machine) matches sterns to that
+# target instead.
 #
 # The candidate sterns are ILLUSTRATIVE (src/vibroopt/data/sterns/README.md): a made-up
 # stern family built on the standard-method resistance of the shipped tables, 24 on the
