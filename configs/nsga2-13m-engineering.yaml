@@ -16,7 +16,8 @@
 #                                       guideline 4000-8000 h)
 #   peak crank speed <= 3200 rpm        the bearing's limiting speed
 #   peak motor torque <= 5000 Nm        about 4x the mean torque of a 400 kW engine at 3000 rpm
-#   steady P_mav <= 400 kW              the boat's two engines (paper Table 1), ~2 x 200 kW
+#   steady input power <= 400 kW        the boat's two engines (paper Table 1), ~2 x 200 kW; the
+#                                       exact mean input power steady_power_input_mean_kW
 #   time outside the drag table = 0     no design may live on the v|v| extrapolation
 #   no static_overload, dynamic_overload or crank_over_limiting_speed warning (the same limits
 #                                       as codes; a missing rating life counts as violated)
