@@ -46,6 +46,8 @@ _TRANSIENT_PHYSICS = (drive_motion, _drag._hermite, _quad.hermite_value, _quad.h
                       _quad.hermite_curvature, _quad._bernoulli2, _quad._bernoulli3, _quad._bernoulli4)
 _TRANSIENT_ENTRY = ("bisect", "scalar_hermite_root", "drive_rate", "turn_kink_error", "turn_mean_drag",
                     "transient_run")
+#: kernels any kernel module may call (copied in where it does not define them), inlined
+_SHARED = (transient_kernels.rk4_pieces,)
 
 _XP_SOURCE = '''
 import math
@@ -129,9 +131,9 @@ def _cache_dir():
 def _generated_module(tag, roots, kernel_source, inlined, entries, inline_roots=True):
     """A generated, jitted kernel module (built and imported once per process).
 
-    The functions ``roots`` (and their physics callees) and the module ``kernel_source``
-    are copied into one file named by a hash of its text; ``inlined`` (and the roots, if
-    ``inline_roots``) are jitted for inlining in numba's IR, ``entries`` (and else the
+    The functions ``roots`` (and their physics callees), the ``_SHARED`` kernels it calls
+    and the module ``kernel_source`` are copied into one file named by a hash of its text;
+    ``inlined`` (with the shared kernels, and the roots if ``inline_roots``) are jitted for inlining in numba's IR, ``entries`` (and else the
     roots) as functions of their own (numba caches each on disk; LLVM may still inline
     them, at a fraction of the compile time).
     """
@@ -143,7 +145,12 @@ def _generated_module(tag, roots, kernel_source, inlined, entries, inline_roots=
         raise ImportError("the compiled kernels need numba: pip install numba "
                           "(or use the DOP853 path, simulate_reference)") from None
     names, sources = _function_sources(roots)
-    inlined = (names if inline_roots else []) + list(inlined)
+    calls = {name for fn in vars(kernel_source).values()
+             if isinstance(fn, types.FunctionType) and fn.__module__ == kernel_source.__name__
+             for name in fn.__code__.co_names}
+    shared = [fn for fn in _SHARED if fn.__name__ in calls]
+    sources += [inspect.getsource(fn) for fn in shared if getattr(kernel_source, fn.__name__, None) is not fn]
+    inlined = (names if inline_roots else []) + list(inlined) + [fn.__name__ for fn in shared]
     entries = ([] if inline_roots else names) + list(entries)
     text = "\n\n".join([_XP_SOURCE, *sources, inspect.getsource(kernel_source),
                         f"for _name in {inlined!r}:\n    globals()[_name] = njit(cache=True, inline='always')(globals()[_name])\n"

@@ -1,7 +1,7 @@
 """Numba kernel of the isolated fast path's transient: RK4 of the turn-averaged momentum equation.
 
 Plain Python for numba's nopython mode, compiled by ``isolated._transient_module`` (through
-``compiled._generated_module``) with ``transient_kernels.drive_rate`` and the drag table's
+``compiled._generated_module``) with ``transient_kernels.drive_rate``, ``rk4_pieces`` and the drag table's
 ``_hermite``, ``_hermite_slope`` as globals. One design a loop pass: <F> over a turn of
 time-uniform nodes with the ripple of the linear two-body transfer at the frozen omega_m
 (``isolated._transfer``, summed as a real DFT), solved again at its own drag slope where
@@ -61,9 +61,10 @@ def turn_ripple(omega, slope, row, qre, qim, cos_t, sin_t, w):
             w[j] += ar * cos_t[h, j] - ai * sin_t[h, j]
 
 
-def isolated_mean_drag(p, omega, row, qre, qim, cos_t, sin_t, x, f, d, hw, idx, w, w0, memo, reslope):
+def isolated_mean_drag(p, omega, alpha, row, qre, qim, cos_t, sin_t, x, f, d, hw, idx, w, w0, memo, reslope):
     """<F> [N] over a turn at total momentum p: the ripple at the orbit's drag slope, or at
     its own where that is more than ``reslope`` times larger (a resonance passed on a ramp).
+    The drive's acceleration ``alpha`` is not used (the ripple is quasi-static).
 
     w0 holds the ripple at the orbit's slope for the drive speed memo[0] (the same through
     the hold: solved once).
@@ -123,35 +124,6 @@ def isolated_transient_run(rows, marks, steps, qre, qim, cos_t, sin_t, x, f, d, 
         omega_s = row[R_SPEED]
         idx[:] = start
         memo[0] = -1.0  # a new design: no ripple solved yet
-        bias = isolated_mean_drag(row[I_ORBIT_SPEED] * row[I_MASS], omega_s, row, qr, qi, cos_t, sin_t, x, fr, dr,
-                                  hw, idx, w, w0, memo, reslope) / (omega_s * omega_s)
-        # the RK4 loop of transient_kernels.transient_run (why it is not shared: there)
-        p = 0.0
-        y_int = 0.0
-        for m in range(3):
-            out[m, r, 0] = 0.0
-        for seg in range(marks.shape[1] - 1):
-            t0 = marks[r, seg]
-            n_steps = steps[r, seg]
-            h = (marks[r, seg + 1] - t0) / n_steps
-            half = 0.5 * h
-            om0, _ = drive_rate(t0, row)
-            for step in range(n_steps):
-                om1, _ = drive_rate(t0 + half * (2 * step + 1), row)
-                om2, _ = drive_rate(t0 + half * (2 * step + 2), row)
-                k1 = -(isolated_mean_drag(p, om0, row, qr, qi, cos_t, sin_t, x, fr, dr, hw, idx, w, w0, memo,
-                                          reslope) - bias * om0 * om0)
-                if step == 0:
-                    out[2, r, seg] = k1
-                k2 = -(isolated_mean_drag(p + half * k1, om1, row, qr, qi, cos_t, sin_t, x, fr, dr, hw, idx, w,
-                                          w0, memo, reslope) - bias * om1 * om1)
-                k3 = -(isolated_mean_drag(p + half * k2, om1, row, qr, qi, cos_t, sin_t, x, fr, dr, hw, idx, w,
-                                          w0, memo, reslope) - bias * om1 * om1)
-                k4 = -(isolated_mean_drag(p + h * k3, om2, row, qr, qi, cos_t, sin_t, x, fr, dr, hw, idx, w,
-                                          w0, memo, reslope) - bias * om2 * om2)
-                y_int = y_int + h * (p + h * (k1 + k2 + k3) / 6.0)
-                p = p + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
-                om0 = om2
-            out[0, r, seg + 1] = p
-            out[1, r, seg + 1] = y_int
-        out[2, r, marks.shape[1] - 1] = 0.0
+        args = (row, qr, qi, cos_t, sin_t, x, fr, dr, hw, idx, w, w0, memo, reslope)
+        bias = isolated_mean_drag(row[I_ORBIT_SPEED] * row[I_MASS], omega_s, 0.0, *args) / (omega_s * omega_s)
+        rk4_pieces(isolated_mean_drag, args, row, marks[r], steps[r], bias, out, r)

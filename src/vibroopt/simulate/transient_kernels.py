@@ -120,6 +120,42 @@ def drive_rate(t, row):
     return om, al
 
 
+def rk4_pieces(rate, args, row, marks_r, steps_r, bias, out, r):
+    """RK4 on dP/dt = -(rate(P, omega_m, alpha_m, *args) - bias omega_m^2) and int P dt through one row's marks.
+
+    rate : a jitted <F> [N] of the momentum P [kg m/s] at the drive's (omega_m, alpha_m) of
+    ``drive_rate``; row : the design's row (its drive columns first); marks_r : (M,) sorted
+    times [s]; steps_r : (M - 1,) RK4 steps of each piece. Writes out[:, r]: P, int P dt at
+    each mark and dP/dt at the start of the piece from each (classical RK4, with int P dt
+    by its own Simpson weights of the stages).
+    """
+    p = 0.0
+    y_int = 0.0
+    for m in range(3):
+        out[m, r, 0] = 0.0
+    for seg in range(marks_r.size - 1):
+        t0 = marks_r[seg]
+        n_steps = steps_r[seg]
+        h = (marks_r[seg + 1] - t0) / n_steps
+        half = 0.5 * h
+        om0, al0 = drive_rate(t0, row)
+        for step in range(n_steps):
+            om1, al1 = drive_rate(t0 + half * (2 * step + 1), row)
+            om2, al2 = drive_rate(t0 + half * (2 * step + 2), row)
+            k1 = -(rate(p, om0, al0, *args) - bias * om0 * om0)
+            if step == 0:
+                out[2, r, seg] = k1
+            k2 = -(rate(p + half * k1, om1, al1, *args) - bias * om1 * om1)
+            k3 = -(rate(p + half * k2, om1, al1, *args) - bias * om1 * om1)
+            k4 = -(rate(p + h * k3, om2, al2, *args) - bias * om2 * om2)
+            y_int = y_int + h * (p + h * (k1 + k2 + k3) / 6.0)
+            p = p + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
+            om0, al0 = om2, al2
+        out[0, r, seg + 1] = p
+        out[1, r, seg + 1] = y_int
+    out[2, r, marks_r.size - 1] = 0.0
+
+
 def transient_run(rows, marks, steps, q1, weight, dthm, dq2, x, f, d, hw, levels, j1, j2, j3, out):
     """RK4 on dP/dt = -(<F>(P, omega_m(t)) - b omega_m^2) and int P dt through the sorted marks.
 
@@ -148,37 +184,6 @@ def transient_run(rows, marks, steps, q1, weight, dthm, dq2, x, f, d, hw, levels
         kinks = row[R_KINKS] > 0.5
         omega_s = row[R_SPEED]
         idx[:] = start
-        bias = turn_mean_drag(row[R_ORBIT_SPEED] * inertia, omega_s, 0.0, qr, wr, tr, sr, inertia, x, fr, dr, hw,
-                              idx, y, force, kinks, levels, k1r, k2r, k3r, dv) / (omega_s * omega_s)
-        # the RK4 loop stands in isolated_kernels too: one loop for both would call <F> with
-        # its arguments in a tuple (f(*args)), 7-9 % slower here (the arrays' reference counts)
-        p = 0.0
-        y_int = 0.0
-        for m in range(3):
-            out[m, r, 0] = 0.0
-        for seg in range(marks.shape[1] - 1):
-            t0 = marks[r, seg]
-            n_steps = steps[r, seg]
-            h = (marks[r, seg + 1] - t0) / n_steps
-            half = 0.5 * h
-            om0, al0 = drive_rate(t0, row)
-            for step in range(n_steps):
-                om1, al1 = drive_rate(t0 + half * (2 * step + 1), row)
-                om2, al2 = drive_rate(t0 + half * (2 * step + 2), row)
-                b0, b1, b2 = bias * om0 * om0, bias * om1 * om1, bias * om2 * om2
-                k1 = -(turn_mean_drag(p, om0, al0, qr, wr, tr, sr, inertia, x, fr, dr, hw, idx, y, force, kinks,
-                                      levels, k1r, k2r, k3r, dv) - b0)
-                if step == 0:
-                    out[2, r, seg] = k1
-                k2 = -(turn_mean_drag(p + half * k1, om1, al1, qr, wr, tr, sr, inertia, x, fr, dr, hw, idx, y,
-                                      force, kinks, levels, k1r, k2r, k3r, dv) - b1)
-                k3 = -(turn_mean_drag(p + half * k2, om1, al1, qr, wr, tr, sr, inertia, x, fr, dr, hw, idx, y,
-                                      force, kinks, levels, k1r, k2r, k3r, dv) - b1)
-                k4 = -(turn_mean_drag(p + h * k3, om2, al2, qr, wr, tr, sr, inertia, x, fr, dr, hw, idx, y,
-                                      force, kinks, levels, k1r, k2r, k3r, dv) - b2)
-                y_int = y_int + h * (p + h * (k1 + k2 + k3) / 6.0)
-                p = p + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
-                om0, al0 = om2, al2
-            out[0, r, seg + 1] = p
-            out[1, r, seg + 1] = y_int
-        out[2, r, marks.shape[1] - 1] = 0.0
+        args = (qr, wr, tr, sr, inertia, x, fr, dr, hw, idx, y, force, kinks, levels, k1r, k2r, k3r, dv)
+        bias = turn_mean_drag(row[R_ORBIT_SPEED] * inertia, omega_s, 0.0, *args) / (omega_s * omega_s)
+        rk4_pieces(turn_mean_drag, args, row, marks[r], steps[r], bias, out, r)
