@@ -63,6 +63,7 @@ import multiprocessing as mp
 import multiprocessing.util  # noqa: F401 - its exit handler registered before _stop_pool, so run after it
 import os
 import signal
+import sys
 from dataclasses import dataclass
 from typing import Callable
 
@@ -207,6 +208,9 @@ _POOL = {}  # this process's worker pool: {"pool": multiprocessing.Pool, "size":
 def _worker_init():
     # Ctrl-C reaches the whole process group: the parent stops the pool, the workers stay quiet
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # a job's exception travels to the parent (the pool wraps it); what a worker would print
+    # itself is the pool's own traceback when the parent has gone (a broken result pipe)
+    sys.stderr = open(os.devnull, "w")  # noqa: SIM115 - for the worker's life
 
 
 def _pool(n_workers):
