@@ -9,6 +9,8 @@ import pytest
 from vibroopt.config import Config, ConfigError, load_config, validate_config
 from vibroopt.data import DATA_DIR
 
+from config_errors import error_of  # tests/config_errors.py
+
 
 def set_key(data, dotted, value):
     """data with data[a][b]... = value for dotted = "a.b..." (sections created as needed)."""
@@ -18,16 +20,6 @@ def set_key(data, dotted, value):
         node = node.setdefault(key, {})
     node[last] = value
     return data
-
-
-def error_of(write_config, data, name="bad.yaml"):
-    path = write_config(data, name)
-    with pytest.raises(ConfigError) as info:
-        load_config(path)
-    message = str(info.value)
-    assert "\n" not in message, message
-    assert message.startswith(f"{path}: "), message
-    return message[len(f"{path}: "):]
 
 
 # ---------------------------------------------------------------------------------------

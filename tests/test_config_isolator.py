@@ -4,19 +4,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vibroopt.config import ConfigError, load_config
+from vibroopt.config import load_config
 from vibroopt.config.parameters import PARAMETERS, parameter
 
+from config_errors import error_of  # tests/config_errors.py
+
 MOUNT = {"stiffness_N_m": 2.0e8, "damping_N_s_m": 2.0e4, "device_mass_kg": 500.0}
-
-
-def error_of(write_config, data):
-    path = write_config(data, "bad.yaml")
-    with pytest.raises(ConfigError) as info:
-        load_config(path)
-    message = str(info.value)
-    assert "\n" not in message, message
-    return message[len(f"{path}: "):]
 
 
 def test_absent_section_is_the_rigid_model(write_config, config_dict):

@@ -7,17 +7,9 @@ import pytest
 import yaml
 
 from vibroopt.cli import main
-from vibroopt.config import ConfigError, load_config
+from vibroopt.config import load_config
 
-
-def error_of(write_config, data):
-    path = write_config(data, "bad.yaml")
-    with pytest.raises(ConfigError) as info:
-        load_config(path)
-    message = str(info.value)
-    assert "\n" not in message, message
-    assert message.startswith(f"{path}: "), message
-    return message[len(f"{path}: "):]
+from config_errors import error_of  # tests/config_errors.py
 
 
 def edit(data, dotted, value, delete=False):
