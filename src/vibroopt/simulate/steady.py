@@ -60,7 +60,6 @@ from __future__ import annotations
 
 import atexit
 import multiprocessing as mp
-import multiprocessing.util  # noqa: F401 - its exit handler registered before _stop_pool, so run after it
 import os
 import signal
 import sys
