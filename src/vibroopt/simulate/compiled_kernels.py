@@ -32,62 +32,39 @@ def drag_force(v, x, f, d, h):
     return _hermite((v - x[j]) / h[j], h[j], f[j], f[j + 1], d[j], d[j + 1])
 
 
-def rhs(t, s, out, P, x, f, d, h, steady, work):
-    """The momentum-form states of ``reference._Model.rhs`` (and ``rhs_work`` if ``work``)."""
-    m, r, delta, inertia = P[P_ROTOR_MASS], P[P_RADIUS], P[P_DELTA], P[P_INERTIA]
-    omega = P[P_OMEGA]
+def rate(t, u, steady, work, cosine, omega, up, hold, down, e, psi, m, r, delta, inertia, x, f, d, h):
+    """The momentum-form rates of ``reference._Model.rhs`` (``rhs_work`` if ``work``).
+
+    They depend on the state through u = p/M_h alone. Returns du/dt, dy/dt, d(int u)/dt and,
+    if ``work`` (else 0), the drag and the exact input power over M_h.
+    """
     if steady:
         th_m, w_m, a_m = omega * t, omega, 0.0
-    elif P[P_COSINE] > 0.5:
-        th_m, w_m, a_m = drive_motion(t, omega, P[P_UP], P[P_HOLD], P[P_DOWN], "cosine", XP)
+    elif cosine:
+        th_m, w_m, a_m = drive_motion(t, omega, up, hold, down, "cosine", XP)
     else:
-        th_m, w_m, a_m = drive_motion(t, omega, P[P_UP], P[P_HOLD], P[P_DOWN], "linear", XP)
-    th, w, a = crank_kinematics(th_m, w_m, a_m, P[P_ECC], P[P_PSI], XP)
-    v = hull_velocity(s[0] * inertia, relative_momentum(th, w, m, r, delta, XP), inertia)
+        th_m, w_m, a_m = drive_motion(t, omega, up, hold, down, "linear", XP)
+    th, w, a = crank_kinematics(th_m, w_m, a_m, e, psi, XP)
+    v = hull_velocity(u * inertia, relative_momentum(th, w, m, r, delta, XP), inertia)
     force = drag_force(v, x, f, d, h)
-    out[0] = -force / inertia
-    out[1] = v
-    out[2] = s[0]
+    drag_power = 0.0
+    power = 0.0
     if work:
         acc = hull_acceleration(force, relative_momentum_rate(th, w, a, m, r, delta, XP), inertia)
         torque = crank_torque(th, a, acc, m, r, delta, XP)
-        out[3] = force * v / inertia
-        out[4] = input_power(torque, w) / inertia
+        drag_power = force * v / inertia
+        power = input_power(torque, w) / inertia
+    return -force / inertia, v, u, drag_power, power
 
 
-def _rms(a):
-    return np.sqrt(np.mean(a * a))
-
-
-def initial_step(P, x, f, d, h, steady, work, t0, y0, f0, span, rtol, atol, max_step):
-    """scipy's ``select_initial_step`` for an 8th-order method (error order 7)."""
-    scale = atol + np.abs(y0) * rtol
-    d0 = _rms(y0 / scale)
-    d1 = _rms(f0 / scale)
-    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-    h0 = min(h0, span)
-    f1 = np.empty_like(y0)
-    rhs(t0 + h0, y0 + h0 * f0, f1, P, x, f, d, h, steady, work)
-    d2 = _rms((f1 - f0) / scale) / h0
-    if d1 <= 1e-15 and d2 <= 1e-15:
-        h1 = max(1e-6, h0 * 1e-3)
-    else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
-    return min(100.0 * h0, h1, span, max_step)
-
-
-def stages(first, last, t, y, hs, K, ytmp, P, x, f, d, h, steady, work):
-    """Stages first .. last - 1 of the tableau (A, C) from (t, y) with step hs, into K's rows.
-
-    The step's stages are 1-11 (12 is the new point's), the dense output's extra ones 13-15.
-    """
-    for s in range(first, last):
-        for i in range(y.size):
-            acc = 0.0
-            for j in range(s):
-                acc += K[j, i] * A[s, j]
-            ytmp[i] = y[i] + acc * hs
-        rhs(t + C[s] * hs, ytmp, K[s], P, x, f, d, h, steady, work)
+def put(K, s, n, k):
+    """Row s of the stage table K from ``rate``'s tuple k (its first n entries)."""
+    K[s, 0] = k[0]
+    K[s, 1] = k[1]
+    K[s, 2] = k[2]
+    if n > 3:
+        K[s, 3] = k[3]
+        K[s, 4] = k[4]
 
 
 def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h_abs, dense, capacity):
@@ -96,7 +73,13 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
     Returns (states at t_stops (M, n), last step size, right-hand-side calls, status
     (0 ok, 1 step too small, 2 not finite), and when ``dense`` the steps' dense output:
     t_old (S,), h (S,), y_old (S, n), F (S, 7, n), S).
+
+    ``rate`` is inlined into the stage loop and reads only u = y[0], so the stages form
+    that component alone; nothing is allocated per step.
     """
+    m, r, delta, inertia = P[P_ROTOR_MASS], P[P_RADIUS], P[P_DELTA], P[P_INERTIA]
+    omega, up, hold, down = P[P_OMEGA], P[P_UP], P[P_HOLD], P[P_DOWN]
+    e, psi, cosine = P[P_ECC], P[P_PSI], P[P_COSINE] > 0.5
     n = y0.size
     K = np.empty((16, n))
     states = np.zeros((t_stops.size, n))
@@ -106,16 +89,38 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
     d_y = np.empty((cap, n))
     d_F = np.empty((cap, 7, n))
     count = 0
-    nfev = 0
     t = t0
     y = y0.copy()
-    fy = np.empty(n)
-    rhs(t, y, fy, P, x, f, d, h, steady, work)
-    nfev += 1
+    y_new = np.empty(n)
+    put(K, 0, n, rate(t, y[0], steady, work, cosine, omega, up, hold, down, e, psi, m, r, delta, inertia,
+                      x, f, d, h))
+    nfev = 1
     if h_abs <= 0.0:
-        h_abs = initial_step(P, x, f, d, h, steady, work, t0, y, fy, t_stops[-1] - t0, rtol, atol, max_step)
+        # scipy's select_initial_step for an 8th-order method (error order 7)
+        span = t_stops[-1] - t0
+        d0 = 0.0
+        d1 = 0.0
+        for i in range(n):
+            sc = atol + abs(y[i]) * rtol
+            d0 += (y[i] / sc) ** 2
+            d1 += (K[0, i] / sc) ** 2
+        d0 = np.sqrt(d0 / n)
+        d1 = np.sqrt(d1 / n)
+        h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+        h0 = min(h0, span)
+        put(K, 1, n, rate(t + h0, y[0] + h0 * K[0, 0], steady, work, cosine, omega, up, hold, down, e, psi,
+                          m, r, delta, inertia, x, f, d, h))
         nfev += 1
-    ytmp = np.empty(n)
+        d2 = 0.0
+        for i in range(n):
+            sc = atol + abs(y[i]) * rtol
+            d2 += ((K[1, i] - K[0, i]) / sc) ** 2
+        d2 = np.sqrt(d2 / n) / h0
+        if d1 <= 1e-15 and d2 <= 1e-15:
+            h1 = max(1e-6, h0 * 1e-3)
+        else:
+            h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+        h_abs = min(100.0 * h0, h1, span, max_step)
     for k in range(t_stops.size):
         t_bound = t_stops[k]
         while t < t_bound:
@@ -127,15 +132,19 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
                     return states, h_abs, nfev, 1, d_t, d_h, d_y, d_F, count
                 t_new = min(t + h_abs, t_bound)
                 hs = t_new - t
-                K[0] = fy
-                stages(1, 12, t, y, hs, K, ytmp, P, x, f, d, h, steady, work)
-                y_new = np.empty(n)
+                for s in range(1, 12):
+                    acc = 0.0
+                    for j in range(s):
+                        acc += K[j, 0] * A[s, j]
+                    put(K, s, n, rate(t + C[s] * hs, y[0] + acc * hs, steady, work, cosine, omega, up, hold,
+                                      down, e, psi, m, r, delta, inertia, x, f, d, h))
                 for i in range(n):
                     acc = 0.0
                     for j in range(12):
                         acc += K[j, i] * B[j]
                     y_new[i] = y[i] + hs * acc
-                rhs(t_new, y_new, K[12], P, x, f, d, h, steady, work)
+                put(K, 12, n, rate(t_new, y_new[0], steady, work, cosine, omega, up, hold, down, e, psi,
+                                   m, r, delta, inertia, x, f, d, h))
                 nfev += 12
                 e5 = 0.0
                 e3 = 0.0
@@ -163,7 +172,13 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
                 h_abs *= max(MIN_FACTOR, SAFETY * err ** ERROR_EXPONENT)
                 rejected = True
             if dense:
-                stages(13, 16, t, y, hs, K, ytmp, P, x, f, d, h, steady, work)
+                # the dense output's extra stages 13-15 (the step's are 1-11, 12 the new point's)
+                for s in range(13, 16):
+                    acc = 0.0
+                    for j in range(s):
+                        acc += K[j, 0] * A[s, j]
+                    put(K, s, n, rate(t + C[s] * hs, y[0] + acc * hs, steady, work, cosine, omega, up, hold,
+                                      down, e, psi, m, r, delta, inertia, x, f, d, h))
                 nfev += 3
                 if count == d_t.size:
                     grow = 2 * count
@@ -191,9 +206,11 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
                         d_F[count, 3 + q, i] = hs * acc
                 count += 1
             t = t_new
-            y = y_new
-            fy[:] = K[12]
-        states[k] = y
+            for i in range(n):
+                y[i] = y_new[i]
+                K[0, i] = K[12, i]
+        for i in range(n):
+            states[k, i] = y[i]
     return states, h_abs, nfev, 0, d_t, d_h, d_y, d_F, count
 
 
