@@ -13,7 +13,8 @@ through the API (``steady.evaluate``); the per-design CPU cost of one vectorised
 designs (a search generation) and of 4096; the 40 s paper run by the reference integrator;
 with ``--optimise`` ``vibroopt optimise configs/nsga2-13m.yaml`` (and -engineering) end to end.
 Prints the whole markdown table: wall and CPU seconds (the process and its workers) and
-the ratios. On a shared machine compare CPU times and ratios; wall times hold when quiet.
+the ratios; a CLI row's rate is the whole command's (start-up, reading, writing included), with
+the evaluation's own, as the command reports it, in brackets. On a shared machine compare CPU times and ratios; wall times hold when quiet.
 ``--cold``: also the first compiled-reference run with an empty kernel cache (numba compiles).
 ``--profile``: where the time goes now (cProfile of one block of 80 and one of 4096, with
 the distance: the stages of a chunk and the functions by own time). The load average is
@@ -25,6 +26,7 @@ import argparse
 import json
 import os
 import platform
+import re
 import resource
 import shutil
 import subprocess
@@ -34,8 +36,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-#: the code before the compiled transient (issue 12's third item)
-BEFORE = "30f2935"
+#: the code before the compiled steady state, window and faster reference (third round)
+BEFORE = "f3e5fd0"
 BASE = "configs/paper/fid4-mA7000.yaml"
 DESIGNS = "configs/designs-10k.csv"
 
@@ -60,10 +62,14 @@ def _timed(fn):
 def _cli(args, cwd, env):
     """One ``vibroopt`` command (``python -m vibroopt.cli``): wall and CPU (with its workers)."""
     res, wall, cpu = _timed(lambda: subprocess.run([sys.executable, "-m", "vibroopt.cli", *args], cwd=cwd, env=env,
-                                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True))
+                                                   capture_output=True, text=True))
     if res.returncode != 0:
         raise RuntimeError(f"vibroopt {' '.join(args)} failed ({res.returncode}):\n{res.stderr[-2000:]}")
-    return {"wall": wall, "cpu": cpu}
+    out = {"wall": wall, "cpu": cpu}
+    said = re.search(r"designs in ([0-9.]+) s", res.stdout)  # evaluate's own line: the evaluation alone
+    if said:
+        out["reported"] = float(said.group(1))
+    return out
 
 
 # ------------------------------------------------------------------------------------------
@@ -197,7 +203,8 @@ def _cell(m, kind):
     if m is None:
         return "-"
     if kind == "rate":
-        return f"{m['n'] / m['wall']:,.0f}/s wall, {m['n'] / m['cpu']:,.0f}/s CPU"
+        said = f" (evaluation {m['n'] / m['reported']:,.0f}/s)" if "reported" in m else ""
+        return f"{m['n'] / m['wall']:,.0f}/s wall, {m['n'] / m['cpu']:,.0f}/s CPU{said}"
     if kind == "cost":
         return f"{1e3 * m['cpu'] / m['n']:.2f} ms CPU/design"
     return f"{m['wall']:.1f} s wall, {m['cpu']:.1f} s CPU"
