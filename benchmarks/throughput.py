@@ -5,7 +5,7 @@
 
 Runs the same measurements on two versions of the code, each in a fresh process with its
 own ``src/`` on the path: ``--before`` (a git revision, checked out into a temporary
-``git worktree``; default the commit before the compiled transient) and this checkout (or
+``git worktree``; default ``BEFORE``, this round's starting commit) and this checkout (or
 ``--after``, another revision). Measured: ``vibroopt evaluate`` through the CLI on
 configs/designs-10k.csv itself and on N designs (the table repeated; the paper's
 fid4-mA7000 base), with the distance and ``--steady-only``; the same
