@@ -14,6 +14,37 @@ def gear_k(eccentricity):
     return (1.0 - eccentricity) / (1.0 + eccentricity)
 
 
+def _half_turn_sincos(theta_m, xp):
+    """sin and cos of theta_m/2, then cos theta_m = (c - s)(c + s) and sin theta_m = 2 s c.
+
+    One sine and one cosine serve the crank angle, the ratio and its derivative (the
+    double-angle identities hold to round-off).
+    """
+    half = 0.5 * theta_m
+    s = xp.sin(half)
+    c = xp.cos(half)
+    return s, c, (c - s) * (c + s), 2.0 * s * c
+
+
+def _crank_angle_of_half(theta_m, s, c, eccentricity, xp):
+    """``crank_angle`` from s = sin(theta_m/2) and c = cos(theta_m/2)."""
+    k = (1.0 - eccentricity) / (1.0 + eccentricity)
+    return theta_m + 2.0 * xp.arctan2((k - 1.0) * s * c, c * c + k * s * s)
+
+
+def _gear_ratio_of_cos(cos_m, eccentricity):
+    """``gear_ratio`` from cos theta_m."""
+    e = eccentricity
+    return (1.0 - e * e) / (1.0 + e * e + 2.0 * e * cos_m)
+
+
+def _gear_ratio_derivative_of_sincos(cos_m, sin_m, eccentricity):
+    """``gear_ratio_derivative`` from cos theta_m and sin theta_m."""
+    e = eccentricity
+    den = 1.0 + e * e + 2.0 * e * cos_m
+    return 2.0 * e * (1.0 - e * e) * sin_m / (den * den)
+
+
 def crank_angle(theta_m, eccentricity, xp=NUMPY):
     """Driven-gear angle theta_v(theta_m) [rad], continuous, theta_v(0) = 0.
 
@@ -24,11 +55,8 @@ def crank_angle(theta_m, eccentricity, xp=NUMPY):
     eccentricity : array_like
         Gear eccentricity e, 0 <= e < 1 [-].
     """
-    k = (1.0 - eccentricity) / (1.0 + eccentricity)
     half = 0.5 * theta_m
-    s = xp.sin(half)
-    c = xp.cos(half)
-    return theta_m + 2.0 * xp.arctan2((k - 1.0) * s * c, c * c + k * s * s)
+    return _crank_angle_of_half(theta_m, xp.sin(half), xp.cos(half), eccentricity, xp)
 
 
 def gear_ratio(theta_m, eccentricity, xp=NUMPY):
@@ -36,15 +64,12 @@ def gear_ratio(theta_m, eccentricity, xp=NUMPY):
 
     rho = (1 - e^2) / (1 + e^2 + 2 e cos theta_m); slowest at theta_m = 0, fastest at pi.
     """
-    e = eccentricity
-    return (1.0 - e * e) / (1.0 + e * e + 2.0 * e * xp.cos(theta_m))
+    return _gear_ratio_of_cos(xp.cos(theta_m), eccentricity)
 
 
 def gear_ratio_derivative(theta_m, eccentricity, xp=NUMPY):
     """d rho / d theta_m [1/rad] = 2 e (1 - e^2) sin theta_m / (1 + e^2 + 2 e cos theta_m)^2."""
-    e = eccentricity
-    den = 1.0 + e * e + 2.0 * e * xp.cos(theta_m)
-    return 2.0 * e * (1.0 - e * e) * xp.sin(theta_m) / (den * den)
+    return _gear_ratio_derivative_of_sincos(xp.cos(theta_m), xp.sin(theta_m), eccentricity)
 
 
 def crank_kinematics(theta_m, omega_m, alpha_m, eccentricity, gear_phase, xp=NUMPY):
@@ -65,7 +90,8 @@ def crank_kinematics(theta_m, omega_m, alpha_m, eccentricity, gear_phase, xp=NUM
         with theta = theta_v + psi, theta_dot = rho omega_m,
         theta_ddot = rho alpha_m + rho' omega_m^2.
     """
-    rho = gear_ratio(theta_m, eccentricity, xp)
-    drho = gear_ratio_derivative(theta_m, eccentricity, xp)
-    theta = crank_angle(theta_m, eccentricity, xp) + gear_phase
+    s, c, cos_m, sin_m = _half_turn_sincos(theta_m, xp)
+    rho = _gear_ratio_of_cos(cos_m, eccentricity)
+    drho = _gear_ratio_derivative_of_sincos(cos_m, sin_m, eccentricity)
+    theta = _crank_angle_of_half(theta_m, s, c, eccentricity, xp) + gear_phase
     return theta, rho * omega_m, rho * alpha_m + drho * omega_m * omega_m

@@ -8,12 +8,12 @@ from __future__ import annotations
 import numpy as np
 
 from ._xp import NUMPY
+from .motion import rotor_cos_sum
 
 
 def crank_torque(theta, theta_ddot, hull_accel, rotor_mass, radius, phase_delta, xp=NUMPY):
     """M_v = m r [y'' (cos theta + cos(theta + Delta)) + 2 r theta''] [N m] (paper Eq. 2)."""
-    c = xp.cos(theta) + xp.cos(theta + phase_delta)
-    return rotor_mass * radius * (hull_accel * c + 2.0 * radius * theta_ddot)
+    return rotor_mass * radius * (hull_accel * rotor_cos_sum(theta, phase_delta, xp) + 2.0 * radius * theta_ddot)
 
 
 def input_power(crank_torque_nm, theta_dot):

@@ -20,21 +20,47 @@ def hull_inertia(rotor_mass, vessel_mass, added_mass_coeff=0.0):
     return (1.0 + added_mass_coeff) * total_mass(rotor_mass, vessel_mass)
 
 
+def _rotor_mid_angle(theta, phase_delta, xp):
+    """theta + Delta/2 and 2 cos(Delta/2): the sums below as one sine or cosine (sum to product)."""
+    return theta + 0.5 * phase_delta, 2.0 * xp.cos(0.5 * phase_delta)
+
+
+def rotor_cos_sum(theta, phase_delta, xp=NUMPY):
+    """cos theta + cos(theta + Delta) = 2 cos(Delta/2) cos(theta + Delta/2) [-].
+
+    Parameters
+    ----------
+    theta : array_like
+        Crank angle [rad].
+    phase_delta : array_like
+        Phase Delta of the second rotating mass [rad].
+    """
+    mid, amplitude = _rotor_mid_angle(theta, phase_delta, xp)
+    return amplitude * xp.cos(mid)
+
+
+def rotor_sin_sum(theta, phase_delta, xp=NUMPY):
+    """sin theta + sin(theta + Delta) = 2 cos(Delta/2) sin(theta + Delta/2) [-] (see ``rotor_cos_sum``)."""
+    mid, amplitude = _rotor_mid_angle(theta, phase_delta, xp)
+    return amplitude * xp.sin(mid)
+
+
 def relative_momentum(theta, theta_dot, rotor_mass, radius, phase_delta, xp=NUMPY):
     """q = m r theta' [cos theta + cos(theta + Delta)] [kg m/s]."""
-    return rotor_mass * radius * theta_dot * (xp.cos(theta) + xp.cos(theta + phase_delta))
+    return rotor_mass * radius * theta_dot * rotor_cos_sum(theta, phase_delta, xp)
 
 
 def relative_momentum_rate(theta, theta_dot, theta_ddot, rotor_mass, radius, phase_delta, xp=NUMPY):
     """dq/dt [N]: the bracket of paper Eq. 1 times m r."""
-    c = xp.cos(theta) + xp.cos(theta + phase_delta)
-    s = xp.sin(theta) + xp.sin(theta + phase_delta)
+    mid, amplitude = _rotor_mid_angle(theta, phase_delta, xp)
+    c = amplitude * xp.cos(mid)
+    s = amplitude * xp.sin(mid)
     return rotor_mass * radius * (theta_ddot * c - theta_dot * theta_dot * s)
 
 
 def slider_offset(theta, rotor_mass, radius, phase_delta, xp=NUMPY):
     """m r [sin theta + sin(theta + Delta)] [kg m]: the integral of q over time."""
-    return rotor_mass * radius * (xp.sin(theta) + xp.sin(theta + phase_delta))
+    return rotor_mass * radius * rotor_sin_sum(theta, phase_delta, xp)
 
 
 def hull_velocity(momentum, relative, inertia):
