@@ -21,8 +21,8 @@ the formulas of ``physics``.
 Transient (``distance_m`` and the window): as the rigid path, RK4 on the turn-averaged
 dP/dt = -<F>(P, omega_m(t)) per design in compiled code (``isolated_kernels``), with the
 isolated ripple at the frozen omega_m(t) in <F> (linear in q at the steady orbit's drag
-slope, the bias to the full orbit removed as in ``steady._run``), with enough RK4 steps on
-a ramp to resolve the resonance peaks of <F>(omega_m) passed there (``_ramp_steps``). This
+slope, the bias to the full orbit removed as in ``steady._run``), the RK4 steps on a ramp
+graded around the resonance peaks of <F>(omega_m) passed there (``_resonances``). This
 is quasi-static: a resonance passed on a ramp is taken with its steady amplitude at each
 speed; the free vibration a fast passage leaves is not carried into the window (such
 designs get the status ``mount_ringing`` or ``mount_fast_passage``, docs/isolator.md).
@@ -54,14 +54,18 @@ N_TRANSIENT = 64
 #: the transient's ripple is solved again at its own drag slope where that exceeds the
 #: orbit's by this factor (a resonance passed on a ramp)
 RESLOPE = 2.0
-#: RK4 steps across the lowest resonance peak passed on a ramp, and most steps a ramp
-RAMP_STEPS_PER_PEAK = 4.0
-MAX_RAMP_STEPS = 64
+#: RK4 steps a ramp spends on the local scale of <F>(omega_m) near a resonance crossing (the
+#: distance to it, at least the peak's width), and the most crossings a ramp resolves
+RAMP_STEPS_PER_SCALE = 4.0
+MAX_RESONANCES = 8
 TOL = 1e-7
 #: nodes a turn and tolerance of the coarse start of the orbit
 N_COARSE = 32
 COARSE_TOL = 1e-3
 MAX_ITER = 100
+#: past MAX_ITER, a row goes on while its step halves every SLOW_CHECK iterations, up to MAX_ITER_SLOW
+SLOW_CHECK = 25
+MAX_ITER_SLOW = 2000
 
 STATUS_OK = steady.STATUS_OK
 _RPM = 2.0 * np.pi / 60.0
@@ -280,15 +284,35 @@ def _transfer(body, slope, iw):
 
     Zero at the mean (n = 0, the mean speed is solved apart) and at the Nyquist harmonic.
     """
-    iw = np.where(iw == 0, 1j, iw)
-    md, mh, mass = body.md, body.mh, body.mass
-    d = body.k + iw * iw * body.mu + iw * body.c
-    den = mass * (d + (slope / mass) * (d / iw + iw * md * md / mass))
-    a = (-d + iw * iw * md * mh / mass) / den
-    b = (-d / iw - iw * md * md / mass) / den
-    a[:, 0] = b[:, 0] = 0.0
-    a[:, -1] = b[:, -1] = 0.0
-    return a, b
+    return _Transfer.of(body, iw).at(slope)
+
+
+@dataclass
+class _Transfer:
+    """The slope-free parts of ``_transfer``: a = num_a/(base + s g), b = num_b/(base + s g)."""
+
+    num_a: np.ndarray
+    num_b: np.ndarray
+    base: np.ndarray
+    g: np.ndarray
+
+    @classmethod
+    def of(cls, body, iw):
+        iw = np.where(iw == 0, 1j, iw)
+        md, mh, mass = body.md, body.mh, body.mass
+        d = body.k + iw * iw * body.mu + iw * body.c
+        return cls(-d + iw * iw * md * mh / mass, -d / iw - iw * md * md / mass, mass * d,
+                   d / iw + iw * md * md / mass)
+
+    def rows(self, index):
+        return _Transfer(self.num_a[index], self.num_b[index], self.base[index], self.g[index])
+
+    def at(self, slope):
+        den = self.base + slope * self.g
+        a, b = self.num_a / den, self.num_b / den
+        a[:, 0] = b[:, 0] = 0.0  # the mean and the Nyquist harmonic
+        a[:, -1] = b[:, -1] = 0.0
+        return a, b
 
 
 def _stroke(body, iw, speed_hat, force_hat):
@@ -307,11 +331,11 @@ class _Orbit:
     iterations: int
 
 
-def _ripple_speed(curve, v, q_hat, body, iw, n):
+def _ripple_speed(curve, v, q_hat, transfer, n):
     """One update of the ripple of y_H' (zero mean) from y_H' on the nodes; and <F>, <F'>."""
-    force = curve(v)
-    slope = np.mean(curve.slope(v), axis=1)
-    a, b = _transfer(body, slope[:, None], iw)
+    force, slope = curve.value_and_slope(v)
+    slope = np.mean(slope, axis=1)
+    a, b = transfer.at(slope[:, None])
     r_hat = np.fft.rfft(force - slope[:, None] * v, axis=1)
     return np.fft.irfft(a * q_hat + b * r_hat, n=n, axis=1), np.mean(force, axis=1), slope
 
@@ -341,29 +365,39 @@ def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False,
     slope_all = np.full(nd, np.nan)
     converged = np.zeros(nd, dtype=bool)
     active = np.arange(nd)
-    sub, cv, q_hat, iw = body, curve, q_hat_all, iw_all
+    transfer_all = _Transfer.of(body, iw_all)
+    transfer, cv, q_hat = transfer_all, curve, q_hat_all
+    checkpoint = np.full(nd, np.inf)  # the step a row had SLOW_CHECK iterations ago
     it = 0
-    for it in range(1, MAX_ITER + 1):
+    for it in range(1, MAX_ITER_SLOW + 1):
         w, V = w_all[active], v_mean[active]
-        w_new, mean, slope = _ripple_speed(cv, V[:, None] + w, q_hat, sub, iw, n)
+        w_new, mean, slope = _ripple_speed(cv, V[:, None] + w, q_hat, transfer, n)
+        dw = np.max(np.abs(w_new - w), axis=1)
         if fixed_speed:
             v_new = V
         else:
             v_new, l, h = steady._bracketed_newton(V, mean, slope, lo[active], hi[active])
-            dw = np.max(np.abs(w_new - w), axis=1)
             lo[active] = np.maximum(l - dw, -w_new.max(axis=1))
             hi[active] = np.minimum(h + dw, -w_new.min(axis=1))
         scale = tol * (1.0 + np.abs(V))
-        done = (np.abs(v_new - V) <= scale) & (np.max(np.abs(w_new - w), axis=1) <= scale)
+        step = np.maximum(np.abs(v_new - V), dw)
+        done = step <= scale
         w_all[active], v_mean[active], slope_all[active] = w_new, v_new, slope
         converged[active] = done
-        if done.all():
+        keep = ~done
+        if it % SLOW_CHECK == 0:
+            # past MAX_ITER, only the rows still contracting go on (a resonant mount whose only
+            # damping is the drag's converges slowly: ~0.9 a step)
+            if it >= MAX_ITER:
+                keep &= step < 0.5 * checkpoint[active]
+            checkpoint[active] = step
+        if not keep.any():
             break
-        if done.any():  # the rows still iterating (a row's result does not depend on the others)
-            active = active[~done]
-            sub = steady._rows_of(body, active, nd)
+        if not keep.all():  # the rows still iterating (a row's result does not depend on the others)
+            active = active[keep]
+            transfer = transfer_all.rows(active)
             cv = curve.take(active) if curve.n_curves > 1 else curve
-            q_hat, iw = q_hat_all[active], iw_all[active]
+            q_hat = q_hat_all[active]
     return _Orbit(v_mean, v_mean[:, None] + w_all, slope_all, converged, it)
 
 
@@ -509,8 +543,8 @@ def _transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes, re
     drive = steady._Drive.of(design)
     marks, end = steady.run_marks(design)
     level = steady.step_level(orbit.slope, par.inertia[:, 0])
-    steps = _rk_steps(marks, drive, steady.MAX_STEP_S / 2.0**level, _ramp_steps(design, body, orbit))
-    at = _run(curve, turn, body, orbit, drive, marks, steps)
+    steps = _rk_steps(marks, drive, steady.MAX_STEP_S / 2.0**level, np.full(design.n, steady.RAMP_STEPS))
+    at = _run(curve, turn, body, orbit, drive, marks, steps, _resonances(design, body, orbit), design.eccentricity)
     p_at, y_at, r_at = at
 
     # distance: y_H = [int P dt - (s(t) - s(0)) - M_D x(t)]/M, the stroke at rest holding
@@ -527,25 +561,28 @@ def _transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes, re
     return out
 
 
-def _ramp_steps(design, body, orbit):
-    """RK4 steps a ramp: enough to resolve the lowest resonance passed, 4 to ``MAX_RAMP_STEPS``.
+def _resonances(design, body, orbit):
+    """(omega_n, width, h_first, h_last) per row: the crossings h omega_m = omega_n the ramps
+    pass, for the RK4 steps around them (``isolated_kernels.resonance_scale``).
 
-    Harmonic n1 = ceil(omega_n/omega_m) meets the mount at omega_m = omega_n/n1; its peak in
-    <F>(omega_m) is 2 zeta_eff omega_n/n1 wide (zeta_eff with the drag's damping
-    c + <F'> (M_D/M)^2); ``RAMP_STEPS_PER_PEAK`` steps across it, unless its forcing (the
-    gears' harmonics fall like e^n) is below 1e-3 of the first's.
+    Harmonic h meets the mount at omega_m = omega_n/h <= omega; its peak in <F>(omega_m) is
+    2 zeta_eff omega_n/h wide (zeta_eff with the drag's damping c + <F'> (M_D/M)^2). From
+    h = ceil(omega_n/omega) on, at most ``MAX_RESONANCES`` of them, while the forcing (the
+    gears' harmonics fall like e^h) is at least 1e-3 of the first's; none at e = 0 but h = 1.
     """
     c_eff = body.c[:, 0] + orbit.slope * (body.md[:, 0] / body.mass[:, 0]) ** 2
     wn = np.sqrt(body.k[:, 0] / body.mu[:, 0])
     with np.errstate(divide="ignore", invalid="ignore"):
-        n1 = np.maximum(np.ceil(wn / design.speed), 1.0)
-        width = c_eff / body.mu[:, 0] / n1  # 2 zeta_eff omega_n / n1 [rad/s]
-        steps = RAMP_STEPS_PER_PEAK * design.speed / width
-        forced = (n1 == 1) | ((n1 - 1) * np.log(np.maximum(design.eccentricity, 1e-300)) > np.log(1e-3))
-    steps = np.where(forced & np.isfinite(steps), steps, 0.0)
-    # in powers of two, so that the rows fall into a few vectorised groups
-    steps = 2.0 ** np.ceil(np.log2(np.clip(steps, steady.RAMP_STEPS, MAX_RAMP_STEPS)))
-    return steps.astype(int)
+        first = np.maximum(np.ceil(wn / design.speed), 1.0)
+        log_e = np.log(np.maximum(design.eccentricity, 1e-300))
+        # the last harmonic forced above 1e-3: (h - 1) ln e > ln 1e-3
+        last = np.where(log_e < 0, np.ceil(np.log(1e-3) / log_e), np.inf)
+        last = np.minimum(last, first + MAX_RESONANCES - 1)
+        width = c_eff / body.mu[:, 0]
+    ok = np.isfinite(width) & np.isfinite(wn) & (width > 0)
+    last = np.where(ok, last, 0.0)
+    return (np.where(ok, wn, 0.0), np.where(ok, width, 1.0), np.where(ok, first, 1.0),
+            np.where(ok & (first == 1), np.maximum(last, 1.0), last))
 
 
 def _rk_steps(marks, drive, max_step, ramp_steps):
@@ -566,13 +603,22 @@ def _transient_module():
     from . import compiled, isolated_kernels, transient_kernels
 
     roots = (drive_motion, transient_kernels.drive_rate, _drag._hermite, _drag._hermite_slope)
-    return compiled._generated_module("isolated_transient", roots,
-                                      isolated_kernels, (), ("table_drag_slope", "turn_ripple",
-                                                             "isolated_mean_drag", "isolated_transient_run"),
-                                      inline_roots=False)
+    module = compiled._generated_module("isolated_transient", roots,
+                                        isolated_kernels, ("resonance_scale",),
+                                        ("table_drag_slope", "turn_ripple", "isolated_mean_drag", "graded_rk4",
+                                         "isolated_transient_run"),
+                                        inline_roots=False)
+    # numpy's float division (inf/nan, no ZeroDivisionError check a division): the kernel
+    # twice as fast (measured: 3.2 -> 1.6 ms a design). Set before the first compile; the
+    # module's text says so (isolated_kernels' docstring), so its on-disk cache was never
+    # built with the other error model.
+    for fn in vars(module).values():
+        if hasattr(fn, "targetoptions") and not fn.overloads:
+            fn.targetoptions["error_model"] = "numpy"
+    return module
 
 
-def _run(curve, turn_fine, body, orbit, drive, marks, steps):
+def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances, eccentricity):
     """RK4 on dP/dt = -<F>(P, omega_m(t)) and int P dt over the marks' pieces, per row in
     compiled code (``isolated_kernels``): P, int P dt and dP/dt at the marks, (3, N, n_marks)."""
     from . import isolated_kernels as ik
@@ -588,6 +634,9 @@ def _run(curve, turn_fine, body, orbit, drive, marks, steps):
                    (ik.I_K, body.k), (ik.I_C, body.c)):
         rows[:, col] = a[:, 0]
     rows[:, ik.I_SLOPE], rows[:, ik.I_ORBIT_SPEED] = orbit.slope, orbit.speed
+    for col, a in zip((ik.I_WN, ik.I_WIDTH, ik.I_H_FIRST, ik.I_H_LAST), resonances):
+        rows[:, col] = a
+    rows[:, ik.I_E] = np.nan_to_num(eccentricity)
     q_hat = np.fft.rfft(turn_fine.q1, axis=1)[:, : n // 2 + 1] * (n / turn_fine.n)
     angle = 2.0 * np.pi * np.outer(np.arange(n // 2 + 1), np.arange(n)) / n
     table = lambda a: np.ascontiguousarray(a, dtype=float)
@@ -595,7 +644,7 @@ def _run(curve, turn_fine, body, orbit, drive, marks, steps):
     _transient_module().isolated_transient_run(
         rows, table(bp), np.ascontiguousarray(steps, dtype=np.int64), table(q_hat.real), table(q_hat.imag),
         table(np.cos(angle)), table(np.sin(angle)), table(curve.velocity), table(np.atleast_2d(curve.force)),
-        table(np.atleast_2d(curve._slope)), table(curve._h), float(RESLOPE), out)
+        table(np.atleast_2d(curve._slope)), table(curve._h), float(RESLOPE), float(RAMP_STEPS_PER_SCALE), out)
     inv = np.argsort(order, axis=1)
     return np.stack([np.take_along_axis(a, inv, axis=1) for a in out])
 

@@ -1,11 +1,13 @@
 """Numba kernel of the isolated fast path's transient: RK4 of the turn-averaged momentum equation.
 
 Plain Python for numba's nopython mode, compiled by ``isolated._transient_module`` (through
-``compiled._generated_module``) with ``transient_kernels.drive_rate``, ``rk4_pieces`` and the drag table's
+``compiled._generated_module``) with ``transient_kernels.drive_rate`` and the drag table's
 ``_hermite``, ``_hermite_slope`` as globals. One design a loop pass: <F> over a turn of
 time-uniform nodes with the ripple of the linear two-body transfer at the frozen omega_m
 (``isolated._transfer``, summed as a real DFT), solved again at its own drag slope where
-that exceeds the orbit's by ``reslope``, and the RK4 steps of ``isolated._run``.
+that exceeds the orbit's by ``reslope``; RK4 as ``transient_kernels.rk4_pieces`` with the
+steps on the ramps graded around the resonance crossings. Compiled with numba's
+error_model="numpy" (``isolated._transient_module``): a float division by zero is inf or nan.
 """
 # ruff: noqa: F821  (names resolved in the generated module)
 import numpy as np
@@ -13,7 +15,11 @@ import numpy as np
 # columns of the per-design parameter array (the first five are transient_kernels.drive_rate's)
 R_SPEED, R_UP, R_HOLD, R_DOWN, R_COSINE = range(5)
 I_MASS, I_MD, I_MH, I_MU, I_K, I_C, I_SLOPE, I_ORBIT_SPEED = range(5, 13)
-N_IROW = 13
+# the resonances the ramps pass: omega_n [rad/s], the peak's width 2 zeta_eff omega_n [rad/s],
+# the first and last harmonic h of the crossings h omega_m = omega_n (none: first > last)
+# and the gear eccentricity e (harmonic h's forcing falls like e^h)
+I_WN, I_WIDTH, I_H_FIRST, I_H_LAST, I_E = range(13, 18)
+N_IROW = 18
 
 
 def table_drag_slope(v, x, f, d, hw, j):
@@ -94,7 +100,75 @@ def isolated_mean_drag(p, omega, alpha, row, qre, qim, cos_t, sin_t, x, f, d, hw
     return total / n
 
 
-def isolated_transient_run(rows, marks, steps, qre, qim, cos_t, sin_t, x, f, d, hw, reslope, out):
+def resonance_scale(om_a, om_b, row):
+    """The local scale [rad/s] of <F>(omega_m) over a step from om_a to om_b: the distance
+    to the nearest crossing omega_n/h, or that peak's width 2 zeta_eff omega_n/h (a
+    Lorentzian in omega_m) where larger or where the step passes the crossing; over the
+    forcing of harmonic h relative to the first's, e^(h - h_first) (a weaker peak takes
+    longer steps)."""
+    wn, width, e = row[I_WN], row[I_WIDTH], row[I_E]
+    lo, hi = min(om_a, om_b), max(om_a, om_b)
+    scale = np.inf
+    h = row[I_H_FIRST]
+    weight = 1.0
+    while h <= row[I_H_LAST]:
+        c = wn / h
+        gap = 0.0 if lo <= c <= hi else min(abs(om_a - c), abs(om_b - c))
+        scale = min(scale, max(gap, width / h) / weight)
+        weight *= e
+        h += 1.0
+    return scale
+
+
+def graded_rk4(row, marks_r, steps_r, bias, out, r, per_scale, args):
+    """``transient_kernels.rk4_pieces`` on isolated_mean_drag with the steps graded around the
+    ramps' resonance crossings (``resonance_scale``): steps_r gives each piece's longest step;
+    where omega_m changes, a step is shorter near a crossing h omega_m = omega_n."""
+    p = 0.0
+    y_int = 0.0
+    for m in range(3):
+        out[m, r, 0] = 0.0
+    for seg in range(marks_r.size - 1):
+        t0, t1 = marks_r[seg], marks_r[seg + 1]
+        h_cap = (t1 - t0) / steps_r[seg]
+        t = t0
+        om0, al0 = drive_rate(t, row)
+        first = True
+        while True:
+            # the longest step (at most h_cap) over which omega_m changes by at most
+            # 1/per_scale of the local scale of <F>(omega_m)
+            h = h_cap
+            while True:
+                last = t + h >= t1 - 1e-9 * h_cap
+                if last:
+                    h = t1 - t
+                om2, al2 = drive_rate(t1 if last else t + h, row)
+                change = abs(om2 - om0) * per_scale
+                allowed = resonance_scale(om0, om2, row)
+                if change <= allowed or h <= 1e-3 * h_cap:
+                    break
+                h = h * max(0.1, 0.9 * allowed / change)
+            half = 0.5 * h
+            om1, al1 = drive_rate(t + half, row)
+            k1 = -(isolated_mean_drag(p, om0, al0, *args) - bias * om0 * om0)
+            if first:
+                out[2, r, seg] = k1
+                first = False
+            k2 = -(isolated_mean_drag(p + half * k1, om1, al1, *args) - bias * om1 * om1)
+            k3 = -(isolated_mean_drag(p + half * k2, om1, al1, *args) - bias * om1 * om1)
+            k4 = -(isolated_mean_drag(p + h * k3, om2, al2, *args) - bias * om2 * om2)
+            y_int = y_int + h * (p + h * (k1 + k2 + k3) / 6.0)
+            p = p + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
+            om0, al0 = om2, al2
+            if last:
+                break
+            t = t + h
+        out[0, r, seg + 1] = p
+        out[1, r, seg + 1] = y_int
+    out[2, r, marks_r.size - 1] = 0.0
+
+
+def isolated_transient_run(rows, marks, steps, qre, qim, cos_t, sin_t, x, f, d, hw, reslope, per_scale, out):
     """RK4 on dP/dt = -(<F>(P, omega_m(t)) - b omega_m^2) and int P dt through the sorted marks.
 
     rows : (N, N_IROW) the drive, the bodies, the mount, the steady orbit's drag slope and
@@ -126,4 +200,4 @@ def isolated_transient_run(rows, marks, steps, qre, qim, cos_t, sin_t, x, f, d, 
         memo[0] = -1.0  # a new design: no ripple solved yet
         args = (row, qr, qi, cos_t, sin_t, x, fr, dr, hw, idx, w, w0, memo, reslope)
         bias = isolated_mean_drag(row[I_ORBIT_SPEED] * row[I_MASS], omega_s, 0.0, *args) / (omega_s * omega_s)
-        rk4_pieces(isolated_mean_drag, args, row, marks[r], steps[r], bias, out, r)
+        graded_rk4(row, marks[r], steps[r], bias, out, r, per_scale, args)
