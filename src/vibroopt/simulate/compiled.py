@@ -39,7 +39,7 @@ from .reference import _Model
 _PHYSICS = (drive_motion, crank_kinematics, relative_momentum, relative_momentum_rate,
             hull_velocity, hull_acceleration, loads.crank_torque, loads.input_power, _drag._hermite)
 #: small kernels inlined into their callers (numba does not inline across functions otherwise)
-_INLINED = ("drag_force", "rate", "put")
+_INLINED = ("drag_force", "rate", "put", "extra_stages", "interpolant")
 _ENTRY = ("dop853", "dense_eval")
 #: the same for the fast path's transient
 _TRANSIENT_PHYSICS = (drive_motion, _drag._hermite, _quad.hermite_value, _quad.hermite_slope,
@@ -132,7 +132,8 @@ def _generated_module(tag, roots, kernel_source, inlined, entries, inline_roots=
     """A generated, jitted kernel module (built and imported once per process).
 
     The functions ``roots`` (and their physics callees), the ``_SHARED`` kernels it calls
-    and the module ``kernel_source`` are copied into one file named by a hash of its text;
+    and the module ``kernel_source`` are copied into one file named by a hash of its text
+    (jitted with the options ``kernel_source.JIT_OPTIONS`` if it has them);
     ``inlined`` (with the shared kernels, and the roots if ``inline_roots``) are jitted for inlining in numba's IR, ``entries`` (and else the
     roots) as functions of their own (numba caches each on disk; LLVM may still inline
     them, at a fraction of the compile time).
@@ -152,9 +153,10 @@ def _generated_module(tag, roots, kernel_source, inlined, entries, inline_roots=
     sources += [inspect.getsource(fn) for fn in shared if getattr(kernel_source, fn.__name__, None) is not fn]
     inlined = (names if inline_roots else []) + list(inlined) + [fn.__name__ for fn in shared]
     entries = ([] if inline_roots else names) + list(entries)
+    options = "".join(f", {key}={value!r}" for key, value in getattr(kernel_source, "JIT_OPTIONS", {}).items())
     text = "\n\n".join([_XP_SOURCE, *sources, inspect.getsource(kernel_source),
-                        f"for _name in {inlined!r}:\n    globals()[_name] = njit(cache=True, inline='always')(globals()[_name])\n"
-                        f"for _name in {tuple(entries)!r}:\n    globals()[_name] = njit(cache=True)(globals()[_name])\n"])
+                        f"for _name in {inlined!r}:\n    globals()[_name] = njit(cache=True, inline='always'{options})(globals()[_name])\n"
+                        f"for _name in {tuple(entries)!r}:\n    globals()[_name] = njit(cache=True{options})(globals()[_name])\n"])
     import scipy
 
     # scipy's coefficients and numba's code generation are frozen into the cache too
@@ -194,6 +196,15 @@ def transient_module():
 # ------------------------------------------------------------------------------------------
 # the engine: the same calls as reference.py's scipy DOP853, compiled
 
+#: The run's steps (``CompiledEngine.grid``): RUN_STEP_CAP times the reference's step cap at a
+#: tolerance RUN_TIGHTEN times the reference's, so that the error control rather than the cap
+#: sets them. On the 40 s paper run: 13 % fewer right-hand-side calls, and the distance 4x and
+#: every metric about as close to a run at 1e-2 x the tolerance as with the cap (the window's
+#: and the periodic orbit's own integrations, unchanged, set the metrics' error).
+RUN_STEP_CAP = 4.0
+RUN_TIGHTEN = 0.1
+
+
 class _DenseSolution:
     """Dense output on [t0, t1], called like scipy's ``OdeSolution``: sol(t) -> (n,) or (n, M)."""
 
@@ -227,12 +238,12 @@ class CompiledEngine:
         self.args = (p, np.ascontiguousarray(c.velocity), np.ascontiguousarray(c.force[0]),
                      np.ascontiguousarray(c._slope[0]), np.ascontiguousarray(c._h))
 
-    def _call(self, t0, s0, t_stops, steady, work, tighten=1.0, h_abs=0.0, dense=False):
+    def _call(self, t0, s0, t_stops, steady, work, tighten=1.0, h_abs=0.0, dense=False, sample=False, cap=1.0):
         m = self.model
         capacity = int((t_stops[-1] - t0) / m.max_step() * 1.5) + 64
         out = self.module.dop853(*self.args, steady, work, float(t0), np.asarray(s0, dtype=float),
                                  np.asarray(t_stops, dtype=float), _reference.RTOL * tighten, m.atol() * tighten,
-                                 m.max_step(), h_abs, dense, capacity)
+                                 m.max_step() * cap, h_abs, dense, capacity, sample)
         states, h_abs, nfev, status = out[:4]
         m.nfev += int(nfev)
         if status != 0 or not np.all(np.isfinite(states)):
@@ -241,13 +252,17 @@ class CompiledEngine:
         return states, h_abs, out[4:]
 
     def grid(self, t_grid, s0, progress=None, chunks=200):
-        """States at every time of t_grid (t_grid[0] is the start) on the ramped profile."""
+        """States at every time of t_grid (t_grid[0] is the start) on the ramped profile.
+
+        The steps hit the ends of ``chunks`` pieces; the other times are dense-output samples.
+        """
         states = np.zeros((len(t_grid), 3))
         states[0] = s0
         h_abs = 0.0
         edges = np.unique(np.linspace(1, len(t_grid), chunks + 1).astype(int))
         for a, b in zip(edges[:-1], edges[1:]):
-            s, h_abs, _ = self._call(t_grid[a - 1], states[a - 1], t_grid[a:b], False, False, h_abs=h_abs)
+            s, h_abs, _ = self._call(t_grid[a - 1], states[a - 1], t_grid[a:b], False, False, RUN_TIGHTEN,
+                                     h_abs, sample=True, cap=RUN_STEP_CAP)
             states[a:b] = s
             if progress is not None:
                 progress((b - 1) / (len(t_grid) - 1))

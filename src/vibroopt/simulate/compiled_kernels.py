@@ -16,6 +16,10 @@ import numpy as np
 P_ROTOR_MASS, P_RADIUS, P_DELTA, P_ECC, P_PSI, P_OMEGA, P_INERTIA, P_UP, P_HOLD, P_DOWN, P_COSINE = range(11)
 N_PARAMS = 11
 
+#: numba options of these kernels: IEEE division (inf or NaN, caught as a non-finite state, where
+#: numba's default would raise ZeroDivisionError and test every divisor)
+JIT_OPTIONS = {"error_model": "numpy"}
+
 SAFETY = 0.9
 MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
@@ -67,8 +71,12 @@ def put(K, s, n, k):
         K[s, 4] = k[4]
 
 
-def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h_abs, dense, capacity):
+def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h_abs, dense, capacity, sample):
     """Integrate from (t0, y0) through every time of ``t_stops`` (increasing), hitting each.
+
+    With ``sample`` the steps hit the last time only and the states at the others are the
+    dense output's (its three extra stages on the steps that hold one of them): a grid finer
+    than the step cap costs no clipped steps.
 
     Returns (states at t_stops (M, n), last step size, right-hand-side calls, status
     (0 ok, 1 step too small, 2 not finite), and when ``dense`` the steps' dense output:
@@ -121,8 +129,11 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
         else:
             h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
         h_abs = min(100.0 * h0, h1, span, max_step)
-    for k in range(t_stops.size):
-        t_bound = t_stops[k]
+    F = np.empty((7, n))
+    n_stops = t_stops.size
+    k = 0
+    while k < n_stops:
+        t_bound = t_stops[n_stops - 1] if sample else t_stops[k]
         while t < t_bound:
             min_step = 10.0 * np.abs(np.nextafter(t, np.inf) - t)
             h_abs = min(max(h_abs, min_step), max_step)
@@ -171,15 +182,33 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
                     break
                 h_abs *= max(MIN_FACTOR, SAFETY * err ** ERROR_EXPONENT)
                 rejected = True
+            extra = False  # the dense output's stages 13-15 (the step's are 1-11, 12 the new point's)
+            while sample and k < n_stops - 1 and t_stops[k] <= t_new:
+                if t_stops[k] == t_new:
+                    for i in range(n):
+                        states[k, i] = y_new[i]
+                else:
+                    if not extra:
+                        nfev += extra_stages(t, y, hs, K, n, steady, work, cosine, omega, up, hold, down, e, psi,
+                                             m, r, delta, inertia, x, f, d, h)
+                        interpolant(F, y, y_new, hs, K, n)
+                        extra = True
+                    xs = (t_stops[k] - t) / hs
+                    for i in range(n):
+                        acc = 0.0
+                        for q in range(6, -1, -1):
+                            acc += F[q, i]
+                            if (6 - q) % 2 == 0:
+                                acc *= xs
+                            else:
+                                acc *= 1.0 - xs
+                        states[k, i] = acc + y[i]
+                k += 1
             if dense:
-                # the dense output's extra stages 13-15 (the step's are 1-11, 12 the new point's)
-                for s in range(13, 16):
-                    acc = 0.0
-                    for j in range(s):
-                        acc += K[j, 0] * A[s, j]
-                    put(K, s, n, rate(t + C[s] * hs, y[0] + acc * hs, steady, work, cosine, omega, up, hold,
-                                      down, e, psi, m, r, delta, inertia, x, f, d, h))
-                nfev += 3
+                if not extra:
+                    nfev += extra_stages(t, y, hs, K, n, steady, work, cosine, omega, up, hold, down, e, psi,
+                                         m, r, delta, inertia, x, f, d, h)
+                    interpolant(F, y, y_new, hs, K, n)
                 if count == d_t.size:
                     grow = 2 * count
                     d_t2 = np.empty(grow)
@@ -194,24 +223,47 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
                 d_t[count] = t
                 d_h[count] = hs
                 for i in range(n):
-                    dy = y_new[i] - y[i]
                     d_y[count, i] = y[i]
-                    d_F[count, 0, i] = dy
-                    d_F[count, 1, i] = hs * K[0, i] - dy
-                    d_F[count, 2, i] = 2.0 * dy - hs * (K[12, i] + K[0, i])
-                    for q in range(4):
-                        acc = 0.0
-                        for j in range(16):
-                            acc += D[q, j] * K[j, i]
-                        d_F[count, 3 + q, i] = hs * acc
+                    for q in range(7):
+                        d_F[count, q, i] = F[q, i]
                 count += 1
             t = t_new
             for i in range(n):
                 y[i] = y_new[i]
                 K[0, i] = K[12, i]
-        for i in range(n):
-            states[k, i] = y[i]
+        while k < n_stops:  # the last stop (every stop if not sample): reached by the steps
+            for i in range(n):
+                states[k, i] = y[i]
+            k += 1
+            if not sample:
+                break
     return states, h_abs, nfev, 0, d_t, d_h, d_y, d_F, count
+
+
+def extra_stages(t, y, hs, K, n, steady, work, cosine, omega, up, hold, down, e, psi, m, r, delta, inertia,
+                 x, f, d, h):
+    """Stages 13-15 of the step (t, hs) into K's rows: the dense output's. Returns the 3 calls."""
+    for s in range(13, 16):
+        acc = 0.0
+        for j in range(s):
+            acc += K[j, 0] * A[s, j]
+        put(K, s, n, rate(t + C[s] * hs, y[0] + acc * hs, steady, work, cosine, omega, up, hold, down, e, psi,
+                          m, r, delta, inertia, x, f, d, h))
+    return 3
+
+
+def interpolant(F, y, y_new, hs, K, n):
+    """The step's 7th-order dense-output coefficients F (7, n) (scipy's ``Dop853DenseOutput``)."""
+    for i in range(n):
+        dy = y_new[i] - y[i]
+        F[0, i] = dy
+        F[1, i] = hs * K[0, i] - dy
+        F[2, i] = 2.0 * dy - hs * (K[12, i] + K[0, i])
+        for q in range(4):
+            acc = 0.0
+            for j in range(16):
+                acc += D[q, j] * K[j, i]
+            F[3 + q, i] = hs * acc
 
 
 def dense_eval(tq, d_t, d_h, d_y, d_F, count):

@@ -14,9 +14,10 @@ favours exactness over speed:
 
 Two engines integrate the same right-hand side (the physics functions) with the same
 method and tolerances: ``"compiled"`` (the default; numba, ``compiled.CompiledEngine``,
-about a second for a 40 s run) and ``"dop853"`` (scipy's DOP853 on the functions with
-``xp=SCALAR``, ``Dop853Engine``; tens of seconds, the yardstick the compiled one is tested
-against). The procedure and the metrics below are shared.
+under a second for a 40 s run; its run takes tolerance-driven steps, ``compiled.RUN_TIGHTEN``)
+and ``"dop853"`` (scipy's DOP853 on the functions with ``xp=SCALAR``, ``Dop853Engine``; tens
+of seconds, the yardstick the compiled one is tested against). The procedure and the
+metrics below are shared.
 """
 from __future__ import annotations
 
