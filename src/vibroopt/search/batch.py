@@ -46,6 +46,14 @@ def evaluate_chunk(design, transient: bool, chunk_size: int) -> pd.DataFrame:
     return evaluate(design, transient=transient, chunk_size=chunk_size)
 
 
+def evaluate_each(designs: list, transient: bool) -> list:
+    """The fast simulator on each design of a list in turn (designs that cannot share a
+    block: other drag grids); a module-level function, sent to workers."""
+    from ..simulate.steady import evaluate
+
+    return [evaluate(design, transient=transient) for design in designs]
+
+
 def submit(executor, fn, *args):
     """``executor.submit``; Dask tasks are marked impure (no hashing of Design objects).
 
@@ -87,6 +95,24 @@ class ChunkedEvaluator:
         return pd.concat([f.result() for f in futures], ignore_index=True)
 
 
+class SplitEvaluator:
+    """``evaluate(design, transient) -> DataFrame`` on ``n_parts`` workers: each population
+    cut into that many equal blocks (at most ``max_chunk`` designs each), a task each.
+
+    A design's row does not depend on the block it is computed in (the fast simulator's
+    rows are independent: tests/search/test_batch.py), so the history is the in-process
+    one bit for bit, on any number of workers."""
+
+    def __init__(self, executor, n_parts: int, max_chunk: int = 128):
+        self.executor = executor
+        self.n_parts = max(int(n_parts), 1)
+        self.max_chunk = max(int(max_chunk), 1)
+
+    def __call__(self, design, transient):
+        block = min(self.max_chunk, -(-design.n // min(self.n_parts, max(design.n, 1))))
+        return ChunkedEvaluator(self.executor, block)(design, transient)
+
+
 @contextmanager
 def executor(workers: int | None = None, scheduler: str | None = None) -> Iterator[object]:
     """Local worker processes (``workers``, default the CPU count) or, with a scheduler
@@ -115,4 +141,4 @@ def executor(workers: int | None = None, scheduler: str | None = None) -> Iterat
         pool.shutdown()
 
 
-__all__ = ["spawn_pool", "evaluate_chunk", "submit", "ChunkedEvaluator", "executor"]
+__all__ = ["spawn_pool", "evaluate_chunk", "evaluate_each", "submit", "ChunkedEvaluator", "SplitEvaluator", "executor"]

@@ -114,20 +114,21 @@ def paper_designs() -> list:
     return [cfg.to_design() for cfg in case_configs()]
 
 
-def paper_points(problem) -> pd.DataFrame:
+def paper_points(problem, designs=None, evaluated=None) -> pd.DataFrame:
     """The paper's Table 3 designs: published values beside this model's fast figures.
 
     Also, per case, whether the design meets the search's constraints and how close its
     backward branch comes to the search's physical cap (max over the table of
-    |F(v)| / cap(v), v < 0; > 1 is a stern beyond the cap).
+    |F(v)| / cap(v), v < 0; > 1 is a stern beyond the cap). ``designs`` (``paper_designs``)
+    and ``evaluated`` (their fast metrics, one table each) when computed elsewhere.
     """
+    from ..search.batch import evaluate_each
     from ..search.variables import bluff_body_cap
-    from ..simulate.steady import evaluate
     from .paper import paper_table3
 
     table = paper_table3()
-    designs = paper_designs()
-    evaluated = [evaluate(design, transient=True) for design in designs]
+    designs = paper_designs() if designs is None else designs
+    evaluated = evaluate_each(designs, True) if evaluated is None else evaluated
     rows = []
     cap_cfg = problem.search.backward_config.cap
     for (_, case), design, metrics_table in zip(table.iterrows(), designs, evaluated):
@@ -249,6 +250,10 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
     from ..search.verify import LocalPool
 
     started = time.perf_counter()
+    times = {}
+    jobs = executor if executor is not None else LocalPool()
+    if executor is None:  # the workers start (and load the kernels) while this process reads the config
+        _warm_up(jobs)
     prep = prepared or prepare(config_path)
     cfg, space, problem = prep.config, prep.space, prep.problem
     out = Path(out) if out is not None else default_run_folder(config_path)
@@ -256,8 +261,12 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
     ckpt = _checkpoint(out, resume)
 
     algo = cfg.algorithm
-    jobs = executor if executor is not None else LocalPool()
-    _start_ahead(prep, jobs, warm=executor is None)  # on the pool while the search runs
+    ahead = _start_ahead(prep, jobs)  # on the pool before (and between) the generations
+    if evaluate is None and executor is None and jobs.n_workers > 1:  # a generation on every core
+        from ..search.batch import SplitEvaluator
+
+        evaluate = SplitEvaluator(jobs, jobs.n_workers, problem.chunk_size)
+    times["startup"] = time.perf_counter() - started
     bar, on_generation = _progress(f"optimise {Path(config_path).name}", algo.max_generations, progress,
                                    ckpt if progress else None)  # batch notes what it keeps itself
     with bar:
@@ -265,9 +274,11 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
                            evaluate=evaluate, on_generation=on_generation, stop_after=stop_after)
     if not state.finished:
         return None
+    times["search"] = time.perf_counter() - started - times["startup"]
 
-    decided = decide(prep, state, jobs, progress)
-    summary = _write(out, prep, state, decided, started, progress, on_generation.session["elapsed_at_start"])
+    decided = decide(prep, state, jobs, progress, ahead=ahead, verify=False, times=times)
+    summary, decided = _write(out, prep, state, decided, started, progress, on_generation.session["elapsed_at_start"],
+                              times)
     ckpt.unlink(missing_ok=True)
     result = OptimiseResult(out, decided.front, decided.picks, decided.verified, decided.convergence, summary,
                             paper=decided.paper)
@@ -275,17 +286,34 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
     return result
 
 
-def _start_ahead(prep: Prepared, jobs, warm: bool) -> list:
-    """What does not need the search, submitted before it (futures): (``warm``, this
-    process's pool) the reference kernels loaded in every worker, for the picks' reference
-    runs. (The paper's Table 3 designs run here after the search: a worker would first
-    have to load the fast simulator, which costs it more than the 14 designs.)"""
-    if not (warm and getattr(jobs, "n_workers", 1) > 1 and prep.config.search.decision.verify):
-        return []
-    from ..search.batch import submit
-    from ..simulate.compiled import warm_up
+def _warm_up(jobs) -> None:
+    """This process's pool started and one worker loading every kernel (the fast
+    simulator's and the reference integrator's; compiling them the first time on a
+    machine): the other workers take the first generation meanwhile."""
+    if getattr(jobs, "n_workers", 1) > 1:
+        from ..search.batch import submit
+        from ..simulate.compiled import warm_up
 
-    return [submit(jobs, warm_up) for _ in range(jobs.n_workers)]
+        submit(jobs, warm_up)
+
+
+def _start_ahead(prep: Prepared, jobs) -> dict:
+    """What does not need the search, submitted before it (futures): the fast figures of
+    the paper's Table 3 designs (built here, evaluated on the pool), with the designs."""
+    from ..search.batch import evaluate_each, submit
+
+    if not prep.config.search.compare_paper_table3:
+        return {}
+    designs = paper_designs()
+    return {"paper": (designs, submit(jobs, evaluate_each, designs, True))}
+
+
+def _result(future):
+    """A future's result, or the exception it raised (a side result must not stop the run)."""
+    try:
+        return future.result()
+    except Exception as exc:  # noqa: BLE001
+        return exc
 
 
 class Decided(NamedTuple):
@@ -305,16 +333,20 @@ class Decided(NamedTuple):
     pending: dict                  # futures still running: "verify" (the picks), "periods" (explorer)
 
 
-def decide(prep: Prepared, state, executor=None, progress: bool = True) -> Decided:
-    """The front of a finished search and its picks; their reference re-simulations and the
-    front's periods (for the explorer) submitted to ``executor``; meanwhile the paper's
-    Table 3 designs and the propeller beside the picks; then the picks verified (the
-    periods are collected by ``_write``, after the figures)."""
+def decide(prep: Prepared, state, executor=None, progress: bool = True, ahead: dict | None = None,
+           verify: bool = True, times: dict | None = None) -> Decided:
+    """The front of a finished search and its picks; the knee's astern sensitivity, their
+    reference re-simulations and the front's periods (for the explorer) submitted to
+    ``executor``; meanwhile the paper's Table 3 designs (``ahead["paper"]``: designs and
+    the future of their figures, from ``_start_ahead``) and the propeller beside the picks;
+    then (``verify``) the picks verified, else their futures stay in ``pending`` (``_write``
+    collects them after the figures, as the periods)."""
     from ..results import stage
     from ..search import decision
     from ..search import front as fr
+    from ..search.batch import evaluate_chunk, submit
     from ..search.verify import LocalPool, picked_designs, submit_reference
-    from .propulsion import search_comparison
+    from .propulsion import astern_designs, knee_design, search_comparison
 
     cfg, space, problem = prep.config, prep.space, prep.problem
     jobs = executor if executor is not None else LocalPool()
@@ -325,20 +357,29 @@ def decide(prep: Prepared, state, executor=None, progress: bool = True) -> Decid
     search = cfg.search
     picks = decision.pick(front, objectives, search.decision.pseudo_weights, search.decision.verify_extremes)
     pending = {"verify": None, "periods": None}
-    if len(picks) and search.decision.verify:  # first: the longest jobs, and needed first
+    astern = None
+    if len(picks):  # first: needed first, and short
+        astern = submit(jobs, evaluate_chunk, astern_designs(knee_design(space, picks))[1], True, problem.chunk_size)
+    if len(picks) and search.decision.verify:  # then the longest jobs
         pending["verify"] = submit_reference(picked_designs(space, picks), jobs)
     pending["periods"] = _submit_periods(space, front, picks, jobs)
     paper = None
-    if search.compare_paper_table3:
+    ahead = ahead if ahead is not None else _start_ahead(prep, jobs)
+    clock = time.perf_counter()
+    if "paper" in ahead:
         with stage("the paper's Table 3 designs under this model", enabled=progress):
-            paper = paper_points(problem)
+            designs, future = ahead["paper"]
+            paper = paper_points(problem, designs, future.result())
     with stage("the propeller beside the picks, the knee's astern sensitivity", enabled=progress):
-        comparison = search_comparison(cfg, space, front, picks, pd.DataFrame())
+        comparison = search_comparison(cfg, space, front, picks, pd.DataFrame(),
+                                       sensitivity=_result(astern) if astern is not None else None)
+    if times is not None:
+        times["table3_propeller"] = time.perf_counter() - clock
     picks = comparison["picks"]
     knee = picks.iloc[0] if len(picks) else None
     decided = Decided(history, comparison["front"], conv, ideal, nadir, picks, pd.DataFrame(), paper, comparison,
                       knee, pd.DataFrame(), pending)
-    return verify_picks(prep, decided, progress)
+    return verify_picks(prep, decided, progress) if verify else decided
 
 
 def _submit_periods(space, front: pd.DataFrame, picks: pd.DataFrame, jobs) -> Optional[dict]:
@@ -439,8 +480,7 @@ def _summary(prep: Prepared, state, decided: Decided, session_start: float) -> d
         "search_time_session_s": state.elapsed_s - session_start,
         "sessions": state.sessions,  # > 1: the run was resumed from its checkpoint
         "verification_tolerance": TOLERANCE,
-        "knee_within_tolerance": bool(knee_ver["within_tolerance"].all()) if len(knee_ver) else None,
-        "knee_max_rel_error": float(knee_ver["rel_error"].max()) if len(knee_ver) else None,
+        **_verification_summary(knee_ver),
     }
     summary["constraint_stats"] = constraint_stats(history, front, problem)
     summary["warning_counts"] = warning_counts_of(history=history, front=front)
@@ -453,25 +493,41 @@ def _summary(prep: Prepared, state, decided: Decided, session_start: float) -> d
     return summary
 
 
+def _verification_summary(knee_ver: pd.DataFrame) -> dict:
+    return {"knee_within_tolerance": bool(knee_ver["within_tolerance"].all()) if len(knee_ver) else None,
+            "knee_max_rel_error": float(knee_ver["rel_error"].max()) if len(knee_ver) else None}
+
+
+#: run.json's ``stage_times_s``: where the wall time went, in order
+STAGES = {"startup": "imports, config, worker pool", "search": "the generations",
+          "table3_propeller": "Table 3 designs, propeller and astern sensitivity",
+          "tables": "front, picks and tables written", "plots": "figures",
+          "verify_wait": "waiting for the picks' reference runs (on the workers since the search ended)",
+          "explorer": "explorer page (with the front's periods)"}
+
+
 def _write(out: Path, prep: Prepared, state, decided: Decided, started: float, progress: bool,
-           session_start: float = 0.0):
-    """The run folder: the tables, metrics.json and run.json, the figures (while the front's
-    periods finish on the workers) and the explorer page. Returns the run's summary."""
+           session_start: float = 0.0, times: dict | None = None):
+    """The run folder: the tables and run.json, the figures (while the picks' reference runs
+    and the front's periods finish on the workers), then the picks verified (verified.csv,
+    metrics.json), the explorer page. Returns the run's summary and ``decided`` with its
+    verification."""
     from .. import plots
     from ..physics.metrics import METRIC_NAMES
     from ..results import finish_run, run_folder, run_metadata, stage, write_json, write_table
 
     cfg, space, search = prep.config, prep.space, prep.config.search
+    times = {} if times is None else times
+    clock = time.perf_counter()
     history, front, conv, _, _, picks, verified, paper, comparison, knee, knee_ver, _ = decided
     summary = _summary(prep, state, decided, session_start)
+    summary["stage_times_s"] = times
     meta = run_metadata(cfg.to_dict(), cfg.algorithm.seed)
     with run_folder(out) as run_dir:
         write_table(run_dir / HISTORY, history)
         write_table(run_dir / PARETO, front)
         write_table(run_dir / CONVERGENCE, conv)
         write_table(run_dir / DECISIONS, picks)
-        if len(verified):
-            write_table(run_dir / VERIFIED, verified)
         if paper is not None:
             write_table(run_dir / PAPER_POINTS, paper)
         drag_table = picked_drag(space, picks, ("fid4", "fid7") if search.compare_paper_table3 else ())
@@ -481,21 +537,35 @@ def _write(out: Path, prep: Prepared, state, decided: Decided, started: float, p
             write_table(run_dir / PROPULSION_FILES["propeller"], comparison["propeller"])
         if comparison["sensitivity"] is not None:
             write_table(run_dir / PROPULSION_FILES["astern_sensitivity"], comparison["sensitivity"])
-        knee_metrics = {m: float(knee[m]) for m in METRIC_NAMES} if knee is not None else {}
-        knee_ref = {r["metric"]: r["reference"] for _, r in knee_ver.iterrows()}
-        summary["wall_time_s"] = time.perf_counter() - started
-        knee_comparison = comparison["records"].get(knee["role"]) if knee is not None else None
-        write_json(run_dir / SEARCH_FILES["metrics"], {"metrics": knee_metrics, "reference_metrics": knee_ref,
-                                              "comparison": knee_comparison, "info": summary, "metadata": meta})
+        times["tables"] = time.perf_counter() - clock
 
         def figures():
+            nonlocal decided
+            clock = time.perf_counter()
             with stage("plots", enabled=progress):
                 plots.plot_search(run_dir, name=out.name)
+            times["plots"] = time.perf_counter() - clock
+            clock = time.perf_counter()
+            decided = verify_picks(prep, decided, progress)
+            times["verify_wait"] = time.perf_counter() - clock
+            knee_ver = decided.knee_verified
+            summary.update(_verification_summary(knee_ver))
+            if len(decided.verified):
+                write_table(run_dir / VERIFIED, decided.verified)
+            knee_metrics = {m: float(knee[m]) for m in METRIC_NAMES} if knee is not None else {}
+            knee_ref = {r["metric"]: r["reference"] for _, r in knee_ver.iterrows()}
+            summary["wall_time_s"] = time.perf_counter() - started
+            knee_comparison = comparison["records"].get(knee["role"]) if knee is not None else None
+            write_json(run_dir / SEARCH_FILES["metrics"], {"metrics": knee_metrics, "reference_metrics": knee_ref,
+                                                           "comparison": knee_comparison, "info": summary,
+                                                           "metadata": meta})
+            clock = time.perf_counter()
             with stage("explorer page", enabled=progress):
                 write_explorer(run_dir, title=out.name, periods=_explorer_periods(decided))
+            times["explorer"] = time.perf_counter() - clock
 
         finish_run(run_dir, meta, summary, started, figures)
-    return summary
+    return summary, decided
 
 
 def format_number(value):

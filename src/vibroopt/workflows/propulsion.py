@@ -357,9 +357,11 @@ def verified_with_propeller(verified: pd.DataFrame, picks: pd.DataFrame, b) -> p
     return out
 
 
-def search_comparison(cfg, space, front, picks, verified):
+def search_comparison(cfg, space, front, picks, verified, sensitivity=None):
     """The propeller beside a search's designs and the knee's astern sensitivity.
 
+    ``sensitivity``: the fast simulator's metrics of the knee's ``astern_designs`` computed
+    elsewhere (an exception there is reported as not computed), else computed here.
     Returns a dict: front, picks, verified (with the propeller columns when the config has
     ``hull:``), baseline, installation, propeller (propeller.csv table or None), records
     (per pick, ``comparison_record``), lines (summary lines per role), sensitivity (table
@@ -377,10 +379,10 @@ def search_comparison(cfg, space, front, picks, verified):
             out["records"][pick["role"]] = comparison_record(b, inst, pick)
             out["lines"][pick["role"]] = comparison_line(b, pick, "  vs propellers", inst["resistance_method"])
     if len(picks):
-        X = picks[space.x_columns()].to_numpy(dtype=float)[:1]
-        design = space.decode(X)[0].row(0)
         try:  # a side result: it must not cost the search it comes after
-            table = astern_sensitivity(design)
+            if isinstance(sensitivity, BaseException):
+                raise sensitivity
+            table = astern_sensitivity(knee_design(space, picks), metrics=sensitivity)
             out["sensitivity"] = table
             out["sensitivity_line"] = astern_sensitivity_line(table)
         except Exception as exc:  # noqa: BLE001
@@ -408,16 +410,30 @@ def astern_band_ratios(n: int = 7) -> np.ndarray:
     return np.unique(np.concatenate([np.linspace(lo / mid, hi / mid, n), [1.0]]))
 
 
-def astern_sensitivity(design, factors=None) -> pd.DataFrame:
-    """eta_E, distance and speed of ``design`` (N = 1) with its backward branch scaled by each
-    factor (fast simulator, transient run for the distance); one row per factor."""
+def knee_design(space, picks):
+    """The first pick (the knee) as a design (N = 1)."""
+    X = picks[space.x_columns()].to_numpy(dtype=float)[:1]
+    return space.decode(X)[0].row(0)
+
+
+def astern_designs(design, factors=None):
+    """(factors, designs): ``design`` (N = 1) with its backward branch scaled by each factor
+    (default ``astern_band_ratios``), as one Design."""
     from ..physics.drag import scale_backward
     from ..simulate.design import concat_designs
-    from ..simulate.steady import evaluate
 
     k = astern_band_ratios() if factors is None else np.asarray(factors, dtype=float)
-    designs = concat_designs([design.replace(drag=scale_backward(design.drag, float(f))) for f in k])
-    m = evaluate(designs, transient=True).reset_index(drop=True)
+    return k, concat_designs([design.replace(drag=scale_backward(design.drag, float(f))) for f in k])
+
+
+def astern_sensitivity(design, factors=None, metrics=None) -> pd.DataFrame:
+    """eta_E, distance and speed of ``design`` (N = 1) with its backward branch scaled by each
+    factor (fast simulator, transient run for the distance); one row per factor.
+    ``metrics``: the fast simulator's table of ``astern_designs`` computed elsewhere."""
+    from ..simulate.steady import evaluate
+
+    k, designs = astern_designs(design, factors)
+    m = (evaluate(designs, transient=True) if metrics is None else metrics).reset_index(drop=True)
     base = int(np.argmin(np.abs(k - 1.0)))
     out = pd.DataFrame({"backward_scale": k})
     for col in ("steady_eta_effective", "eta_effective", "distance_m", "steady_speed_mean_m_s", "speed_mean_m_s",
@@ -449,5 +465,5 @@ __all__ = ["Propulsion", "load_propulsion", "methods_for", "resistance_table", "
            "run_resistance", "resistance_text", "baseline", "propeller_table", "run_propeller", "propeller_text",
            "comparison_baseline", "design_speed_metrics", "propeller_columns", "comparison_line",
            "comparison_record", "add_comparison", "forward_warning", "with_propeller", "verified_with_propeller",
-           "search_comparison",
-           "astern_band_ratios", "astern_sensitivity", "astern_sensitivity_line", "KNOT"]
+           "search_comparison", "knee_design",
+           "astern_band_ratios", "astern_designs", "astern_sensitivity", "astern_sensitivity_line", "KNOT"]
