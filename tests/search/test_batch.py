@@ -54,6 +54,20 @@ def test_a_population_is_cut_into_the_problems_chunks(tiny):
     pd.testing.assert_frame_equal(table, tiny.problem.chunked_local(design, False), check_exact=True)
 
 
+@pytest.mark.parametrize("transient", [False, True])
+def test_a_design_s_row_does_not_depend_on_its_block(tiny, transient):
+    """optimise cuts a generation into one block per worker (``SplitEvaluator``): each row
+    must be the one the problem's own chunks give, bit for bit, whatever its neighbours."""
+    design, _ = tiny.space.decode(tiny.space.sample(12, __import__("numpy").random.default_rng(1)))
+    ex = Inline()
+    table = batch.SplitEvaluator(ex, 2, 128)(design, transient)
+    assert ex.sizes == [6, 6]
+    pd.testing.assert_frame_equal(table, tiny.problem.chunked_local(design, transient), check_exact=True)
+    ex = Inline()
+    batch.SplitEvaluator(ex, 4, CHUNK)(design, transient)
+    assert ex.sizes == [3, 3, 3, 3]
+
+
 @pytest.mark.skipif(importlib.util.find_spec("distributed") is not None, reason="the cluster extra is installed")
 def test_a_scheduler_without_the_cluster_extra_names_it():
     with pytest.raises(ImportError, match=r"pip install -e \"\.\[cluster\]\""):
