@@ -237,13 +237,14 @@ def evaluate_designs(
 
 @app.command()
 def plot(run_dir: Annotated[Path, typer.Argument(help="A run folder written by any vibroopt command.",
-                                                 file_okay=False, exists=True, show_default=False)]):
+                                                 file_okay=False, exists=True, show_default=False)],
+         svg: Annotated[bool, typer.Option("--svg", help="A search's front as pareto.svg too.")] = False):
     """Redraw the plots of a run folder from its tables."""
     from .plots import plot_folder
     from .results import stage
 
     with stage(f"plots of {run_dir}"):
-        paths = plot_folder(run_dir)
+        paths = plot_folder(run_dir, svg=svg)
     for path in paths:
         typer.echo(path)
 

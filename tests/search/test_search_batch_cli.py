@@ -6,6 +6,7 @@ import pytest
 
 from vibroopt import results
 from vibroopt.cli import main
+from vibroopt.workflows.optimise import STAGES
 from vibroopt.search.run import run_search
 from vibroopt.workflows.optimise import BATCH_SUMMARY, optimise_batch, prepare
 
@@ -61,11 +62,16 @@ def test_optimise_command_end_to_end(write_config, knot_config, tmp_path, capsys
     text = capsys.readouterr().out
     assert "Pareto front:" in text and "knee" in text and "reference" in text
     for name in ("pareto.csv", "history.parquet", "convergence.csv", "decisions.csv", "verified.csv",
-                 "run.json", "metrics.json", "pareto.png", "pareto.svg", "convergence.png", "picked_drag.png"):
+                 "run.json", "metrics.json", "pareto.png", "convergence.png", "picked_drag.png"):
         assert (out / name).is_file(), name
+    assert not (out / "pareto.svg").exists()  # on request only: vibroopt plot RUN --svg
     record = results.read_json(out / "run.json")
     assert record["seed"] == 1 and record["config"]["algorithm"]["population"] == 12
     assert record["versions"]["pymoo"] and record["summary"]["wall_time_s"] > 0
+    stages = record["summary"]["stage_times_s"]
+    assert set(stages) == set(STAGES) and all(t >= 0 for t in stages.values())
+    assert sum(stages.values()) <= record["summary"]["wall_time_s"]
+    assert main(["plot", str(out), "--svg"]) == 0 and (out / "pareto.svg").is_file()
     front = results.read_table(out / "pareto.csv")
     assert {"mass_ratio", "gear.eccentricity", "gear.phase_deg", "distance_m", "steady_eta_effective"} <= set(front)
     verified = results.read_table(out / "verified.csv")

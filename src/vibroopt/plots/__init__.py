@@ -17,13 +17,14 @@ from .run import (plot_bearing_load, plot_drag_curve, plot_hull_motion, plot_kin
 from .search import plot_convergence, plot_pareto, plot_picked_drag, plot_search
 
 
-def plot_folder(run_dir, name=None) -> list[Path]:
+def plot_folder(run_dir, name=None, svg=False) -> list[Path]:
     """Redraw every figure of any vibroopt run folder from its tables; returns the paths.
 
     The kind of run is recognised by its files: a simulation (``series.parquet``), a search
     (``pareto.csv`` with ``convergence.csv``), an ideal-drag run (``eps_front.csv``), a
     stern matching (``surrogate_loo.csv``), a calibration (``residuals.csv``), a Table 3
     reproduction (``table3.csv``), a resistance (``resistance.csv``) or propeller run.
+    ``svg``: a search's front as pareto.svg too.
     """
     run_dir = Path(run_dir)
     if (run_dir / results.SERIES_FILE).is_file():
@@ -33,7 +34,7 @@ def plot_folder(run_dir, name=None) -> list[Path]:
     if (run_dir / MATCH_STERN_FILES["surrogate_loo"]).is_file():
         return plot_match_stern(run_dir, name=name)
     if (run_dir / SEARCH_FILES["pareto"]).is_file() and (run_dir / SEARCH_FILES["convergence"]).is_file():
-        return plot_search(run_dir, name=name)
+        return plot_search(run_dir, name=name, svg=svg)
     if (run_dir / CALIBRATION_FILES["residuals"]).is_file():
         return [plot_calibration(run_dir, name=name)]
     if (run_dir / TABLE3_FILES["table"]).is_file():

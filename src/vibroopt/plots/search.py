@@ -32,12 +32,14 @@ _OFFSETS = [(3, 3), (3, -9), (-9, 3), (-9, -9), (8, -3), (-14, -3), (-3, 8), (-3
             (12, 6), (-18, 6), (12, -12), (-18, -12), (0, 16), (0, -20), (18, 0), (-24, 0)]
 
 
-def place_labels(ax, points, texts, colors=None, **kw):
+def place_labels(ax, points, texts, colors=None, drawn=False, **kw):
     """Annotate ``points`` (data coordinates) with ``texts`` so that no two labels overlap:
-    each label takes the first offset around its point whose box is free (greedy)."""
+    each label takes the first offset around its point whose box is free (greedy).
+    ``drawn``: the figure's layout is final already (``freeze_layout``)."""
     fig = ax.figure
     colors = colors or [None] * len(texts)
-    fig.draw_without_rendering()  # the layout, so that display coordinates are final
+    if not drawn:
+        fig.draw_without_rendering()  # the layout, so that display coordinates are final
     renderer = fig.canvas.get_renderer()
     placed = []
     out = []
@@ -62,12 +64,26 @@ def place_labels(ax, points, texts, colors=None, **kw):
     return out
 
 
-def plot_pareto(run_dir, paths=None, name=None):
+def freeze_layout(fig):
+    """Lay the figure out once (constrained layout, legends at "best") and keep it: the
+    next draws (the labels placed, each file saved) only render. The "best" place of a
+    legend over thousands of points is a search of its own at every draw."""
+    fig.draw_without_rendering()
+    fig.set_layout_engine("none")
+    for ax in fig.axes:
+        legend = ax.get_legend()
+        if legend is not None and legend._loc in (0, "best"):
+            box = legend.get_window_extent().transformed(ax.transAxes.inverted())
+            legend._set_loc((box.x0, box.y0))
+
+
+def plot_pareto(run_dir, paths=None, name=None, svg=False):
     """The front of a search run: objective 1 (y) against objective 2 (x), coloured by a
     third quantity, with every feasible design evaluated behind it, the picked designs
     marked, and the paper's Table 3 designs when the run compared them (paper_points.csv):
     the published values as open circles, this model's figures for the same designs as
-    filled triangles. Reads the run folder only; writes pareto.png and pareto.svg."""
+    filled triangles. Reads the run folder only; writes pareto.png (and, ``svg``, pareto.svg;
+    the evaluated designs rasterised in it)."""
     run_dir = Path(run_dir)
     name = run_dir.name if name is None else name
     summary = results.read_json(run_dir / SEARCH_FILES["run"])["summary"]
@@ -168,11 +184,12 @@ def plot_pareto(run_dir, paths=None, name=None):
         plot_eta_against_propeller(axes[0, 1], front, propeller, speed, eta, picks if len(picks) else None)
         axes[0, 1].set_title("the Pareto front's η_E against its mean speed, the twin-screw baseline's η_D(V) "
                              "over it\n(propeller.csv; dashed: the resistance method outside its validity)", fontsize=7)
+    freeze_layout(fig)
     if paper is not None and len(paper):  # last: the layout is final, the labels avoid each other
         place_labels(ax, [(x, y) for x, y, _, _ in labels], [t for _, _, t, _ in labels], fontsize=6,
-                     colors=[c for _, _, _, c in labels])
+                     colors=[c for _, _, _, c in labels], drawn=True)
     paths = paths or {"png": run_dir / SEARCH_FIGURES["pareto_png"], "svg": run_dir / SEARCH_FIGURES["pareto_svg"]}
-    return _save_formats(fig, [(paths["png"], "png"), (paths["svg"], "svg")])
+    return _save_formats(fig, [(paths["png"], "png")] + ([(paths["svg"], "svg")] if svg else []))
 
 
 def plot_convergence(run_dir, path=None, name=None):
@@ -258,10 +275,11 @@ def plot_picked_drag(run_dir, path=None, name=None):
     return _save_as(fig, path or run_dir / SEARCH_FIGURES["picked_drag"], "png")
 
 
-def plot_search(run_dir, name=None) -> list[Path]:
-    """Every figure of a search run folder, from its files; returns the paths."""
+def plot_search(run_dir, name=None, svg=False) -> list[Path]:
+    """Every figure of a search run folder, from its files (``svg``: the front as
+    pareto.svg too); returns the paths."""
     run_dir = Path(run_dir)
-    out = plot_pareto(run_dir, name=name)
+    out = plot_pareto(run_dir, name=name, svg=svg)
     out.append(plot_convergence(run_dir, name=name))
     if (run_dir / SEARCH_FILES["picked_drag"]).is_file():
         out.append(plot_picked_drag(run_dir, name=name))
