@@ -58,6 +58,8 @@ RESLOPE = 2.0
 #: distance to it, at least the peak's width), and the most crossings a ramp resolves
 RAMP_STEPS_PER_SCALE = 4.0
 MAX_RESONANCES = 8
+#: harmonics of q below this share of its largest are left out of the transient's ripple
+HARMONIC_FLOOR = 1e-13
 TOL = 1e-7
 #: nodes a turn and tolerance of the coarse start of the orbit
 N_COARSE = 32
@@ -544,7 +546,7 @@ def _transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes, re
     marks, end = steady.run_marks(design)
     level = steady.step_level(orbit.slope, par.inertia[:, 0])
     steps = _rk_steps(marks, drive, steady.MAX_STEP_S / 2.0**level, np.full(design.n, steady.RAMP_STEPS))
-    at = _run(curve, turn, body, orbit, drive, marks, steps, _resonances(design, body, orbit), design.eccentricity)
+    at = _run(curve, turn, body, orbit, drive, marks, steps, _resonances(design, body, orbit))
     p_at, y_at, r_at = at
 
     # distance: y_H = [int P dt - (s(t) - s(0)) - M_D x(t)]/M, the stroke at rest holding
@@ -618,7 +620,7 @@ def _transient_module():
     return module
 
 
-def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances, eccentricity):
+def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances):
     """RK4 on dP/dt = -<F>(P, omega_m(t)) and int P dt over the marks' pieces, per row in
     compiled code (``isolated_kernels``): P, int P dt and dP/dt at the marks, (3, N, n_marks)."""
     from . import isolated_kernels as ik
@@ -636,8 +638,10 @@ def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances, eccentr
     rows[:, ik.I_SLOPE], rows[:, ik.I_ORBIT_SPEED] = orbit.slope, orbit.speed
     for col, a in zip((ik.I_WN, ik.I_WIDTH, ik.I_H_FIRST, ik.I_H_LAST), resonances):
         rows[:, col] = a
-    rows[:, ik.I_E] = np.nan_to_num(eccentricity)
     q_hat = np.fft.rfft(turn_fine.q1, axis=1)[:, : n // 2 + 1] * (n / turn_fine.n)
+    size = np.abs(q_hat)
+    kept = size > HARMONIC_FLOOR * np.max(size, axis=1, keepdims=True)
+    rows[:, ik.I_HARMONICS] = n // 2 + 1 - np.argmax(kept[:, ::-1], axis=1)  # 1 + the last kept
     angle = 2.0 * np.pi * np.outer(np.arange(n // 2 + 1), np.arange(n)) / n
     table = lambda a: np.ascontiguousarray(a, dtype=float)
     out = np.zeros((3,) + bp.shape)

@@ -17,8 +17,8 @@ R_SPEED, R_UP, R_HOLD, R_DOWN, R_COSINE = range(5)
 I_MASS, I_MD, I_MH, I_MU, I_K, I_C, I_SLOPE, I_ORBIT_SPEED = range(5, 13)
 # the resonances the ramps pass: omega_n [rad/s], the peak's width 2 zeta_eff omega_n [rad/s],
 # the first and last harmonic h of the crossings h omega_m = omega_n (none: first > last)
-# and the gear eccentricity e (harmonic h's forcing falls like e^h)
-I_WN, I_WIDTH, I_H_FIRST, I_H_LAST, I_E = range(13, 18)
+# and the harmonics of q summed (the others are round-off)
+I_WN, I_WIDTH, I_H_FIRST, I_H_LAST, I_HARMONICS = range(13, 18)
 N_IROW = 18
 
 
@@ -52,7 +52,7 @@ def turn_ripple(omega, slope, row, qre, qim, cos_t, sin_t, w):
         w[j] = 0.0
     if omega == 0.0:  # at rest: q = 0
         return
-    for h in range(1, qre.size - 1):
+    for h in range(1, min(qre.size - 1, int(row[I_HARMONICS]))):
         big_w = h * omega
         iw = 1j * big_w
         dd = k - mu * big_w * big_w + iw * c
@@ -103,19 +103,15 @@ def isolated_mean_drag(p, omega, alpha, row, qre, qim, cos_t, sin_t, x, f, d, hw
 def resonance_scale(om_a, om_b, row):
     """The local scale [rad/s] of <F>(omega_m) over a step from om_a to om_b: the distance
     to the nearest crossing omega_n/h, or that peak's width 2 zeta_eff omega_n/h (a
-    Lorentzian in omega_m) where larger or where the step passes the crossing; over the
-    forcing of harmonic h relative to the first's, e^(h - h_first) (a weaker peak takes
-    longer steps)."""
-    wn, width, e = row[I_WN], row[I_WIDTH], row[I_E]
+    Lorentzian in omega_m) where larger or where the step passes the crossing."""
+    wn, width = row[I_WN], row[I_WIDTH]
     lo, hi = min(om_a, om_b), max(om_a, om_b)
     scale = np.inf
     h = row[I_H_FIRST]
-    weight = 1.0
     while h <= row[I_H_LAST]:
         c = wn / h
         gap = 0.0 if lo <= c <= hi else min(abs(om_a - c), abs(om_b - c))
-        scale = min(scale, max(gap, width / h) / weight)
-        weight *= e
+        scale = min(scale, max(gap, width / h))
         h += 1.0
     return scale
 
