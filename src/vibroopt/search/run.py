@@ -24,7 +24,7 @@ import os
 import pickle
 import tempfile
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable, Optional
 
@@ -35,7 +35,7 @@ from . import front as fr
 from .problem import DesignProblem
 from ..config.search import ALGORITHMS, AlgorithmConfig
 
-CHECKPOINT_VERSION = 1
+CHECKPOINT_VERSION = 2
 
 
 class ResumeError(ValueError):
@@ -136,14 +136,25 @@ def config_digest(config_dict: dict) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
 
 
+def _frame_pickles(state: SearchState) -> list:
+    """Each generation's table pickled once (kept on the state): a checkpoint rewrites the
+    earlier ones as bytes instead of pickling the whole history again every generation."""
+    cache = state.__dict__.setdefault("_frame_pickles", [])
+    del cache[len(state.history):]
+    cache.extend(pickle.dumps(frame, protocol=pickle.HIGHEST_PROTOCOL) for frame in state.history[len(cache):])
+    return cache
+
+
 def save_checkpoint(path, state: SearchState) -> None:
-    """Pickle the state to ``path`` atomically (temporary file, fsync, rename)."""
+    """Pickle the state to ``path`` atomically (temporary file, fsync, rename): the state
+    without its history, then the history's tables pickled one by one."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    frames = _frame_pickles(state)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as fh:
-            pickle.dump(state, fh, protocol=pickle.HIGHEST_PROTOCOL)
+            pickle.dump((replace(state, history=[]), frames), fh, protocol=pickle.HIGHEST_PROTOCOL)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
@@ -158,6 +169,10 @@ def load_checkpoint(path, digest: str | None = None) -> SearchState:
     try:
         with open(path, "rb") as fh:
             state = pickle.load(fh)  # noqa: S301 - our own checkpoint (see module doc)
+        if isinstance(state, tuple) and len(state) == 2 and isinstance(state[0], SearchState):
+            state, frames = state
+            state.history = [pickle.loads(b) for b in frames]  # noqa: S301
+            state._frame_pickles = list(frames)
     except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError) as exc:
         raise ResumeError(f"checkpoint {path} cannot be read ({type(exc).__name__}: {exc}); remove it to start afresh") from None
     if not isinstance(state, SearchState) or getattr(state, "version", None) != CHECKPOINT_VERSION:
@@ -197,19 +212,27 @@ def step(state: SearchState, problem: DesignProblem, evaluate: Callable | None =
     state.elapsed_s += time.perf_counter() - started
 
     # live hypervolume: bounds fixed at the first generation with a feasible design
-    hist = state.history_table()
-    feas = hist["feasible"].to_numpy(dtype=bool)
+    Ff = _feasible_objectives(state, problem)
     hv = float("nan")
-    if feas.any():
-        Ff = fr.minimised(hist[feas], problem.objectives)
+    if len(Ff):
         # the summary's normalisation (the front so far): the last generation's is the run's
         state.live_bounds = fr.bounds(Ff[fr.nondominated_mask(Ff)])
         hv = fr.hypervolume(Ff, *state.live_bounds)
-    row = {"generation": gen, "n_eval": state.n_eval, "n_feasible": int(feas.sum()),
-           "feasible_share": float(feas.mean()), "hypervolume_live": hv,
+    row = {"generation": gen, "n_eval": state.n_eval, "n_feasible": len(Ff),
+           "feasible_share": len(Ff) / state.n_eval, "hypervolume_live": hv,
            "generation_feasible_share": float(table["feasible"].mean()), "elapsed_s": state.elapsed_s}
     state.trace.append(row)
     return row
+
+
+def _feasible_objectives(state: SearchState, problem: DesignProblem) -> np.ndarray:
+    """The minimised objectives of every feasible design so far, in history order (each
+    generation's kept on the state, not the whole history concatenated every generation)."""
+    cache = state.__dict__.setdefault("_feasible_F", [])
+    del cache[len(state.history):]
+    for frame in state.history[len(cache):]:
+        cache.append(fr.minimised(frame[frame["feasible"].to_numpy(dtype=bool)], problem.objectives))
+    return np.vstack(cache) if cache else np.empty((0, len(problem.objectives)))
 
 
 def run_search(problem: DesignProblem, cfg: AlgorithmConfig, *, digest: str,
