@@ -10,10 +10,17 @@ from typing import Annotated, Literal, Optional
 from pydantic import Field, StrictBool, model_validator
 
 from ..physics.metrics import METRIC_NAMES, STATE_METRICS, WARNINGS
-from ..simulate.isolated_reference import ISOLATOR_METRICS
 from .base import Fraction, NonNegative, Number, Positive, PositiveInt, Section
 from .base import fail as _base_fail
 from .parameters import FREEABLE
+
+
+def _isolator_metrics() -> tuple:
+    """The isolated drive's own metrics (imported when a metric is not a rigid one: the
+    isolated reference pulls in scipy's integrators)."""
+    from ..simulate.isolated_reference import ISOLATOR_METRICS
+
+    return ISOLATOR_METRICS
 
 G0 = 9.80665  # m/s^2, standard gravity (hull acceleration limits are given in g)
 
@@ -193,7 +200,7 @@ class Objective(Section):
 
     @model_validator(mode="after")
     def _known(self):
-        if self.metric not in METRIC_NAMES and self.metric not in ISOLATOR_METRICS:
+        if self.metric not in METRIC_NAMES and self.metric not in _isolator_metrics():
             raise _fail("metric", f"unknown metric {self.metric!r} (e.g. eta_paper, "
                                   f"steady_eta_effective, distance_m, power_mean_kW)")
         return self
@@ -204,7 +211,7 @@ class Objective(Section):
 
     @property
     def needs_isolator(self) -> bool:
-        return self.metric in ISOLATOR_METRICS
+        return self.metric not in METRIC_NAMES and self.metric in _isolator_metrics()
 
 
 class Constraints(Section):

@@ -19,10 +19,7 @@ import yaml
 from ..config import validate_config
 from ..data import DATA_DIR, paper_table3
 from ..physics.metrics import STEADY
-from ..plots import plot_table3
 from ..results import RUN_FILE, TABLE3_FILES, check_replaceable, run_folder, run_metadata, write_json, write_table
-from ..simulate.reference import simulate_reference
-from ..simulate.steady import evaluate
 
 #: Table 3 rows -> vibroopt metric names
 PAPER_METRICS = {"eta_paper": "eta", "distance_m": "y_40s", "speed_mean_m_s": "ydot_m", "power_mean_kW": "P_mav"}
@@ -64,6 +61,8 @@ def case_configs(base: dict | None = None, forward: str | None = None):
 
 
 def _reference_metrics(design):
+    from ..simulate.reference import simulate_reference
+
     return simulate_reference(design).metrics
 
 
@@ -73,6 +72,8 @@ def simulate_cases(configs, method="reference", workers=2, progress=None) -> pd.
     ``method``: ``reference`` (the time-domain integrator, ``workers`` processes) or ``fast``
     (the vectorised steady-state simulator, all cases in one call).
     """
+    from ..simulate.steady import evaluate
+
     designs = [c.to_design() for c in configs]
     if method == "fast":
         rows = []
@@ -194,6 +195,8 @@ def reproduce_table3(out=None, method="reference", workers=2, progress=None, for
     with run_folder(out) as run_dir:
         write_table(run_dir / TABLE3_FILES["table"], df)
         (run_dir / TABLE3_FILES["markdown"]).write_text(md + "\n", encoding="utf-8")
+        from ..plots import plot_table3
+
         plot_table3(df, run_dir / TABLE3_FILES["figure"], method=method)
         from ..results import PROPELLER_FILE
         from .propulsion import comparison_baseline, propeller_table
