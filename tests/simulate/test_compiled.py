@@ -98,6 +98,21 @@ def test_distance_identity(pair):
     assert comp.info["distance_identity_m"] == pytest.approx(comp.metrics["distance_m"], rel=1e-9, abs=1e-9)
 
 
+def test_run_grid_matches_integration_stopped_there():
+    # between the steps' stops the run's grid is the dense output (CompiledEngine.grid): each
+    # sample against an integration 1000x tighter that ends exactly at it (linear interpolation
+    # between neighbouring samples is up to 3e-4 off here; the 7th-order dense output, 1e-8)
+    from vibroopt.simulate.compiled import CompiledEngine
+
+    model = reference._Model(design(0.6, 0.0, "fid0"))
+    engine = CompiledEngine(model)
+    t = np.linspace(0.0, model.duration, 481)
+    states = engine.grid(t, np.zeros(3))
+    for k in (37, 160, 299, 480):
+        exact = engine.state(0.0, np.zeros(3), t[k], tighten=1e-3)
+        np.testing.assert_allclose(states[k], exact, rtol=0, atol=1e-7)
+
+
 def test_failure_is_reported_not_raised():
     d = design(0.3, 0.0, "fid4").replace(speed=np.array([np.nan]))
     r = reference.simulate_reference(d, engine="compiled")

@@ -254,16 +254,27 @@ class CompiledEngine:
     def grid(self, t_grid, s0, progress=None, chunks=200):
         """States at every time of t_grid (t_grid[0] is the start) on the ramped profile.
 
-        The steps hit the ends of ``chunks`` pieces; the other times are dense-output samples.
+        The steps end at the ends of ``chunks`` pieces and at the profile's corners (the end
+        of the start-up ramp and of the hold: kinks of theta_m', which a step must not
+        straddle); the other times are dense-output samples.
         """
         states = np.zeros((len(t_grid), 3))
         states[0] = s0
-        h_abs = 0.0
+        up, hold = self.model.profile[:2]
+        kinks = [c for c in (up, up + hold) if t_grid[0] < c < t_grid[-1]]
+        t, s, h_abs = t_grid[0], states[0], 0.0
         edges = np.unique(np.linspace(1, len(t_grid), chunks + 1).astype(int))
         for a, b in zip(edges[:-1], edges[1:]):
-            s, h_abs, _ = self._call(t_grid[a - 1], states[a - 1], t_grid[a:b], False, False, RUN_TIGHTEN,
-                                     h_abs, sample=True, cap=RUN_STEP_CAP)
-            states[a:b] = s
+            k = a
+            while k < b:
+                stops = t_grid[k:b]
+                kink = next((c for c in kinks if t < c < stops[-1]), None)
+                i = len(stops) if kink is None else int(np.searchsorted(stops, kink))
+                piece = stops if kink is None else np.append(stops[:i], kink)
+                out, h_abs, _ = self._call(t, s, piece, False, False, RUN_TIGHTEN, h_abs, sample=True,
+                                           cap=RUN_STEP_CAP)
+                states[k:k + i] = out[:i]
+                t, s, k = piece[-1], out[-1], k + i
             if progress is not None:
                 progress((b - 1) / (len(t_grid) - 1))
         return states
