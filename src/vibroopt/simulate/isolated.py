@@ -333,9 +333,20 @@ class _Orbit:
     iterations: int
 
 
+def _drag(curve, v):
+    """(F_id(v), F_id'(v)) on (N, n) nodes: ``DragCurve.value_and_slope`` in compiled code
+    (``isolated_kernels.drag_rows``, ~4x numpy's)."""
+    v = np.ascontiguousarray(v, dtype=float)
+    force, slope = np.empty_like(v), np.empty_like(v)
+    table = lambda a: np.ascontiguousarray(a, dtype=float)
+    _transient_module().drag_rows(v, table(curve.velocity), table(np.atleast_2d(curve.force)),
+                                  table(np.atleast_2d(curve._slope)), table(curve._h), force, slope)
+    return force, slope
+
+
 def _ripple_speed(curve, v, q_hat, transfer, n):
     """One update of the ripple of y_H' (zero mean) from y_H' on the nodes; and <F>, <F'>."""
-    force, slope = curve.value_and_slope(v)
+    force, slope = _drag(curve, v)
     slope = np.mean(slope, axis=1)
     a, b = transfer.at(slope[:, None])
     r_hat = np.fft.rfft(force - slope[:, None] * v, axis=1)
@@ -423,7 +434,7 @@ def _bodies_motion(curve, turn, par, body, v, omega, alpha=0.0):
     """Drag, stroke, mount force, accelerations, torque and input power on periodic nodes."""
     n = turn.n
     iw = _harmonics(n, omega)
-    force = curve(v)
+    force = _drag(curve, v)[0]
     v_hat = np.fft.rfft(v, axis=1)
     v_hat[:, 0] = 0.0
     f_hat = np.fft.rfft(force, axis=1)
@@ -607,16 +618,18 @@ def _transient_module():
     roots = (drive_motion, transient_kernels.drive_rate, _drag._hermite, _drag._hermite_slope)
     module = compiled._generated_module("isolated_transient", roots,
                                         isolated_kernels, ("resonance_scale",),
-                                        ("table_drag_slope", "turn_ripple", "isolated_mean_drag", "graded_rk4",
-                                         "isolated_transient_run"),
+                                        ("table_drag_slope", "drag_rows", "turn_ripple", "isolated_mean_drag",
+                                         "graded_rk4", "isolated_transient_run"),
                                         inline_roots=False)
     # numpy's float division (inf/nan, no ZeroDivisionError check a division): the kernel
     # twice as fast (measured: 3.2 -> 1.6 ms a design). Set before the first compile; the
     # module's text says so (isolated_kernels' docstring), so its on-disk cache was never
     # built with the other error model.
-    for fn in vars(module).values():
-        if hasattr(fn, "targetoptions") and not fn.overloads:
-            fn.targetoptions["error_model"] = "numpy"
+    if not getattr(module, "_numpy_error_model", False):
+        for fn in vars(module).values():
+            if hasattr(fn, "targetoptions") and not fn.overloads:
+                fn.targetoptions["error_model"] = "numpy"
+        module._numpy_error_model = True
     return module
 
 
@@ -696,7 +709,7 @@ def _window_metrics(curve, par, body, kinks, design, drive, p_ab, r_ab, n, orbit
     acc_d = blend["acc_d"] + accel_mean
     theta_ddot = turn.drho[rows, j] * omega * omega
     torque = loads.crank_torque(turn.theta[rows, j], theta_ddot, acc_d, par.m, par.r, par.delta)
-    closed = dict(v=v, force=curve(v), acc_h=blend["acc_h"] + accel_mean, v_d=v + blend["x_dot"],
+    closed = dict(v=v, force=_drag(curve, v)[0], acc_h=blend["acc_h"] + accel_mean, v_d=v + blend["x_dot"],
                   power_in=loads.input_power(torque, turn.rho[rows, j] * omega),
                   u=idx * (2.0 * np.pi / n) * np.ones((nd, 1)), dt_du=np.broadcast_to(1.0 / omega, v.shape))
     return _metrics_of(curve, par, body, kinks, closed, t, _mean_over(v, cells), False, last=cells,

@@ -40,6 +40,18 @@ def table_drag_slope(v, x, f, d, hw, j):
             _hermite_slope(s, hw[j], f[j], f[j + 1], d[j], d[j + 1]), j)
 
 
+def drag_rows(v, x, f, d, hw, force, slope):
+    """F_id and F_id' at v (N, n) into force and slope: ``DragCurve.value_and_slope`` (row r
+    on table r, or all on the one table: f, d (C, K), C = N or 1)."""
+    k = x.size
+    for r in range(v.shape[0]):
+        c = r if f.shape[0] > 1 else 0
+        fr, dr = f[c], d[c]
+        j = min(max(np.searchsorted(x, v[r, 0]) - 1, 0), k - 2)
+        for i in range(v.shape[1]):
+            force[r, i], slope[r, i], j = table_drag_slope(v[r, i], x, fr, dr, hw, j)
+
+
 def turn_ripple(omega, slope, row, qre, qim, cos_t, sin_t, w):
     """The hull's speed ripple on the turn's n nodes into w: irfft(a(omega) omega q1_hat).
 
