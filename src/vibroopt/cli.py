@@ -538,8 +538,33 @@ def main(argv: list[str] | None = None) -> int:
 
     Typer (standalone mode) reports a bad command line itself (exit 2) and raises
     ``SystemExit``; every other exception ends here; SIGINT and SIGTERM end the command
-    with exit status 130 and one line.
+    with exit status 130 and one line. The console command (``argv`` None) then exits
+    without the interpreter's teardown (``_exit_now``).
     """
+    code = _main(argv)
+    if argv is None:
+        _exit_now(code)
+    return code
+
+
+def _exit_now(code: int) -> None:
+    """Exit as the interpreter would, without its teardown: the threads joined and the exit
+    handlers run (the worker pool stopped, partial folders removed), then no freeing of
+    every module's objects, which takes a second or more after a run."""
+    import atexit
+
+    if not (hasattr(threading, "_shutdown") and hasattr(atexit, "_run_exitfuncs")):
+        return  # another interpreter: its own exit
+    sys.stdout.flush()
+    sys.stderr.flush()
+    threading._shutdown()
+    atexit._run_exitfuncs()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+def _main(argv: list[str] | None) -> int:
     from .config import ConfigError
     from .results import INTERRUPTED, Interrupted, abandon, note_kept
     from .search.run import ResumeError
