@@ -338,3 +338,41 @@ def test_eta_input_counts_the_mount_losses():
     assert np.allclose(r["steady_eta_input"], r["steady_eta_effective"] / (1 + share), rtol=1e-3)
     assert share[0] > 10
     assert r["steady_eta_input"][1] == pytest.approx(r["steady_eta_effective"][1], rel=1e-3)
+
+
+def test_slowly_contracting_orbit_converges(monkeypatch):
+    # rows 2509 and 3541 of benchmarks/isolator_throughput.py's 4096: 3000 rpm 0.2 % and
+    # 0.13 % below almost undamped mounts (zeta 7e-4, 3e-4; the drag the mode's real
+    # damping): the ripple's fixed point contracts by ~0.9 an iteration, past MAX_ITER;
+    # the converged orbits close the energy balance P_in = P_mav + c<x'^2>
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
+    from isolator_throughput import BASE, DESIGNS, random_isolators
+
+    from vibroopt.config import load_config
+    from vibroopt.workflows.evaluate import designs_from_table, read_designs
+    rows = [2509, 3541]
+    table = designs_from_table(load_config(BASE), read_designs(DESIGNS))
+    d, mount = table.take(rows), random_isolators(table.n, 13).take(rows)
+    assert np.allclose(mount.natural_frequency(d) / d.speed, [1.002, 1.0013], atol=1e-4)
+    r = isolated.evaluate(d, mount, transient=False)
+    assert (r["status"] == "ok").all()
+    balance = r["steady_power_mean_kW"] + r["mount_dissipation_kW"]
+    # (1e-5: GW of input, hull ripples of hundreds of m/s, far outside the drag table)
+    assert np.allclose(r["steady_power_input_mean_kW"], balance, rtol=1e-5)
+    monkeypatch.setattr(isolated, "MAX_ITER_SLOW", isolated.MAX_ITER)
+    assert (isolated.evaluate(d, mount, transient=False)["status"] == "diverged").all()
+
+
+def test_ramp_steps_around_the_resonance_converge(monkeypatch):
+    # f_n 64 Hz, zeta 0.02: harmonic 2 crosses the mount at 0.64 omega on each 10 s ramp,
+    # slowly enough for the quasi-static run; 8x finer steps change the run by < 1e-4
+    d = design(ramp_up=10.0, steady=20.0, ramp_down=10.0, eccentricity=np.array([0.1, 0.3, 0.5]))
+    mount = Isolator(2e8, 2e4, 500.0)
+    coarse = isolated.evaluate(d, mount)
+    assert (coarse["status"] == "ok").all()
+    monkeypatch.setattr(isolated, "RAMP_STEPS_PER_SCALE", 8.0 * isolated.RAMP_STEPS_PER_SCALE)
+    fine = isolated.evaluate(d, mount)
+    assert np.allclose(coarse["distance_m"], fine["distance_m"], rtol=1e-4)
+    assert np.allclose(coarse["speed_mean_m_s"], fine["speed_mean_m_s"], rtol=1e-4)
