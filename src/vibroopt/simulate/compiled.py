@@ -40,7 +40,7 @@ _PHYSICS = (drive_motion, crank_kinematics, relative_momentum, relative_momentum
             hull_velocity, hull_acceleration, loads.crank_torque, loads.input_power, _drag._hermite)
 #: small kernels inlined into their callers (numba does not inline across functions otherwise)
 _INLINED = ("drag_force", "rate", "put", "extra_stages", "interpolant")
-_ENTRY = ("dop853", "dense_eval")
+_ENTRY = ("rate_call", "dop853", "dense_eval")
 #: the same for the fast path's transient
 _TRANSIENT_PHYSICS = (drive_motion, _drag._hermite, _quad.hermite_value, _quad.hermite_slope,
                       _quad.hermite_curvature, _quad._bernoulli2, _quad._bernoulli3, _quad._bernoulli4)

@@ -61,6 +61,12 @@ def rate(t, u, steady, work, cosine, omega, up, hold, down, e, psi, m, r, delta,
     return -force / inertia, v, u, drag_power, power
 
 
+def rate_call(t, u, steady, work, cosine, omega, up, hold, down, e, psi, m, r, delta, inertia, x, f, d, h):
+    """``rate`` as a function of its own, for the calls off the stage loop: the one inlined
+    copy there is the one that counts, and each copy costs compile time."""
+    return rate(t, u, steady, work, cosine, omega, up, hold, down, e, psi, m, r, delta, inertia, x, f, d, h)
+
+
 def put(K, s, n, k):
     """Row s of the stage table K from ``rate``'s tuple k (its first n entries)."""
     K[s, 0] = k[0]
@@ -100,8 +106,8 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
     t = t0
     y = y0.copy()
     y_new = np.empty(n)
-    put(K, 0, n, rate(t, y[0], steady, work, cosine, omega, up, hold, down, e, psi, m, r, delta, inertia,
-                      x, f, d, h))
+    put(K, 0, n, rate_call(t, y[0], steady, work, cosine, omega, up, hold, down, e, psi, m, r, delta, inertia,
+                           x, f, d, h))
     nfev = 1
     if h_abs <= 0.0:
         # scipy's select_initial_step for an 8th-order method (error order 7)
@@ -116,8 +122,8 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
         d1 = np.sqrt(d1 / n)
         h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
         h0 = min(h0, span)
-        put(K, 1, n, rate(t + h0, y[0] + h0 * K[0, 0], steady, work, cosine, omega, up, hold, down, e, psi,
-                          m, r, delta, inertia, x, f, d, h))
+        put(K, 1, n, rate_call(t + h0, y[0] + h0 * K[0, 0], steady, work, cosine, omega, up, hold, down, e, psi,
+                               m, r, delta, inertia, x, f, d, h))
         nfev += 1
         d2 = 0.0
         for i in range(n):
@@ -182,17 +188,16 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
                     break
                 h_abs *= max(MIN_FACTOR, SAFETY * err ** ERROR_EXPONENT)
                 rejected = True
-            extra = False  # the dense output's stages 13-15 (the step's are 1-11, 12 the new point's)
+            if dense or (sample and k < n_stops - 1 and t_stops[k] < t_new):
+                # the dense output's stages 13-15 (the step's are 1-11, 12 the new point's)
+                nfev += extra_stages(t, y, hs, K, n, steady, work, cosine, omega, up, hold, down, e, psi,
+                                     m, r, delta, inertia, x, f, d, h)
+                interpolant(F, y, y_new, hs, K, n)
             while sample and k < n_stops - 1 and t_stops[k] <= t_new:
                 if t_stops[k] == t_new:
                     for i in range(n):
                         states[k, i] = y_new[i]
                 else:
-                    if not extra:
-                        nfev += extra_stages(t, y, hs, K, n, steady, work, cosine, omega, up, hold, down, e, psi,
-                                             m, r, delta, inertia, x, f, d, h)
-                        interpolant(F, y, y_new, hs, K, n)
-                        extra = True
                     xs = (t_stops[k] - t) / hs
                     for i in range(n):
                         acc = 0.0
@@ -205,10 +210,6 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
                         states[k, i] = acc + y[i]
                 k += 1
             if dense:
-                if not extra:
-                    nfev += extra_stages(t, y, hs, K, n, steady, work, cosine, omega, up, hold, down, e, psi,
-                                         m, r, delta, inertia, x, f, d, h)
-                    interpolant(F, y, y_new, hs, K, n)
                 if count == d_t.size:
                     grow = 2 * count
                     d_t2 = np.empty(grow)
