@@ -488,7 +488,15 @@ def _stop_workers():
     """Terminate this process's workers: multiprocessing's children and, on Linux, every
     descendant (a forkserver's workers are not our children)."""
     import multiprocessing
+    import multiprocessing.pool
 
+    # the fast simulator's pool would replace a killed worker (a busy one: the search's
+    # generations run there) by a new one, which then outlives the command
+    steady = sys.modules.get("vibroopt.simulate.steady")
+    pool = getattr(steady, "_POOL", {}).get("pool") if steady is not None else None
+    handler = getattr(pool, "_worker_handler", None)
+    if handler is not None:
+        handler._state = multiprocessing.pool.TERMINATE
     for p in multiprocessing.active_children():
         try:
             p.terminate()
@@ -555,6 +563,8 @@ def _exit_now(code: int) -> None:
 
     if not (hasattr(threading, "_shutdown") and hasattr(atexit, "_run_exitfuncs")):
         return  # another interpreter: its own exit
+    for sig in (signal.SIGINT, signal.SIGTERM):  # the command is over: an interrupt now has nothing to stop
+        signal.signal(sig, signal.SIG_IGN)
     sys.stdout.flush()
     sys.stderr.flush()
     threading._shutdown()
@@ -602,6 +612,8 @@ def _main(argv: list[str] | None) -> int:
     except (Interrupted, KeyboardInterrupt):
         return stopped()
     except (ConfigError, ResumeError) as exc:
+        if INTERRUPTED.is_set():  # an interrupt a simulation swallowed (e.g. in an import) and reported as its failure
+            return stopped()
         if debug:
             traceback.print_exc()
         typer.echo(f"error: {' '.join(str(exc).split())}", err=True)

@@ -298,14 +298,25 @@ def _warm_up(jobs) -> None:
 
 
 def _start_ahead(prep: Prepared, jobs) -> dict:
-    """What does not need the search, submitted before it (futures): the fast figures of
-    the paper's Table 3 designs (built here, evaluated on the pool), with the designs."""
+    """What does not need the search, started before it: ``paper``, a future of the paper's
+    Table 3 designs and the future of their fast figures (built in a thread of this
+    process, which mostly waits for the workers while the search runs; evaluated on the
+    pool)."""
+    from concurrent.futures import ThreadPoolExecutor
+
     from ..search.batch import evaluate_each, submit
 
     if not prep.config.search.compare_paper_table3:
         return {}
-    designs = paper_designs()
-    return {"paper": (designs, submit(jobs, evaluate_each, designs, True))}
+
+    def build():
+        designs = paper_designs()
+        return designs, submit(jobs, evaluate_each, designs, True)
+
+    thread = ThreadPoolExecutor(1, thread_name_prefix="vibroopt-table3")
+    future = thread.submit(build)
+    thread.shutdown(wait=False)
+    return {"paper": future}
 
 
 def _result(future):
@@ -338,7 +349,7 @@ def decide(prep: Prepared, state, executor=None, progress: bool = True, ahead: d
     """The front of a finished search and its picks; the knee's astern sensitivity, their
     reference re-simulations and the front's periods (for the explorer) submitted to
     ``executor``; meanwhile the paper's Table 3 designs (``ahead["paper"]``: designs and
-    the future of their figures, from ``_start_ahead``) and the propeller beside the picks;
+    their figures, from ``_start_ahead``) and the propeller beside the picks;
     then (``verify``) the picks verified, else their futures stay in ``pending`` (``_write``
     collects them after the figures, as the periods)."""
     from ..results import stage
@@ -368,7 +379,7 @@ def decide(prep: Prepared, state, executor=None, progress: bool = True, ahead: d
     clock = time.perf_counter()
     if "paper" in ahead:
         with stage("the paper's Table 3 designs under this model", enabled=progress):
-            designs, future = ahead["paper"]
+            designs, future = ahead["paper"].result()
             paper = paper_points(problem, designs, future.result())
     with stage("the propeller beside the picks, the knee's astern sensitivity", enabled=progress):
         comparison = search_comparison(cfg, space, front, picks, pd.DataFrame(),
@@ -506,6 +517,12 @@ STAGES = {"startup": "imports, config, worker pool", "search": "the generations"
           "explorer": "explorer page (with the front's periods)"}
 
 
+#: the stages as the printed summary names them
+STAGE_LABELS = {"startup": "startup", "search": "search", "table3_propeller": "Table 3 and propeller",
+                "tables": "tables", "plots": "figures", "verify_wait": "waiting for the reference runs",
+                "explorer": "explorer page"}
+
+
 def _write(out: Path, prep: Prepared, state, decided: Decided, started: float, progress: bool,
            session_start: float = 0.0, times: dict | None = None):
     """The run folder: the tables and run.json, the figures (while the picks' reference runs
@@ -542,7 +559,8 @@ def _write(out: Path, prep: Prepared, state, decided: Decided, started: float, p
         def figures():
             nonlocal decided
             clock = time.perf_counter()
-            with stage("plots", enabled=progress):
+            busy = " (the picks' reference runs on the workers meanwhile: verification)" if decided.pending.get("verify") else ""
+            with stage("plots" + busy, enabled=progress):
                 plots.plot_search(run_dir, name=out.name)
             times["plots"] = time.perf_counter() - clock
             clock = time.perf_counter()
@@ -635,6 +653,10 @@ def summary_text(result: OptimiseResult, space) -> str:
     for extra in (s.get("astern_sensitivity"), s.get("drag_forward")):
         if extra:
             lines.append(extra)
+    stages = s.get("stage_times_s") or {}
+    if stages:
+        lines.append("where the time went: " + ", ".join(f"{STAGE_LABELS.get(k, k)} {v:.1f} s" for k, v in stages.items())
+                     + " (run.json: summary.stage_times_s)")
     session = s.get("search_time_session_s", s["search_time_s"])
     resumed = (f"; {s['search_time_s']:.1f} s of search over {s['sessions']} sessions" if s.get("sessions", 1) > 1 else "")
     lines.append(f"wall time {s['wall_time_s']:.1f} s (search {session:.1f} s{resumed}); results in {result.out}/")
