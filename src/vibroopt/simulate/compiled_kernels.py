@@ -62,8 +62,8 @@ def rate(t, u, steady, work, cosine, omega, up, hold, down, e, psi, m, r, delta,
 
 
 def rate_call(t, u, steady, work, cosine, omega, up, hold, down, e, psi, m, r, delta, inertia, x, f, d, h):
-    """``rate`` as a function of its own, for the calls off the stage loop: the one inlined
-    copy there is the one that counts, and each copy costs compile time."""
+    """``rate`` as a function of its own, for the start of an integration (two calls): every
+    inlined copy costs compile time, and only those in the step loop pay off."""
     return rate(t, u, steady, work, cosine, omega, up, hold, down, e, psi, m, r, delta, inertia, x, f, d, h)
 
 
