@@ -333,20 +333,26 @@ class _Orbit:
     iterations: int
 
 
-def _drag(curve, v):
+def _drag(curve, v, rows=None):
     """(F_id(v), F_id'(v)) on (N, n) nodes: ``DragCurve.value_and_slope`` in compiled code
-    (``isolated_kernels.drag_rows``, ~4x numpy's)."""
+    (``isolated_kernels.drag_rows``, ~4x numpy's); ``rows``: the curves of v's rows (default
+    0..N-1), for a curve per design."""
     v = np.ascontiguousarray(v, dtype=float)
     force, slope = np.empty_like(v), np.empty_like(v)
+    if curve.n_curves == 1:
+        which = np.zeros(v.shape[0], dtype=np.int64)
+    else:
+        which = np.arange(v.shape[0], dtype=np.int64) if rows is None else np.asarray(rows, dtype=np.int64)
     table = lambda a: np.ascontiguousarray(a, dtype=float)
-    _transient_module().drag_rows(v, table(curve.velocity), table(np.atleast_2d(curve.force)),
+    _transient_module().drag_rows(v, which, table(curve.velocity), table(np.atleast_2d(curve.force)),
                                   table(np.atleast_2d(curve._slope)), table(curve._h), force, slope)
     return force, slope
 
 
-def _ripple_speed(curve, v, q_hat, transfer, n):
-    """One update of the ripple of y_H' (zero mean) from y_H' on the nodes; and <F>, <F'>."""
-    force, slope = _drag(curve, v)
+def _ripple_speed(curve, v, q_hat, transfer, n, rows=None):
+    """One update of the ripple of y_H' (zero mean) from y_H' on the nodes (of the curves
+    ``rows``); and <F>, <F'>."""
+    force, slope = _drag(curve, v, rows)
     slope = np.mean(slope, axis=1)
     a, b = transfer.at(slope[:, None])
     r_hat = np.fft.rfft(force - slope[:, None] * v, axis=1)
@@ -379,12 +385,12 @@ def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False,
     converged = np.zeros(nd, dtype=bool)
     active = np.arange(nd)
     transfer_all = _Transfer.of(body, iw_all)
-    transfer, cv, q_hat = transfer_all, curve, q_hat_all
+    transfer, q_hat = transfer_all, q_hat_all
     checkpoint = np.full(nd, np.inf)  # the step a row had SLOW_CHECK iterations ago
     it = 0
     for it in range(1, MAX_ITER_SLOW + 1):
         w, V = w_all[active], v_mean[active]
-        w_new, mean, slope = _ripple_speed(cv, V[:, None] + w, q_hat, transfer, n)
+        w_new, mean, slope = _ripple_speed(curve, V[:, None] + w, q_hat, transfer, n, active)
         dw = np.max(np.abs(w_new - w), axis=1)
         if fixed_speed:
             v_new = V
@@ -409,7 +415,6 @@ def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False,
         if not keep.all():  # the rows still iterating (a row's result does not depend on the others)
             active = active[keep]
             transfer = transfer_all.rows(active)
-            cv = curve.take(active) if curve.n_curves > 1 else curve
             q_hat = q_hat_all[active]
     return _Orbit(v_mean, v_mean[:, None] + w_all, slope_all, converged, it)
 

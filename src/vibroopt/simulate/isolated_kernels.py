@@ -40,13 +40,12 @@ def table_drag_slope(v, x, f, d, hw, j):
             _hermite_slope(s, hw[j], f[j], f[j + 1], d[j], d[j + 1]), j)
 
 
-def drag_rows(v, x, f, d, hw, force, slope):
-    """F_id and F_id' at v (N, n) into force and slope: ``DragCurve.value_and_slope`` (row r
-    on table r, or all on the one table: f, d (C, K), C = N or 1)."""
+def drag_rows(v, which, x, f, d, hw, force, slope):
+    """F_id and F_id' at v (N, n) into force and slope: ``DragCurve.value_and_slope``, row r
+    on table which[r] (f, d (C, K) the tables' forces and node slopes)."""
     k = x.size
     for r in range(v.shape[0]):
-        c = r if f.shape[0] > 1 else 0
-        fr, dr = f[c], d[c]
+        fr, dr = f[which[r]], d[which[r]]
         j = min(max(np.searchsorted(x, v[r, 0]) - 1, 0), k - 2)
         for i in range(v.shape[1]):
             force[r, i], slope[r, i], j = table_drag_slope(v[r, i], x, fr, dr, hw, j)
@@ -180,7 +179,9 @@ def isolated_transient_run(rows, marks, steps, qre, qim, cos_t, sin_t, x, f, d, 
     """RK4 on dP/dt = -(<F>(P, omega_m(t)) - b omega_m^2) and int P dt through the sorted marks.
 
     rows : (N, N_IROW) the drive, the bodies, the mount, the steady orbit's drag slope and
-    speed; marks : (N, M) sorted times [s]; steps : (N, M - 1) RK4 steps of each piece;
+    speed, its resonances; marks : (N, M) sorted times [s]; steps : (N, M - 1) RK4 steps of
+    each piece at its longest step (``graded_rk4``); reslope : see isolated_mean_drag;
+    per_scale : steps a local scale of <F>(omega_m) near a resonance crossing;
     qre, qim : (N, n/2 + 1) the rfft of q at unit drive speed on the turn's n time nodes;
     cos_t, sin_t : (n/2 + 1, n) cos and sin of 2 pi h j/n; x, hw : the table's grid and
     spacings; f, d : (C, K) forces and node slopes (C = 1 or N). The bias b makes <F>
