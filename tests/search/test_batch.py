@@ -61,11 +61,11 @@ def test_a_design_s_row_does_not_depend_on_its_block(tiny, transient):
     design, _ = tiny.space.decode(tiny.space.sample(12, __import__("numpy").random.default_rng(1)))
     ex = Inline()
     table = batch.SplitEvaluator(ex, 2, 128)(design, transient)
-    assert ex.sizes == [6, 6]
+    assert ex.sizes == [6]  # and the first 6 in this process
     pd.testing.assert_frame_equal(table, tiny.problem.chunked_local(design, transient), check_exact=True)
     ex = Inline()
     batch.SplitEvaluator(ex, 4, CHUNK)(design, transient)
-    assert ex.sizes == [3, 3, 3, 3]
+    assert ex.sizes == [3, 3, 3]
 
 
 @pytest.mark.skipif(importlib.util.find_spec("distributed") is not None, reason="the cluster extra is installed")

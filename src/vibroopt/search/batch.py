@@ -96,8 +96,9 @@ class ChunkedEvaluator:
 
 
 class SplitEvaluator:
-    """``evaluate(design, transient) -> DataFrame`` on ``n_parts`` workers: each population
-    cut into that many equal blocks (at most ``max_chunk`` designs each), a task each.
+    """``evaluate(design, transient) -> DataFrame`` on ``n_parts`` processes: each population
+    cut into that many equal blocks (at most ``max_chunk`` designs each), the first computed
+    in this process (it would only wait), the others a task each on ``executor``.
 
     A design's row does not depend on the block it is computed in (the fast simulator's
     rows are independent: tests/search/test_batch.py), so the history is the in-process
@@ -109,8 +110,12 @@ class SplitEvaluator:
         self.max_chunk = max(int(max_chunk), 1)
 
     def __call__(self, design, transient):
-        block = min(self.max_chunk, -(-design.n // min(self.n_parts, max(design.n, 1))))
-        return ChunkedEvaluator(self.executor, block)(design, transient)
+        n = design.n
+        block = min(self.max_chunk, -(-n // min(self.n_parts, max(n, 1))))
+        parts = [design.take(slice(i, min(i + block, n))) for i in range(0, n, block)]
+        futures = [submit(self.executor, evaluate_chunk, part, transient, block) for part in parts[1:]]
+        here = [evaluate_chunk(parts[0], transient, block)] if parts else []
+        return pd.concat(here + [f.result() for f in futures], ignore_index=True)
 
 
 @contextmanager

@@ -376,12 +376,13 @@ def decide(prep: Prepared, state, executor=None, progress: bool = True, ahead: d
     pending["periods"] = _submit_periods(space, front, picks, jobs)
     paper = None
     ahead = ahead if ahead is not None else _start_ahead(prep, jobs)
+    busy = " (the picks' reference runs on the workers meanwhile: verification)" if pending["verify"] else ""
     clock = time.perf_counter()
     if "paper" in ahead:
-        with stage("the paper's Table 3 designs under this model", enabled=progress):
+        with stage("the paper's Table 3 designs under this model" + busy, enabled=progress):
             designs, future = ahead["paper"].result()
             paper = paper_points(problem, designs, future.result())
-    with stage("the propeller beside the picks, the knee's astern sensitivity", enabled=progress):
+    with stage("the propeller beside the picks, the knee's astern sensitivity" + busy, enabled=progress):
         comparison = search_comparison(cfg, space, front, picks, pd.DataFrame(),
                                        sensitivity=_result(astern) if astern is not None else None)
     if times is not None:
