@@ -39,6 +39,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..physics import metrics
+from ..physics._xp import NUMPY
 from ..physics.gears import crank_angle, gear_k, gear_ratio
 
 
@@ -58,14 +59,14 @@ def turn_nodes(n):
     return 2.0 * np.pi * np.arange(n) / n
 
 
-def drive_angle(u, e_node):
+def drive_angle(u, e_node, xp=NUMPY):
     """theta_m(u) [rad]: the driving-gear angle at phase u (continuous, theta_m(0) = 0)."""
-    return crank_angle(u, -e_node)
+    return crank_angle(u, -e_node, xp)
 
 
-def drive_angle_rate(u, e_node):
+def drive_angle_rate(u, e_node, xp=NUMPY):
     """d theta_m / du [-]: the time weight of a phase node (dt = d theta_m/du du / omega_m)."""
-    return gear_ratio(u, -e_node)
+    return gear_ratio(u, -e_node, xp)
 
 
 def phase_of(theta_m, e_node):
