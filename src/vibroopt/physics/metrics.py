@@ -162,8 +162,13 @@ def warning_flags(values, limiting_speed_rpm, dynamic_load_rating, power_scale_w
 def warning_text(flags):
     """The ``warnings`` cell of each design: its codes in ``WARNINGS`` order, joined by ";"."""
     codes = [c for c in WARNINGS if c in flags]
-    on = np.stack([np.asarray(flags[c], dtype=bool) for c in codes], axis=-1)
-    return np.array([";".join(c for c, f in zip(codes, row) if f) for row in np.atleast_2d(on)], dtype=object)
+    on = np.atleast_2d(np.stack([np.asarray(flags[c], dtype=bool) for c in codes], axis=-1))
+    # one text per combination of codes that occurs (a few), not per design
+    key = on.astype(np.int64) @ (np.int64(1) << np.arange(len(codes), dtype=np.int64))
+    combos, which = np.unique(key, return_inverse=True)
+    text = np.array([";".join(c for k, c in enumerate(codes) if combo >> k & 1) for combo in combos.tolist()],
+                    dtype=object)
+    return text[which.reshape(-1)]
 
 
 def warning_counts(cells):

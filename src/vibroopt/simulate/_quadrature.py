@@ -443,7 +443,7 @@ def kink_jumps(curve):
     """
     x = curve.velocity
     f = np.broadcast_to(curve.force, (curve.n_curves, x.size))
-    d = curve.slope(np.broadcast_to(x, f.shape) if curve.n_curves > 1 else x).reshape(f.shape)
+    d = np.broadcast_to(curve._slope, f.shape)  # F' at the nodes: the PCHIP node slopes
     h = np.diff(x)
     secant = np.diff(f, axis=1) / h
     d0, d1 = d[:, :-1], d[:, 1:]

@@ -6,8 +6,9 @@ the physics functions they call and the scalar kernels of ``transient_kernels``
 Hermite and Bernoulli polynomials of ``_quadrature`` and ``XP`` are globals of the
 generated module. One design a loop pass, the operations of the numpy formulation in
 ``_quadrature`` and ``steady`` (kept in tests/simulate/steady_numpy.py as the yardstick),
-so that a row's result does not depend on its chunk. Divisions that numpy lets overflow
-(under ``errstate``) are guarded: numba raises on a division by zero.
+so that a row's result does not depend on its chunk. They are compiled with numba's
+"numpy" error model (a division by zero gives inf or NaN, as numpy's under ``errstate``;
+the default "python" model checks every division, at ~5x the cost of a table lookup).
 """
 # ruff: noqa: F821  (names resolved in the generated module)
 import math
@@ -44,17 +45,19 @@ def np_min(a, b):
 
 
 def table_drag_slope(v, x, f, d, hw, j):
-    """(dF_id/dv, interval): ``DragCurve.slope`` of one curve, searched from interval j."""
+    """(F_id(v), dF_id/dv, interval): ``DragCurve.value_and_slope`` of one curve, searched from j."""
     k = x.size
     if v < x[0]:
-        return 2.0 * f[0] * v / x[0] ** 2, j
+        return f[0] * (v / x[0]) ** 2, 2.0 * f[0] * v / x[0] ** 2, j
     if v > x[k - 1]:
-        return 2.0 * f[k - 1] * v / x[k - 1] ** 2, j
+        return f[k - 1] * (v / x[k - 1]) ** 2, 2.0 * f[k - 1] * v / x[k - 1] ** 2, j
     while j > 0 and v < x[j]:
         j -= 1
     while j < k - 2 and v >= x[j + 1]:
         j += 1
-    return _hermite_slope((v - x[j]) / hw[j], hw[j], f[j], f[j + 1], d[j], d[j + 1]), j
+    s = (v - x[j]) / hw[j]
+    return (_hermite(s, hw[j], f[j], f[j + 1], d[j], d[j + 1]),
+            _hermite_slope(s, hw[j], f[j], f[j + 1], d[j], d[j + 1]), j)
 
 
 # ------------------------------------------------------------------------------------------
@@ -97,13 +100,22 @@ def bracketed_newton(v, mean, slope, lo, hi):
 
 
 def circulant(g, a, out):
-    """out = g @ a for a (n, n) operator on periodic samples (the antiderivative, a resampling)."""
-    for i in range(out.size):
+    """out = g @ a for an (m, n) operator on periodic samples (the antiderivative, a resampling)."""
+    n = out.size
+    for i in range(n):
         out[i] = 0.0
-    for j in range(g.size):
-        gj = g[j]
-        for i in range(out.size):
-            out[i] += gj * a[j, i]
+    j = 0
+    while j + 4 <= g.size:  # four rows a pass: a quarter of the loads and stores of out
+        g0, g1, g2, g3 = g[j], g[j + 1], g[j + 2], g[j + 3]
+        r0, r1, r2, r3 = a[j], a[j + 1], a[j + 2], a[j + 3]
+        for i in range(n):
+            out[i] += g0 * r0[i] + g1 * r1[i] + g2 * r2[i] + g3 * r3[i]
+        j += 4
+    while j < g.size:
+        gj, row = g[j], a[j]
+        for i in range(n):
+            out[i] += gj * row[i]
+        j += 1
 
 
 def fixed_point(q1, weight, dthm, omega, inertia, speed0, pt, tol, max_iter, anti, x, f, d, hw, idx,
@@ -128,8 +140,7 @@ def fixed_point(q1, weight, dthm, omega, inertia, speed0, pt, tol, max_iter, ant
         slope = 0.0
         for i in range(n):
             yi = v + (pt[i] - omega * q1[i]) / inertia
-            fi, idx[i] = table_drag(yi, x, f, d, hw, idx[i])
-            si, idx[i] = table_drag_slope(yi, x, f, d, hw, idx[i])
+            fi, si, idx[i] = table_drag_slope(yi, x, f, d, hw, idx[i])
             y[i], force[i] = yi, fi
             mean += weight[i] * fi
             slope += weight[i] * si
@@ -261,20 +272,20 @@ def positive_time(x0, x1, dx0, dx1, t0, t1, e0, e1):
     return (t_s - t0 if x0 > 0 else t1 - t_s), s
 
 
-def partial_energy(v, dv, t, dt_du, h, i, lo, hi, x, f, d, hw, gauss_x, gauss_w):
-    """``_quadrature._partial_energy`` of interval i over [lo, hi] (Gauss points on the Hermites)."""
+def partial_energy(v, dv, t, dt_du, h, i, lo, hi, x, f, d, hw, gauss_x, gauss_w, j):
+    """``_quadrature._partial_energy`` of interval i over [lo, hi] (Gauss points on the Hermites):
+    (energy, the table interval of the last point, the search's start for the next)."""
     hh = h[i]
     v0, v1, d0, d1 = v[i], v[i + 1], dv[i] * hh, dv[i + 1] * hh
     t0, t1, e0, e1 = t[i], t[i + 1], dt_du[i] * hh, dt_du[i + 1] * hh
     total = 0.0
-    j = 0
     for k in range(gauss_x.size):
         s = lo + (hi - lo) * 0.5 * (1.0 + gauss_x[k])
         vs = hermite_value(s, v0, v1, d0, d1)
         ts = hermite_slope(s, t0, t1, e0, e1)
         fs, j = table_drag(vs, x, f, d, hw, j)
         total += gauss_w[k] * fs * vs * ts
-    return 0.5 * (hi - lo) * total
+    return 0.5 * (hi - lo) * total, j
 
 
 def state_row(v, dv, force, power_in, q, t, dt_du, h, m, last, wrap, periodic, inertia, x, f, d, hw, knots,
@@ -348,6 +359,7 @@ def state_row(v, dv, force, power_in, q, t, dt_du, h, m, last, wrap, periodic, i
         energy[i] = e
         flags[i] = (1 if p0 else 0) + (2 if p1_ else 0) + (4 if cross else 0) + (8 if hi_i > lo_i else 0)
     # intervals with a root and their neighbours: Gauss points on the Hermite of y'
+    j = min(max(bisect(x, 0.0, True) - 1, 0), x.size - 2)  # y' is near 0 there
     for i in range(m):
         fl = int(flags[i])
         near = fl & 4 != 0
@@ -356,7 +368,7 @@ def state_row(v, dv, force, power_in, q, t, dt_du, h, m, last, wrap, periodic, i
         else:
             near = near or (i > 0 and int(flags[i - 1]) & 4 != 0) or (i < m - 1 and int(flags[i + 1]) & 4 != 0)
         if near and fl & 8 != 0 and h[i] > 0:
-            e = partial_energy(v, dv, t, dt_du, h, i, lo_part[i], hi_part[i], x, f, d, hw, gauss_x, gauss_w)
+            e, j = partial_energy(v, dv, t, dt_du, h, i, lo_part[i], hi_part[i], x, f, d, hw, gauss_x, gauss_w, j)
             energy[i] = e - err_fw[i] if fl & 3 != 0 else e
     # the pieces: one starts where y' turns positive (and, in a window, at its start)
     count = 0

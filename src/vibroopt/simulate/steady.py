@@ -514,7 +514,10 @@ def orbit_module():
              quad._bernoulli4, tk.table_drag, tk.bisect, tk.scalar_hermite_root, tk.turn_kink_error)
     entries = tuple(name for name, fn in vars(orbit_kernels).items()
                     if isinstance(fn, types.FunctionType) and fn.__module__ == orbit_kernels.__name__)
-    return _generated_module("orbit", roots, orbit_kernels, (), entries, inline_roots=True)
+    module = _generated_module("orbit", roots, orbit_kernels, (), entries, inline_roots=True)
+    for name in entries:  # before their first compilation (the roots are inlined into them)
+        getattr(module, name).targetoptions["error_model"] = "numpy"
+    return module
 
 
 def _ripple(force, mean_force, turn, omega):
