@@ -24,10 +24,14 @@ def crank_angle(theta_m, eccentricity, xp=NUMPY):
     eccentricity : array_like
         Gear eccentricity e, 0 <= e < 1 [-].
     """
-    k = (1.0 - eccentricity) / (1.0 + eccentricity)
     half = 0.5 * theta_m
-    s = xp.sin(half)
-    c = xp.cos(half)
+    return crank_angle_of_half(theta_m, xp.sin(half), xp.cos(half), eccentricity, xp)
+
+
+def crank_angle_of_half(theta_m, sin_half, cos_half, eccentricity, xp=NUMPY):
+    """``crank_angle`` from sin and cos of theta_m/2 [rad] (computed once for many eccentricities)."""
+    k = (1.0 - eccentricity) / (1.0 + eccentricity)
+    s, c = sin_half, cos_half
     return theta_m + 2.0 * xp.arctan2((k - 1.0) * s * c, c * c + k * s * s)
 
 
@@ -36,8 +40,13 @@ def gear_ratio(theta_m, eccentricity, xp=NUMPY):
 
     rho = (1 - e^2) / (1 + e^2 + 2 e cos theta_m); slowest at theta_m = 0, fastest at pi.
     """
+    return gear_ratio_of_cos(xp.cos(theta_m), eccentricity)
+
+
+def gear_ratio_of_cos(cos_theta_m, eccentricity):
+    """``gear_ratio`` from cos theta_m [-] (computed once for many eccentricities)."""
     e = eccentricity
-    return (1.0 - e * e) / (1.0 + e * e + 2.0 * e * xp.cos(theta_m))
+    return (1.0 - e * e) / (1.0 + e * e + 2.0 * e * cos_theta_m)
 
 
 def gear_ratio_derivative(theta_m, eccentricity, xp=NUMPY):

@@ -63,18 +63,30 @@ def table_drag_slope(v, x, f, d, hw, j):
 # ------------------------------------------------------------------------------------------
 # the turn's nodes
 
-def turn_rows(offset, e_node, e, psi, m, r, delta, theta_m, dthm, weight, theta, rho, drho, q1, dq2):
+def turn_rows(offset, shared, e_node, e, psi, m, r, delta, theta_m, dthm, weight, theta, rho, drho, q1, dq2):
     """``steady._turn``: node kinematics at unit drive speed, written into the (N, n) outputs.
 
-    offset (N,) phase of node 0 [rad]; e_node, e, psi, m, r, delta (N,) the designs' columns.
+    offset (N,) phase of node 0 [rad], unless ``shared`` (all nodes at 2 pi j/n: the trigonometry
+    of u in ``_quadrature.drive_angle`` and ``drive_angle_rate`` is then done once for all rows);
+    e_node, e, psi, m, r, delta (N,) the designs' columns.
     """
     nd, n = theta_m.shape
+    sin_half, cos_half, cos_u = np.empty(n), np.empty(n), np.empty(n)
+    for j in range(n):
+        u = 2.0 * math.pi * j / n
+        sin_half[j], cos_half[j], cos_u[j] = math.sin(0.5 * u), math.cos(0.5 * u), math.cos(u)
     for i in range(nd):
         total = 0.0
         for j in range(n):
-            u = offset[i] + 2.0 * math.pi * j / n
-            tm = drive_angle(u, e_node[i], XP)
-            w = drive_angle_rate(u, e_node[i], XP)
+            if shared:
+                u = 2.0 * math.pi * j / n
+                # drive_angle(u, e_n) = crank_angle(u, -e_n), drive_angle_rate = gear_ratio(u, -e_n)
+                tm = crank_angle_of_half(u, sin_half[j], cos_half[j], -e_node[i], XP)
+                w = gear_ratio_of_cos(cos_u[j], -e_node[i])
+            else:
+                u = offset[i] + 2.0 * math.pi * j / n
+                tm = drive_angle(u, e_node[i], XP)
+                w = drive_angle_rate(u, e_node[i], XP)
             th, rh, drh = crank_kinematics(tm, 1.0, 0.0, e[i], psi[i], XP)
             theta_m[i, j], dthm[i, j], theta[i, j], rho[i, j], drho[i, j] = tm, w, th, rh, drh
             q1[i, j] = relative_momentum(th, rh, m[i], r[i], delta[i], XP)
@@ -238,6 +250,19 @@ def orbit_rows(q1, weight, dthm, dq2, omega, inertia, stride, x, f, d, hw, level
 # ------------------------------------------------------------------------------------------
 # metrics of a sampled motion: one row's closed node arrays (m + 1) over m intervals
 
+def knot_count(knots, v, j):
+    """(number of knots <= v, number equal to v), the first walked from j (its value nearby)."""
+    k = knots.size
+    while j > 0 and knots[j - 1] > v:
+        j -= 1
+    while j < k and knots[j] <= v:
+        j += 1
+    equal = 0
+    while equal < j and knots[j - 1 - equal] == v:
+        equal += 1
+    return j, equal
+
+
 def kink_term(s, h, g, g2, j1, j2, j3):
     """``_quadrature.Crossings.kink_error``'s error of one crossing (before the factor a)."""
     sign = 1.0 if g > 0 else (-1.0 if g < 0 else 0.0)
@@ -303,12 +328,17 @@ def state_row(v, dv, force, power_in, q, t, dt_du, h, m, last, wrap, periodic, i
     for i in range(m + 1):
         g_drag[i] = force[i] * v[i] * dt_du[i]
         g_in[i] = power_in[i] * dt_du[i]
-    # kink errors of the three drag terms (``Crossings.kink_error``)
+    # kink errors of the three drag terms (``Crossings.kink_error``): the knots strictly
+    # between y0 and y1, counted by a search walked from the previous node's
+    below, at = knot_count(knots, v[0], bisect(knots, v[0], True))
     for i in range(m):
         e_p, e_in, e_fw = 0.0, 0.0, 0.0
         y0, y1 = v[i], v[i + 1]
-        lo = bisect(knots, min(y0, y1), True)
-        hi = bisect(knots, max(y0, y1), False)
+        below1, at1 = knot_count(knots, y1, below)
+        # searchsorted(knots, min, "right") and searchsorted(knots, max, "left")
+        lo = below if y0 <= y1 else below1
+        hi = below1 - at1 if y0 <= y1 else below - at
+        below, at = below1, at1
         if hi > lo:
             hh = h[i]
             d0, d1 = dv[i] * hh, dv[i + 1] * hh

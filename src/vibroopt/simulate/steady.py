@@ -73,7 +73,7 @@ import pandas as pd
 from ..physics import loads, metrics
 from ..physics.drag import DragCurve
 from ..physics.drive import RAMP_SHAPES, drive_duration, drive_motion
-from ..physics.gears import crank_kinematics, gear_k
+from ..physics.gears import crank_angle_of_half, crank_kinematics, gear_k, gear_ratio_of_cos
 from ..physics.motion import (hull_acceleration, hull_displacement, hull_velocity,
                               relative_momentum, relative_momentum_rate, slider_offset)
 from . import _quadrature as quad
@@ -488,7 +488,7 @@ def _turn(par, n, offset=None):
         u = offset[:, None] + u
     fields = [np.empty((nd, n)) for _ in range(8)]
     col = _column
-    orbit_module().turn_rows(np.zeros(nd) if offset is None else col(offset), col(par.e_node), col(par.e),
+    orbit_module().turn_rows(np.zeros(nd) if offset is None else col(offset), offset is None, col(par.e_node), col(par.e),
                              col(par.psi), col(par.m), col(par.r), col(par.delta), *fields)
     theta_m, dthm, weight, theta, rho, drho, q1, dq2 = fields
     return _Turn(u, theta_m, dthm, weight, theta, rho, drho, q1, dq2)
@@ -507,7 +507,7 @@ def orbit_module():
     from . import orbit_kernels, transient_kernels as tk
     from .compiled import _generated_module
 
-    roots = (quad.drive_angle, quad.drive_angle_rate, crank_kinematics, relative_momentum,
+    roots = (quad.drive_angle, quad.drive_angle_rate, crank_angle_of_half, gear_ratio_of_cos, crank_kinematics, relative_momentum,
              relative_momentum_rate, hull_velocity, hull_acceleration, loads.crank_torque, loads.input_power,
              loads.motor_torque, loads.bearing_load, _drag._hermite, _drag._hermite_slope,
              quad.hermite_value, quad.hermite_slope, quad.hermite_curvature, quad._bernoulli2, quad._bernoulli3,
