@@ -14,8 +14,9 @@ with <.> the time mean over the turn.
 - Steady state (``steady_`` metrics and the loads): <F_id>(V) = 0 with V = P/M_h, monotone
   in V, solved by a bracketed, safeguarded Newton iteration jointly with the fixed point
   for p~ (spectral: p~ is the periodic antiderivative of -(F - <F>)); coarse nodes first,
-  then a few iterations on the full set; rows are frozen at their own convergence, so a
-  row's result does not depend on the others in its chunk. This is the reference's
+  then a few iterations on the full set, one design at a time in compiled code
+  (``orbit_kernels``, numba, as the turn's nodes and the metrics of a sampled motion), so
+  a row's result does not depend on the others in its chunk. This is the reference's
   converged periodic orbit.
 - Transient (``distance_m`` and the window state): the turn-averaged equation
   dP/dt = -<F_id>(P, omega_m(t)), frozen omega_m inside a turn, integrated by classical
@@ -512,10 +513,13 @@ def orbit_module():
              loads.motor_torque, loads.bearing_load, _drag._hermite, _drag._hermite_slope,
              quad.hermite_value, quad.hermite_slope, quad.hermite_curvature, quad._bernoulli2, quad._bernoulli3,
              quad._bernoulli4, tk.table_drag, tk.bisect, tk.scalar_hermite_root, tk.turn_kink_error)
-    entries = tuple(name for name, fn in vars(orbit_kernels).items()
-                    if isinstance(fn, types.FunctionType) and fn.__module__ == orbit_kernels.__name__)
-    module = _generated_module("orbit", roots, orbit_kernels, (), entries, inline_roots=True)
-    for name in entries:  # before their first compilation (the roots are inlined into them)
+    # five entries, everything else inlined into them: a worker process loads five functions
+    # from numba's cache (~0.1 s each), not thirty
+    entries = ("turn_rows", "orbit_rows", "state_rows", "steady_rows", "state_row")
+    inlined = tuple(name for name, fn in vars(orbit_kernels).items() if isinstance(fn, types.FunctionType)
+                    and fn.__module__ == orbit_kernels.__name__ and name not in entries)
+    module = _generated_module("orbit", roots, orbit_kernels, inlined, entries, inline_roots=True)
+    for name in entries:  # before their first compilation (all else is inlined into them)
         getattr(module, name).targetoptions["error_model"] = "numpy"
     return module
 
