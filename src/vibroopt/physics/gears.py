@@ -26,13 +26,13 @@ def _half_turn_sincos(theta_m, xp):
     return s, c, (c - s) * (c + s), 2.0 * s * c
 
 
-def _crank_angle_of_half(theta_m, s, c, eccentricity, xp):
-    """``crank_angle`` from s = sin(theta_m/2) and c = cos(theta_m/2)."""
+def crank_angle_of_half(theta_m, s, c, eccentricity, xp=NUMPY):
+    """``crank_angle`` from s = sin(theta_m/2) and c = cos(theta_m/2) (computed once for many eccentricities)."""
     k = (1.0 - eccentricity) / (1.0 + eccentricity)
     return theta_m + 2.0 * xp.arctan2((k - 1.0) * s * c, c * c + k * s * s)
 
 
-def _gear_ratio_of_cos(cos_m, eccentricity):
+def gear_ratio_of_cos(cos_m, eccentricity):
     """``gear_ratio`` from cos theta_m."""
     e = eccentricity
     return (1.0 - e * e) / (1.0 + e * e + 2.0 * e * cos_m)
@@ -56,7 +56,7 @@ def crank_angle(theta_m, eccentricity, xp=NUMPY):
         Gear eccentricity e, 0 <= e < 1 [-].
     """
     half = 0.5 * theta_m
-    return _crank_angle_of_half(theta_m, xp.sin(half), xp.cos(half), eccentricity, xp)
+    return crank_angle_of_half(theta_m, xp.sin(half), xp.cos(half), eccentricity, xp)
 
 
 def gear_ratio(theta_m, eccentricity, xp=NUMPY):
@@ -64,7 +64,7 @@ def gear_ratio(theta_m, eccentricity, xp=NUMPY):
 
     rho = (1 - e^2) / (1 + e^2 + 2 e cos theta_m); slowest at theta_m = 0, fastest at pi.
     """
-    return _gear_ratio_of_cos(xp.cos(theta_m), eccentricity)
+    return gear_ratio_of_cos(xp.cos(theta_m), eccentricity)
 
 
 def gear_ratio_derivative(theta_m, eccentricity, xp=NUMPY):
@@ -91,7 +91,7 @@ def crank_kinematics(theta_m, omega_m, alpha_m, eccentricity, gear_phase, xp=NUM
         theta_ddot = rho alpha_m + rho' omega_m^2.
     """
     s, c, cos_m, sin_m = _half_turn_sincos(theta_m, xp)
-    rho = _gear_ratio_of_cos(cos_m, eccentricity)
+    rho = gear_ratio_of_cos(cos_m, eccentricity)
     drho = _gear_ratio_derivative_of_sincos(cos_m, sin_m, eccentricity)
-    theta = _crank_angle_of_half(theta_m, s, c, eccentricity, xp) + gear_phase
+    theta = crank_angle_of_half(theta_m, s, c, eccentricity, xp) + gear_phase
     return theta, rho * omega_m, rho * alpha_m + drho * omega_m * omega_m
