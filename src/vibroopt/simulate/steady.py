@@ -876,7 +876,8 @@ def _transient_metrics(curve, turn, par, kinks, orbit, design):
             sub = _rows_of(par, rows, nd), design.take(rows), _rows_of(drive, rows, nd)
             res = _window_metrics(curve if curve.n_curves == 1 else curve.take(rows), sub[0],
                                   _kinks_rows(kinks, rows, nd), sub[1], sub[2], turn.n,
-                                  p_at[rows, 4:6], y_at[rows, 4:6], r_at[rows, 4:6])
+                                  p_at[rows, 4:6], y_at[rows, 4:6], r_at[rows, 4:6],
+                                  {k: a[rows] for k, a in layout.items()})
             for name, val in res.items():
                 window.setdefault(name, np.full(nd, np.nan))[rows] = val
     out.update(window)
@@ -940,104 +941,67 @@ class _NodeData:
     dq2: np.ndarray
 
 
-def _window_metrics(curve, par, kinks, design, drive, n, p_ab, y_ab, r_ab):
-    """The window state on [t_a, t_b] from the transient's P, int P dt and dP/dt at t_a, t_b.
+def _window_metrics(curve, par, kinks, design, drive, n, p_ab, y_ab, r_ab, layout=None):
+    """The window state on [t_a, t_b] from the transient's P, int P dt and dP/dt at t_a, t_b."""
+    mot, speed_mean = _window_motion(curve, par, design, drive, n, p_ab, y_ab, r_ab, layout)
+    return _state_metrics(curve, par, kinks, mot, speed_mean, periodic=False)
+
+
+def _window_motion(curve, par, design, drive, n, p_ab, y_ab, r_ab, layout=None):
+    """(_Motion, mean speed [m/s]) on the window's nodes, rebuilt in compiled code (``window_kernels``).
 
     Nodes: uniform in u from the window's phase u_a to u_b, about n a turn (the periodic
     nodes shifted to u_a when the window is whole turns). On them
     y' = (P(t) + p~ - q)/M_h with P(t) the cubic Hermite through the RK4 states and rates
     at the ends (the hull's acceleration changes over the window), p~ the ripples of the
-    periodic solutions at the states at t_a and t_b, linear in time between them (scaled
-    with omega_m(t) on a ramp), and q, theta', theta'' from the drive at each node's time.
+    periodic solutions at the states at t_a and t_b (the ripple follows the state: with the
+    hull still accelerating, it changes over the window), linear in time between them
+    (scaled with omega_m(t) on a ramp), and q, theta', theta'' from the drive at each
+    node's time (theta_m(t) inverted by Newton steps off the hold). ``layout``: the rows'
+    ``_window_layout`` (computed when not given).
     """
+    from . import window_kernels as wk
+
     nd = design.n
-    t_a, t_b = design.window_start, design.window_end
-    (p_a, p_b), (y_a, y_b), (r_a, r_b) = p_ab.T, y_ab.T, r_ab.T
-    lay = _window_layout(par, design, drive, n)
-    u_a, cells, aligned, th_a, om_a = lay["u_a"], lay["cells"], lay["aligned"], lay["th_a"], lay["om_a"]
-    step = 2.0 * np.pi / n
-    idx = np.arange(int(cells.max()) + 1)[None, :]
-    u = u_a[:, None] + np.minimum(idx, cells[:, None]) * lay["hw"][:, None]  # rows padded with u_b
-    turn = _turn(par, n, offset=u_a)
-    tiled = bool(lay["tiled"].all() and np.all(cells == cells[0]))
-    if tiled:
-        # the usual window, whole turns in the hold: tile the turn, constant speed
-        reps = int(cells[0]) // n
-        tile = lambda a: np.concatenate([np.tile(a, (1, reps)), a[:, :1]], axis=1)
-        node = _NodeData(*(tile(getattr(turn, f)) for f in _NodeData.FIELDS))
-        theta_m = tile(turn.theta_m) + 2.0 * np.pi * (idx // n)
-        dthm = tile(turn.dthm)
-        om = np.broadcast_to(design.speed[:, None], u.shape)
-        al = np.zeros(u.shape)
-        t = t_a[:, None] + (theta_m - th_a[:, None]) / om
-        t[:, 0], t[:, -1] = t_a, t_b
-    else:
-        # whole-turn rows take the turn's nodes (theta_m advances 2 pi a turn), the others
-        # get their nodes' kinematics computed
-        j = np.broadcast_to(np.minimum(idx, cells[:, None]) % n, u.shape)
-        rows = np.arange(nd)[:, None]
-        node = _NodeData(*(getattr(turn, f)[rows, j] for f in _NodeData.FIELDS))
-        theta_m = turn.theta_m[rows, j] + 2.0 * np.pi * (np.minimum(idx, cells[:, None]) // n)
-        dthm = turn.dthm[rows, j]
-        other = np.flatnonzero(~aligned)
-        if other.size:
-            po = _rows_of(par, other, nd)
-            tm = quad.drive_angle(u[other], po.e_node)
-            theta_m[other] = tm
-            dthm[other] = quad.drive_angle_rate(u[other], po.e_node)
-            th, rho, drho = crank_kinematics(tm, 1.0, 0.0, po.e, po.psi)
-            vals = (th, rho, drho, relative_momentum(th, rho, po.m, po.r, po.delta),
-                    relative_momentum_rate(th, rho, drho, po.m, po.r, po.delta))
-            for f, val in zip(_NodeData.FIELDS, vals):
-                getattr(node, f)[other] = val
-        # node times: theta_m(t) inverted by Newton steps from the window's start
-        t = t_a[:, None] + (theta_m - th_a[:, None]) / om_a[:, None]
-        for _ in range(8):
-            t = np.clip(t, t_a[:, None], t_b[:, None])
-            t[:, 0] = t_a
-            t = np.where(idx >= cells[:, None], t_b[:, None], t)
-            th, om, al = drive(t)
-            miss = np.abs(th - theta_m) > 1e-12 * (1.0 + np.abs(theta_m))
-            if not miss.any():
-                break
-            with np.errstate(divide="ignore", invalid="ignore"):
-                t = np.where(miss & (om > 0), t - (th - theta_m) / om, t)
+    lay = _window_layout(par, design, drive, n) if layout is None else layout
+    cells = lay["cells"]
+    width = int(cells.max()) + 1
+    rows = np.zeros((nd, wk.N_WINDOW))
+    columns = {
+        wk.W_SPEED: drive.speed, wk.W_UP: drive.up, wk.W_HOLD: drive.hold, wk.W_DOWN: drive.down,
+        wk.W_COSINE: drive.cosine, wk.W_ECC: par.e[:, 0], wk.W_ECC_NODE: par.e_node[:, 0], wk.W_PSI: par.psi[:, 0],
+        wk.W_MASS: par.m[:, 0], wk.W_RADIUS: par.r[:, 0], wk.W_DELTA: par.delta[:, 0],
+        wk.W_INERTIA: par.inertia[:, 0], wk.W_T_A: design.window_start, wk.W_T_B: design.window_end,
+        wk.W_U_A: lay["u_a"], wk.W_HW: lay["hw"], wk.W_CELLS: cells, wk.W_ALIGNED: lay["aligned"],
+        wk.W_TILED: lay["tiled"], wk.W_TH_A: lay["th_a"], wk.W_OM_A: lay["om_a"],
+        wk.W_P_A: p_ab[:, 0], wk.W_P_B: p_ab[:, 1], wk.W_Y_A: y_ab[:, 0], wk.W_Y_B: y_ab[:, 1],
+        wk.W_R_A: r_ab[:, 0], wk.W_R_B: r_ab[:, 1],
+        wk.W_CURVE: np.arange(nd) if curve.n_curves > 1 else 0,
+    }
+    for col, val in columns.items():
+        rows[:, col] = val
+    node = np.empty((wk.N_NODE, nd, width))
+    v, om, al, t, dt_du = (np.empty((nd, width)) for _ in range(5))
+    h = np.empty((nd, width - 1))
+    speed_mean = np.empty(nd)
+    table = lambda a: np.ascontiguousarray(a, dtype=float)
+    wk.window_module().window_nodes(rows, n, _antiderivative_kernel(n), table(curve.velocity), table(curve.force),
+                                    table(curve._slope), table(curve._h), node, v, om, al, t, dt_du, h,
+                                    speed_mean)
+    mot, _ = _motion(curve, par, _NodeData(*node), v, om, al, t, dt_du, h, last=cells, wrap=lay["aligned"])
+    return mot, speed_mean
 
-    # the ripple: periodic solutions at the window's states at t_a and t_b (the ripple
-    # follows the state: with the hull still accelerating, it changes over the window),
-    # interpolated linearly in time
-    span = t_b - t_a
-    frac = (t - t_a[:, None]) / span[:, None]
-    pt_nodes = 0.0
-    for p_end, t_end, weight in ((p_a, t_a, 1.0 - frac), (p_b, t_b, frac)):
-        om_end = drive(t_end)[1][:, None]
-        q_turn = om_end * turn.q1
-        pt = np.zeros_like(turn.q1)
-        for _ in range(3):
-            y = (p_end[:, None] + pt - q_turn) / par.inertia
-            force = curve(y)
-            pt = _ripple(force, np.sum(turn.weight * force, axis=1), turn, om_end)
-        if tiled:
-            pt_end = tile(pt)
-        else:
-            with np.errstate(divide="ignore", invalid="ignore"):
-                scale = np.where(om_end > 0, om / om_end, 0.0)
-            pt_end = _periodic_interp(pt, (u - u_a[:, None]) / step) * scale
-        pt_nodes = pt_nodes + weight * pt_end
 
-    p_t = quad.hermite_value(frac, p_a[:, None], p_b[:, None], (r_a * span)[:, None], (r_b * span)[:, None])
-    v = hull_velocity(p_t + pt_nodes, om * node.q1, par.inertia)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dt_du = np.where(om > 0, dthm / om, 0.0)
-    h = np.diff(u, axis=1)
-    mot, _ = _motion(curve, par, node, v, om, al, t, dt_du, h, last=cells, wrap=aligned)
+_ANTIDERIVATIVE = {}  # n -> the circulant of quad.antiderivative on n nodes
 
-    # mean speed from the distance identity y = [int p dt - (s - s_0)]/M_h
-    int_pt = np.sum(0.5 * (pt_nodes[:, :-1] * dt_du[:, :-1] + pt_nodes[:, 1:] * dt_du[:, 1:]) * h, axis=1)
-    s_a = slider_offset(node.theta[:, 0], par.m[:, 0], par.r[:, 0], par.delta[:, 0])
-    s_b = slider_offset(node.theta[np.arange(nd), cells], par.m[:, 0], par.r[:, 0], par.delta[:, 0])
-    speed_mean = (y_b - y_a + int_pt - (s_b - s_a)) / (par.inertia[:, 0] * span)
-    return _state_metrics(curve, par, kinks, mot, speed_mean, periodic=False)
+
+def _antiderivative_kernel(n):
+    """quad.antiderivative of the unit sample at node 0 (n,): the circulant that applies it."""
+    if n not in _ANTIDERIVATIVE:
+        unit = np.zeros((1, n))
+        unit[0, 0] = 1.0
+        _ANTIDERIVATIVE[n] = np.ascontiguousarray(quad.antiderivative(unit)[0])
+    return _ANTIDERIVATIVE[n]
 
 
 def _window_layout(par, design, drive, n):
@@ -1053,12 +1017,3 @@ def _window_layout(par, design, drive, n):
     in_hold = (t_a >= drive.up) & (t_b <= drive.up + drive.hold)
     return dict(u_a=u_a, cells=cells, hw=hw, aligned=aligned, tiled=aligned & in_hold,
                 th_a=th_a, om_a=om_a)
-
-
-def _periodic_interp(f, x):
-    """Linear interpolation of periodic node samples f (N, n) at fractional node indices x (N, m)."""
-    n = f.shape[1]
-    i0 = np.floor(x).astype(int)
-    s = x - i0
-    rows = np.arange(f.shape[0])[:, None]
-    return (1 - s) * f[rows, i0 % n] + s * f[rows, (i0 + 1) % n]
