@@ -57,3 +57,38 @@ def test_rows_are_independent_of_their_block():
                    window_start=np.array([4.0, 2.0]), window_end=np.array([4.1, 2.1]))
     at_two = run(**profile)
     np.testing.assert_array_equal(at_one[:, 0], at_two[:, 0])
+
+
+@pytest.mark.parametrize("which", ["ends", "all"])
+def test_kink_corrected_mean_drag_equals_numpy(which):
+    # the compiled <F> (node rule less the kink error, the crossed levels found by walking
+    # from the previous call) against steady._mean_drag_error on the same turn
+    from vibroopt.simulate.compiled import transient_module
+
+    rng = np.random.default_rng(7)
+    n_rows = 40
+    v = np.linspace(-3, 3, 25)  # a fine table the turn's speeds cross and leave
+    d = Design(vessel_mass=rng.uniform(3000, 9000, n_rows), rotor_mass=500.0, radius=0.1,
+               eccentricity=rng.uniform(0, 0.7, n_rows), gear_phase=rng.uniform(0, 6, n_rows), speed=W,
+               drag=DragCurve(v, np.where(v < 0, 1000.0, 250.0) * v * np.abs(v) + 20.0 * v))
+    par = steady._params(d)
+    turn = steady._turn(par, steady.N_STEADY)
+    kn = steady._kinks_rows(steady._kinks(d.drag), np.arange(n_rows), n_rows, which)
+    k = transient_module()
+    c = d.drag
+    n = turn.n
+    idx, y, force, below = np.zeros(n, dtype=np.int64), np.empty(n), np.empty(n), np.zeros(n, dtype=np.int64)
+    crossed = 0
+    for momentum in rng.uniform(-4, 4, (6, n_rows)) * par.inertia[:, 0]:
+        alpha = rng.uniform(-50, 50)
+        yy = (momentum[:, None] - W * turn.q1) / par.inertia
+        ff = c(yy)
+        want = np.sum(turn.weight * ff, axis=1) - steady._mean_drag_error(yy, ff, alpha, W, turn, par.inertia, kn)
+        for r in range(n_rows):
+            got = k.turn_mean_drag(momentum[r], W, alpha, turn.q1[r], turn.weight[r], turn.dthm[r], turn.dq2[r],
+                                   par.inertia[r, 0], c.velocity, c.force[0], c._slope[0], c._h, idx, y, force,
+                                   True, kn.knots, kn.force1[0], kn.force2[0], kn.force3[0], below)
+            assert got == pytest.approx(want[r], rel=1e-10, abs=1e-9 * np.abs(ff[r]).max())
+        crossed += np.sum(np.any((yy.min(axis=1)[:, None] < kn.knots) & (yy.max(axis=1)[:, None] > kn.knots), axis=1))
+    assert crossed > 100
+    assert np.any(steady._mean_drag_error(yy, ff, 0.0, W, turn, par.inertia, kn) != 0)

@@ -996,11 +996,11 @@ _ANTIDERIVATIVE = {}  # n -> the circulant of quad.antiderivative on n nodes
 
 
 def _antiderivative_kernel(n):
-    """quad.antiderivative of the unit sample at node 0 (n,): the circulant that applies it."""
+    """quad.antiderivative of the unit sample at node 0, twice over (2 n,): the circulant that applies it."""
     if n not in _ANTIDERIVATIVE:
         unit = np.zeros((1, n))
         unit[0, 0] = 1.0
-        _ANTIDERIVATIVE[n] = np.ascontiguousarray(quad.antiderivative(unit)[0])
+        _ANTIDERIVATIVE[n] = np.tile(quad.antiderivative(unit)[0], 2)
     return _ANTIDERIVATIVE[n]
 
 

@@ -59,29 +59,46 @@ def scalar_hermite_root(y0, y1, d0, d1):
     return s
 
 
-def turn_kink_error(y, force, alpha, omega, q1, weight, dthm, dq2, inertia, levels, j1, j2, j3, dv):
+def turn_kink_error(y, force, alpha, omega, q1, weight, dthm, dq2, inertia, levels, j1, j2, j3, below):
     """``steady._mean_drag_error`` of one turn: the node rule's kink error of <F> [N].
 
     y, force : the hull speeds and drags at the turn's n nodes; levels, j1..j3: the kinks
-    (table nodes) and the jumps of F', F'', F''' there. ``dv`` is a work array (n,).
+    (table nodes) and the jumps of F', F'', F''' there. ``below`` (n,) holds the number of
+    levels <= y at each node from the previous call (any start works): walked from there,
+    it tells which levels an interval crosses without a search, and only the crossed
+    levels cost anything.
     """
     n = y.size
+    n_lev = levels.size
     h = 2.0 * math.pi / n
     for i in range(n):
-        acc = -(force[i] + (alpha * q1[i] + omega * omega * dq2[i])) / inertia
-        dv[i] = acc * dthm[i] / omega if omega > 0 else 0.0
+        k = below[i]
+        v = y[i]
+        while k > 0 and levels[k - 1] > v:
+            k -= 1
+        while k < n_lev and levels[k] <= v:
+            k += 1
+        below[i] = k
     err = 0.0
-    n_lev = levels.size
     for i in range(n):
         i1 = i + 1 if i + 1 < n else 0
         y0, y1 = y[i], y[i1]
-        lo = bisect(levels, min(y0, y1), True)
-        hi = bisect(levels, max(y0, y1), False)
+        # the levels in [min, max) of the interval's ends (np.searchsorted right and left)
+        if y0 <= y1:
+            lo, hi, top = below[i], below[i1], y1
+        else:
+            lo, hi, top = below[i1], below[i], y0
+        if hi > 0 and levels[hi - 1] == top:
+            hi -= 1
         if hi <= lo:
             continue
-        d0, d1 = dv[i] * h, dv[i1] * h
+        # the slopes of y(u) at both ends: the hull's acceleration times dt/du
+        d0, d1 = 0.0, 0.0
+        if omega > 0:
+            d0 = -(force[i] + (alpha * q1[i] + omega * omega * dq2[i])) / inertia * dthm[i] / omega * h
+            d1 = -(force[i1] + (alpha * q1[i1] + omega * omega * dq2[i1])) / inertia * dthm[i1] / omega * h
         a0, a1 = weight[i] / h, weight[i1] / h
-        for lev in range(lo, min(hi, n_lev)):
+        for lev in range(lo, hi):
             x = levels[lev]
             s = scalar_hermite_root(y0 - x, y1 - x, d0, d1)
             g = hermite_slope(s, y0, y1, d0, d1) / h
@@ -97,7 +114,7 @@ def turn_kink_error(y, force, alpha, omega, q1, weight, dthm, dq2, inertia, leve
 
 
 def turn_mean_drag(p, omega, alpha, q1, weight, dthm, dq2, inertia, x, f, d, hw, idx, y, force, kinks,
-                   levels, j1, j2, j3, dv):
+                   levels, j1, j2, j3, below):
     """The node rule's <F> [N] at momentum P without p~, kink-corrected when ``kinks``."""
     total = 0.0
     for i in range(q1.size):
@@ -107,7 +124,7 @@ def turn_mean_drag(p, omega, alpha, q1, weight, dthm, dq2, inertia, x, f, d, hw,
         force[i] = fi
         total += weight[i] * fi
     if kinks:
-        total -= turn_kink_error(y, force, alpha, omega, q1, weight, dthm, dq2, inertia, levels, j1, j2, j3, dv)
+        total -= turn_kink_error(y, force, alpha, omega, q1, weight, dthm, dq2, inertia, levels, j1, j2, j3, below)
     return total
 
 
@@ -172,7 +189,7 @@ def transient_run(rows, marks, steps, q1, weight, dthm, dq2, x, f, d, hw, levels
     idx = np.empty(n, dtype=np.int64)
     y = np.empty(n)
     force = np.empty(n)
-    dv = np.empty(n)
+    below = np.zeros(n, dtype=np.int64)
     start = min(max(bisect(x, 0.0, True) - 1, 0), x.size - 2)
     for r in range(nd):
         c = r if per_curve else 0
@@ -184,6 +201,6 @@ def transient_run(rows, marks, steps, q1, weight, dthm, dq2, x, f, d, hw, levels
         kinks = row[R_KINKS] > 0.5
         omega_s = row[R_SPEED]
         idx[:] = start
-        args = (qr, wr, tr, sr, inertia, x, fr, dr, hw, idx, y, force, kinks, levels, k1r, k2r, k3r, dv)
+        args = (qr, wr, tr, sr, inertia, x, fr, dr, hw, idx, y, force, kinks, levels, k1r, k2r, k3r, below)
         bias = turn_mean_drag(row[R_ORBIT_SPEED] * inertia, omega_s, 0.0, *args) / (omega_s * omega_s)
         rk4_pieces(turn_mean_drag, args, row, marks[r], steps[r], bias, out, r)

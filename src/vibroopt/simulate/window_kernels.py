@@ -46,11 +46,12 @@ def node_kinematics(u, row, out, r, i):
     out[6, r, i] = relative_momentum_rate(theta, rho, drho, m, rad, delta, XP)
 
 
-def turn_ripple(p_end, om_end, q1, dthm, weight, inertia, anti, x, f, d, hw, pt, g, idx):
+def turn_ripple(p_end, om_end, q1, dthm, weight, inertia, anti, x, f, d, hw, pt, g, acc, idx):
     """p~ on the turn's nodes at momentum P and drive speed omega (``steady._ripple``, 3 fixed-point passes).
 
-    anti : (n,) the zero-mean periodic antiderivative of the unit sample at node 0
-    (``quad.antiderivative`` is linear and shift-invariant: a circulant). pt, g : work (n,).
+    anti : (2 n,) twice over, the zero-mean periodic antiderivative of the unit sample at
+    node 0 (``quad.antiderivative`` is linear and shift-invariant: a circulant).
+    pt : (n,) the result; g, acc : work (n,).
     """
     n = q1.size
     for j in range(n):
@@ -64,14 +65,17 @@ def turn_ripple(p_end, om_end, q1, dthm, weight, inertia, anti, x, f, d, hw, pt,
             mean += weight[j] * fj
         for j in range(n):
             g[j] = (g[j] - mean) * dthm[j]
+        # pt_i = sum_j anti[(i - j) mod n] g_j, a column at a time (contiguous: SIMD)
+        for i in range(n):
+            acc[i] = 0.0
+        for j in range(n):
+            gj = g[j]
+            col = anti[n - j:2 * n - j]
+            for i in range(n):
+                acc[i] += col[i] * gj
         shift = 0.0
         for i in range(n):
-            acc = 0.0
-            for j in range(i + 1):
-                acc += anti[i - j] * g[j]
-            for j in range(i + 1, n):
-                acc += anti[i - j + n] * g[j]
-            val = -acc / om_end
+            val = -acc[i] / om_end
             if not math.isfinite(val):
                 val = 0.0
             pt[i] = val
@@ -84,7 +88,7 @@ def window_nodes(rows, n, anti, x, f, d, hw, node, speed, omega, alpha, t, dt_du
     """The window's motion on nodes (``steady._window_metrics`` before its metrics), row by row.
 
     rows : (N, N_WINDOW) the design, its window layout (``steady._window_layout``) and the
-    transient's P, int P dt and dP/dt at t_a and t_b; n : nodes a turn; anti : (n,)
+    transient's P, int P dt and dP/dt at t_a and t_b; n : nodes a turn; anti : (2 n,)
     ``turn_ripple``'s circulant; x, hw : the drag table's grid and spacings; f, d : (C, K)
     forces and node slopes (row W_CURVE of them). Writes, on the W = cells + 1 nodes (rows
     with fewer cells padded with their last node): node (5, N, W) theta, rho, drho, q1, dq2;
@@ -98,6 +102,7 @@ def window_nodes(rows, n, anti, x, f, d, hw, node, speed, omega, alpha, t, dt_du
     pt_a = np.empty(n)
     pt_b = np.empty(n)
     g = np.empty(n)
+    acc = np.empty(n)
     idx = np.empty(n, dtype=np.int64)
     theta_m = np.empty(width)
     dthm = np.empty(width)
@@ -167,7 +172,7 @@ def window_nodes(rows, n, anti, x, f, d, hw, node, speed, omega, alpha, t, dt_du
             pt = pt_a if end == 0 else pt_b
             idx[:] = start
             turn_ripple(row[W_P_A] if end == 0 else row[W_P_B], om_ends[end], turn[5, 0], turn[1, 0], weight,
-                        inertia, anti, x, fr, dr, hw, pt, g, idx)
+                        inertia, anti, x, fr, dr, hw, pt, g, acc, idx)
         step = two_pi / n
         for i in range(width):
             frac = (t[r, i] - t_a) / span
