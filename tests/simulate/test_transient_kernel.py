@@ -78,6 +78,7 @@ def test_kink_corrected_mean_drag_equals_numpy(which):
     c = d.drag
     n = turn.n
     idx, y, force, below = np.zeros(n, dtype=np.int64), np.empty(n), np.empty(n), np.zeros(n, dtype=np.int64)
+    memo = np.zeros(2)  # a call count of 0: the kink error evaluated
     crossed = 0
     for momentum in rng.uniform(-4, 4, (6, n_rows)) * par.inertia[:, 0]:
         alpha = rng.uniform(-50, 50)
@@ -87,7 +88,8 @@ def test_kink_corrected_mean_drag_equals_numpy(which):
         for r in range(n_rows):
             got = k.turn_mean_drag(momentum[r], W, alpha, turn.q1[r], turn.weight[r], turn.dthm[r], turn.dq2[r],
                                    par.inertia[r, 0], c.velocity, c.force[0], c._slope[0], c._h, idx, y, force,
-                                   True, kn.knots, kn.force1[0], kn.force2[0], kn.force3[0], below)
+                                   True, kn.knots, kn.force1[0], kn.force2[0], kn.force3[0], below, memo)
+            memo[0] = 0.0
             assert got == pytest.approx(want[r], rel=1e-10, abs=1e-9 * np.abs(ff[r]).max())
         crossed += np.sum(np.any((yy.min(axis=1)[:, None] < kn.knots) & (yy.max(axis=1)[:, None] > kn.knots), axis=1))
     assert crossed > 100

@@ -23,7 +23,7 @@ with <.> the time mean over the turn.
   ends), with a step set per design by the hull's rate lambda = (d<F>/dV)/M_h, one design
   at a time in compiled code (``transient_kernels``, numba). Its <F> is
   the node rule without p~ (kink-corrected only for designs whose velocity leaves the drag
-  table); the difference to the steady orbit's <F> (kink-corrected, with p~) is removed as
+  table, the kink error once an RK4 step); the difference to the steady orbit's <F> (kink-corrected, with p~) is removed as
   a bias scaled by omega_m^2, so that the run settles on the steady orbit. The hull is usually still accelerating at the window: the window state comes
   from this transient, not from the steady state.
 - ``distance_m`` = y(t_end) = [int P dt - (s(t_end) - s(0))]/M_h, ``motion.hull_displacement``
