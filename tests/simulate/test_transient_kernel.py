@@ -16,8 +16,8 @@ def curve():
 
 def run(scale=1, **kw):
     """P, int P dt and dP/dt at the marks from ``steady._run``, with ``scale`` times the shipped RK4 steps."""
-    d = Design(vessel_mass=7000.0, rotor_mass=500.0, radius=0.1, eccentricity=0.3, gear_phase=np.pi, speed=W,
-               drag=curve(), **kw)
+    d = Design(**{**dict(vessel_mass=7000.0, rotor_mass=500.0, radius=0.1, eccentricity=0.3, gear_phase=np.pi,
+                         speed=W, drag=curve()), **kw})
     par = steady._params(d)
     turn = steady._turn(par, steady.N_STEADY)
     kinks = steady._kinks(d.drag)
@@ -94,3 +94,15 @@ def test_kink_corrected_mean_drag_equals_numpy(which):
         crossed += np.sum(np.any((yy.min(axis=1)[:, None] < kn.knots) & (yy.max(axis=1)[:, None] > kn.knots), axis=1))
     assert crossed > 100
     assert np.any(steady._mean_drag_error(yy, ff, 0.0, W, turn, par.inertia, kn) != 0)
+
+
+def test_run_settles_on_the_steady_orbit_with_the_held_kink_error():
+    # a row whose velocity leaves the table (its <F> kink-corrected, the error held over each
+    # RK4 step): after a long hold P is the steady orbit's momentum, the bias being exact there
+    d = Design(vessel_mass=1500.0, rotor_mass=500.0, radius=0.1, eccentricity=0.3, gear_phase=np.pi, speed=W,
+               drag=curve(), ramp_up=2.0, steady=60.0, ramp_down=2.0, window_start=61.0, window_end=61.1)
+    par = steady._params(d)
+    orbit = steady._solve_orbit(d.drag, steady._turn(par, steady.N_STEADY), par, steady._kinks(d.drag))
+    assert orbit.outside[0]
+    at = run(ramp_up=2.0, steady=60.0, ramp_down=2.0, window_start=61.0, window_end=61.1, vessel_mass=1500.0)
+    assert at[0, 0, 4] == pytest.approx(orbit.speed[0] * par.inertia[0, 0], rel=1e-9)
