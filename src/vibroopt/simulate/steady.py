@@ -32,7 +32,7 @@ with <.> the time mean over the turn.
 - Window metrics (Eq. 7 literally on [t_a, t_b]): the motion is rebuilt on phase nodes over
   the window: P(t) the cubic Hermite through the RK4 states and rates at t_a and t_b, p~
   the ripples of the states at t_a and t_b interpolated in time, q, theta', theta'' from
-  the drive at each node's time.
+  the drive at each node's time (one design at a time in compiled code, ``window_kernels``).
 - Every metric uses the formulas of ``physics`` (q, the gear law, Eq. 2 and 3, loads, eta)
   on node samples; the means of P_av (Eq. 3) are the kinetic-energy change plus the drag
   work, as in the reference.
