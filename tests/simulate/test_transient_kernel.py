@@ -61,8 +61,9 @@ def test_rows_are_independent_of_their_block():
 
 @pytest.mark.parametrize("which", ["ends", "all"])
 def test_kink_corrected_mean_drag_equals_numpy(which):
-    # the compiled <F> (node rule less the kink error, the crossed levels found by walking
+    # the compiled <F> (the table in power form; the node rule less the kink error, the crossed levels found by walking
     # from the previous call) against steady._mean_drag_error on the same turn
+    from vibroopt.simulate import transient_kernels as tk
     from vibroopt.simulate.compiled import transient_module
 
     rng = np.random.default_rng(7)
@@ -79,6 +80,7 @@ def test_kink_corrected_mean_drag_equals_numpy(which):
     n = turn.n
     idx, y, force, below = np.zeros(n, dtype=np.int64), np.empty(n), np.empty(n), np.zeros(n, dtype=np.int64)
     memo = np.zeros(2)  # a call count of 0: the kink error evaluated
+    coef = tk.power_form(c.force[0], c._slope[0], c._h)
     crossed = 0
     for momentum in rng.uniform(-4, 4, (6, n_rows)) * par.inertia[:, 0]:
         alpha = rng.uniform(-50, 50)
@@ -87,10 +89,14 @@ def test_kink_corrected_mean_drag_equals_numpy(which):
         want = np.sum(turn.weight * ff, axis=1) - steady._mean_drag_error(yy, ff, alpha, W, turn, par.inertia, kn)
         for r in range(n_rows):
             got = k.turn_mean_drag(momentum[r], W, alpha, turn.q1[r], turn.weight[r], turn.dthm[r], turn.dq2[r],
-                                   par.inertia[r, 0], c.velocity, c.force[0], c._slope[0], c._h, idx, y, force,
+                                   par.inertia[r, 0], c.velocity, c.force[0], coef, idx, y, force,
                                    True, kn.knots, kn.force1[0], kn.force2[0], kn.force3[0], below, memo)
             memo[0] = 0.0
             assert got == pytest.approx(want[r], rel=1e-10, abs=1e-9 * np.abs(ff[r]).max())
+            plain = k.turn_mean_drag(momentum[r], W, alpha, turn.q1[r], turn.weight[r], turn.dthm[r], turn.dq2[r],
+                                     par.inertia[r, 0], c.velocity, c.force[0], coef, idx, y, force,
+                                     False, kn.knots, kn.force1[0], kn.force2[0], kn.force3[0], below, memo)
+            assert plain == pytest.approx(np.sum(turn.weight[r] * ff[r]), rel=1e-10, abs=1e-9 * np.abs(ff[r]).max())
         crossed += np.sum(np.any((yy.min(axis=1)[:, None] < kn.knots) & (yy.max(axis=1)[:, None] > kn.knots), axis=1))
     assert crossed > 100
     assert np.any(steady._mean_drag_error(yy, ff, 0.0, W, turn, par.inertia, kn) != 0)

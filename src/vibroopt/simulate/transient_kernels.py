@@ -43,6 +43,18 @@ def table_drag(v, x, f, d, hw, j):
     return _hermite((v - x[j]) / hw[j], hw[j], f[j], f[j + 1], d[j], d[j + 1]), j
 
 
+def power_form(f, d, h):
+    """The drag table's cubic Hermite pieces (``drag._hermite``) in powers of v - x_j: (..., K - 1, 4).
+
+    f, d : (..., K) forces [N] and node slopes [N s/m]; h : (K - 1,) spacings [m/s]. Piece j
+    is c0 + c1 t + c2 t^2 + c3 t^3, t = v - x_j in [0, h_j]: no division an evaluation.
+    """
+    y0, y1, d0, d1 = f[..., :-1], f[..., 1:], d[..., :-1], d[..., 1:]
+    c2 = (3.0 * (y1 - y0) / h - 2.0 * d0 - d1) / h
+    c3 = (2.0 * (y0 - y1) / h + d0 + d1) / (h * h)
+    return np.ascontiguousarray(np.stack([y0, d0, c2, c3], axis=-1))
+
+
 def bisect(a, v, right):
     """``np.searchsorted(a, v, side="right" if right else "left")`` for a sorted array a."""
     lo, hi = 0, a.size
@@ -121,16 +133,32 @@ def turn_kink_error(y, force, alpha, omega, q1, weight, dthm, dq2, inertia, leve
     return err
 
 
-def turn_mean_drag(p, omega, alpha, q1, weight, dthm, dq2, inertia, x, f, d, hw, idx, y, force, kinks,
+def turn_mean_drag(p, omega, alpha, q1, weight, dthm, dq2, inertia, x, f, coef, idx, y, force, kinks,
                    levels, j1, j2, j3, below, memo):
     """The node rule's <F> [N] at momentum P without p~, kink-corrected when ``kinks``.
 
     memo : (2,) the calls since the count was reset and the last kink error evaluated.
     """
     total = 0.0
+    k = x.size
+    x0, x1, f0, f1 = x[0], x[k - 1], f[0], f[k - 1]
     for i in range(q1.size):
         v = (p - omega * q1[i]) / inertia
-        fi, idx[i] = table_drag(v, x, f, d, hw, idx[i])
+        # ``table_drag`` with the table in power form (coef, ``power_form``), written out: the
+        # hot loop, 2-4x slower through a helper returning (F, interval) (numba)
+        j = idx[i]
+        if v < x0:
+            fi = f0 * (v / x0) ** 2
+        elif v > x1:
+            fi = f1 * (v / x1) ** 2
+        else:
+            while j > 0 and v < x[j]:
+                j -= 1
+            while j < k - 2 and v >= x[j + 1]:
+                j += 1
+            t = v - x[j]
+            fi = coef[j, 0] + t * (coef[j, 1] + t * (coef[j, 2] + t * coef[j, 3]))
+        idx[i] = j
         y[i] = v
         force[i] = fi
         total += weight[i] * fi
@@ -188,13 +216,13 @@ def rk4_pieces(rate, args, row, marks_r, steps_r, bias, out, r):
     out[2, r, marks_r.size - 1] = 0.0
 
 
-def transient_run(rows, marks, steps, q1, weight, dthm, dq2, x, f, d, hw, levels, j1, j2, j3, out):
+def transient_run(rows, marks, steps, q1, weight, dthm, dq2, x, f, coef, levels, j1, j2, j3, out):
     """RK4 on dP/dt = -(<F>(P, omega_m(t)) - b omega_m^2) and int P dt through the sorted marks.
 
     rows : (N, N_ROW) the designs' drive, M_h, steady-orbit speed V and kink flag;
     marks : (N, M) sorted times [s]; steps : (N, M - 1) RK4 steps of each piece;
     q1, weight, dthm, dq2 : (N, n) the turn's node data (``steady._Turn``);
-    x, hw : the table's grid and spacings; f, d : (C, K) forces and node slopes (C = 1 or N);
+    x : the table's grid; f, coef : (C, K) forces and (C, K - 1, 4) pieces (``power_form``; C = 1 or N);
     levels (L,), j1..j3 (C, L): the kinks corrected in the rows that ask for them.
     The bias b makes <F> vanish at the steady orbit (its rule without p~, scaled by omega_m^2).
     out : (3, N, M) P, int P dt at each mark and dP/dt at the start of the piece from each.
@@ -210,14 +238,14 @@ def transient_run(rows, marks, steps, q1, weight, dthm, dq2, x, f, d, hw, levels
     for r in range(nd):
         c = r if per_curve else 0
         row = rows[r]
-        fr, dr = f[c], d[c]
+        fr, cr = f[c], coef[c]
         k1r, k2r, k3r = j1[c], j2[c], j3[c]
         qr, wr, tr, sr = q1[r], weight[r], dthm[r], dq2[r]
         inertia = row[R_INERTIA]
         kinks = row[R_KINKS] > 0.5
         omega_s = row[R_SPEED]
         idx[:] = start
-        args = (qr, wr, tr, sr, inertia, x, fr, dr, hw, idx, y, force, kinks, levels, k1r, k2r, k3r, below, memo)
+        args = (qr, wr, tr, sr, inertia, x, fr, cr, idx, y, force, kinks, levels, k1r, k2r, k3r, below, memo)
         memo[0] = 0.0
         bias = turn_mean_drag(row[R_ORBIT_SPEED] * inertia, omega_s, 0.0, *args) / (omega_s * omega_s)
         memo[0] = 0.0  # the RK4 steps' first stages are the calls 0, 4, 8, ...
