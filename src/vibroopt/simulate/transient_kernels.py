@@ -28,8 +28,9 @@ KINK_STAGES = 4
 def table_drag(v, x, f, d, hw, j):
     """(F_id(v), interval): ``DragCurve.__call__`` of one curve, the search walked from interval j.
 
-    The phase nodes' velocities move little between RK4 stages: starting at the node's
-    previous interval makes the search O(1).
+    The phase nodes' velocities move little between calls: starting at the node's previous
+    interval makes the search O(1). (The window's kernel calls it; ``turn_mean_drag``, the
+    hot loop, writes it out with the table in power form.)
     """
     k = x.size
     if v < x[0]:
