@@ -15,13 +15,22 @@ import numpy as np
 # columns of the per-design parameter array of ``transient_run``
 R_SPEED, R_UP, R_HOLD, R_DOWN, R_COSINE, R_INERTIA, R_ORBIT_SPEED, R_KINKS = range(8)
 N_ROW = 8
+#: the kink error of <F> is evaluated at the first RK4 stage of each step and held over the
+#: step's other stages (rk4_pieces calls the rate KINK_STAGES = 4 times a step, in order):
+#: it is small and varies slowly along the run, and at a steady state it is the exact one
+#: (the run settles on the same orbit); an evaluation costs ~40 ns a crossed level, ~100
+#: levels a turn on the search's tables. Against an evaluation at every stage this moves the
+#: bar metrics by <= 2e-4 (eta_effective, designs-10k rows) and the accuracy benchmark's
+#: worst error from 4.9e-4 to 4.6e-4; on tables of 1-0.005 m/s the worst errors not at all
+KINK_STAGES = 4
 
 
 def table_drag(v, x, f, d, hw, j):
     """(F_id(v), interval): ``DragCurve.__call__`` of one curve, the search walked from interval j.
 
-    The phase nodes' velocities move little between RK4 stages: starting at the node's
-    previous interval makes the search O(1).
+    The phase nodes' velocities move little between calls: starting at the node's previous
+    interval makes the search O(1). (The window's kernel calls it; ``turn_mean_drag``, the
+    hot loop, writes it out with the table in power form.)
     """
     k = x.size
     if v < x[0]:
@@ -33,6 +42,18 @@ def table_drag(v, x, f, d, hw, j):
     while j < k - 2 and v >= x[j + 1]:
         j += 1
     return _hermite((v - x[j]) / hw[j], hw[j], f[j], f[j + 1], d[j], d[j + 1]), j
+
+
+def power_form(f, d, h):
+    """The drag table's cubic Hermite pieces (``drag._hermite``) in powers of v - x_j: (..., K - 1, 4).
+
+    f, d : (..., K) forces [N] and node slopes [N s/m]; h : (K - 1,) spacings [m/s]. Piece j
+    is c0 + c1 t + c2 t^2 + c3 t^3, t = v - x_j in [0, h_j]: no division an evaluation.
+    """
+    y0, y1, d0, d1 = f[..., :-1], f[..., 1:], d[..., :-1], d[..., 1:]
+    c2 = (3.0 * (y1 - y0) / h - 2.0 * d0 - d1) / h
+    c3 = (2.0 * (y0 - y1) / h + d0 + d1) / (h * h)
+    return np.ascontiguousarray(np.stack([y0, d0, c2, c3], axis=-1))
 
 
 def bisect(a, v, right):
@@ -59,29 +80,46 @@ def scalar_hermite_root(y0, y1, d0, d1):
     return s
 
 
-def turn_kink_error(y, force, alpha, omega, q1, weight, dthm, dq2, inertia, levels, j1, j2, j3, dv):
+def turn_kink_error(y, force, alpha, omega, q1, weight, dthm, dq2, inertia, levels, j1, j2, j3, below):
     """``steady._mean_drag_error`` of one turn: the node rule's kink error of <F> [N].
 
     y, force : the hull speeds and drags at the turn's n nodes; levels, j1..j3: the kinks
-    (table nodes) and the jumps of F', F'', F''' there. ``dv`` is a work array (n,).
+    (table nodes) and the jumps of F', F'', F''' there. ``below`` (n,) holds the number of
+    levels <= y at each node from the previous call (any start works): walked from there,
+    it tells which levels an interval crosses without a search, and only the crossed
+    levels cost anything.
     """
     n = y.size
+    n_lev = levels.size
     h = 2.0 * math.pi / n
     for i in range(n):
-        acc = -(force[i] + (alpha * q1[i] + omega * omega * dq2[i])) / inertia
-        dv[i] = acc * dthm[i] / omega if omega > 0 else 0.0
+        k = below[i]
+        v = y[i]
+        while k > 0 and levels[k - 1] > v:
+            k -= 1
+        while k < n_lev and levels[k] <= v:
+            k += 1
+        below[i] = k
     err = 0.0
-    n_lev = levels.size
     for i in range(n):
         i1 = i + 1 if i + 1 < n else 0
         y0, y1 = y[i], y[i1]
-        lo = bisect(levels, min(y0, y1), True)
-        hi = bisect(levels, max(y0, y1), False)
+        # the levels in [min, max) of the interval's ends (np.searchsorted right and left)
+        if y0 <= y1:
+            lo, hi, top = below[i], below[i1], y1
+        else:
+            lo, hi, top = below[i1], below[i], y0
+        if hi > 0 and levels[hi - 1] == top:
+            hi -= 1
         if hi <= lo:
             continue
-        d0, d1 = dv[i] * h, dv[i1] * h
+        # the slopes of y(u) at both ends: the hull's acceleration times dt/du
+        d0, d1 = 0.0, 0.0
+        if omega > 0:
+            d0 = -(force[i] + (alpha * q1[i] + omega * omega * dq2[i])) / inertia * dthm[i] / omega * h
+            d1 = -(force[i1] + (alpha * q1[i1] + omega * omega * dq2[i1])) / inertia * dthm[i1] / omega * h
         a0, a1 = weight[i] / h, weight[i1] / h
-        for lev in range(lo, min(hi, n_lev)):
+        for lev in range(lo, hi):
             x = levels[lev]
             s = scalar_hermite_root(y0 - x, y1 - x, d0, d1)
             g = hermite_slope(s, y0, y1, d0, d1) / h
@@ -96,18 +134,41 @@ def turn_kink_error(y, force, alpha, omega, q1, weight, dthm, dq2, inertia, leve
     return err
 
 
-def turn_mean_drag(p, omega, alpha, q1, weight, dthm, dq2, inertia, x, f, d, hw, idx, y, force, kinks,
-                   levels, j1, j2, j3, dv):
-    """The node rule's <F> [N] at momentum P without p~, kink-corrected when ``kinks``."""
+def turn_mean_drag(p, omega, alpha, q1, weight, dthm, dq2, inertia, x, f, coef, idx, y, force, kinks,
+                   levels, j1, j2, j3, below, memo):
+    """The node rule's <F> [N] at momentum P without p~, kink-corrected when ``kinks``.
+
+    memo : (2,) the calls since the count was reset and the last kink error evaluated.
+    """
     total = 0.0
+    k = x.size
+    x0, x1, f0, f1 = x[0], x[k - 1], f[0], f[k - 1]
     for i in range(q1.size):
         v = (p - omega * q1[i]) / inertia
-        fi, idx[i] = table_drag(v, x, f, d, hw, idx[i])
+        # ``table_drag`` with the table in power form (coef, ``power_form``), written out: the
+        # hot loop, 2-4x slower through a helper returning (F, interval) (numba)
+        j = idx[i]
+        if v < x0:
+            fi = f0 * (v / x0) ** 2
+        elif v > x1:
+            fi = f1 * (v / x1) ** 2
+        else:
+            while j > 0 and v < x[j]:
+                j -= 1
+            while j < k - 2 and v >= x[j + 1]:
+                j += 1
+            t = v - x[j]
+            fi = coef[j, 0] + t * (coef[j, 1] + t * (coef[j, 2] + t * coef[j, 3]))
+        idx[i] = j
         y[i] = v
         force[i] = fi
         total += weight[i] * fi
     if kinks:
-        total -= turn_kink_error(y, force, alpha, omega, q1, weight, dthm, dq2, inertia, levels, j1, j2, j3, dv)
+        # the error at the step's first stage, held over its other three (``KINK_STAGES``)
+        if memo[0] % KINK_STAGES == 0:
+            memo[1] = turn_kink_error(y, force, alpha, omega, q1, weight, dthm, dq2, inertia, levels, j1, j2, j3, below)
+        memo[0] += 1
+        total -= memo[1]
     return total
 
 
@@ -156,13 +217,13 @@ def rk4_pieces(rate, args, row, marks_r, steps_r, bias, out, r):
     out[2, r, marks_r.size - 1] = 0.0
 
 
-def transient_run(rows, marks, steps, q1, weight, dthm, dq2, x, f, d, hw, levels, j1, j2, j3, out):
+def transient_run(rows, marks, steps, q1, weight, dthm, dq2, x, f, coef, levels, j1, j2, j3, out):
     """RK4 on dP/dt = -(<F>(P, omega_m(t)) - b omega_m^2) and int P dt through the sorted marks.
 
     rows : (N, N_ROW) the designs' drive, M_h, steady-orbit speed V and kink flag;
     marks : (N, M) sorted times [s]; steps : (N, M - 1) RK4 steps of each piece;
     q1, weight, dthm, dq2 : (N, n) the turn's node data (``steady._Turn``);
-    x, hw : the table's grid and spacings; f, d : (C, K) forces and node slopes (C = 1 or N);
+    x : the table's grid; f, coef : (C, K) forces and (C, K - 1, 4) pieces (``power_form``; C = 1 or N);
     levels (L,), j1..j3 (C, L): the kinks corrected in the rows that ask for them.
     The bias b makes <F> vanish at the steady orbit (its rule without p~, scaled by omega_m^2).
     out : (3, N, M) P, int P dt at each mark and dP/dt at the start of the piece from each.
@@ -172,18 +233,21 @@ def transient_run(rows, marks, steps, q1, weight, dthm, dq2, x, f, d, hw, levels
     idx = np.empty(n, dtype=np.int64)
     y = np.empty(n)
     force = np.empty(n)
-    dv = np.empty(n)
+    below = np.zeros(n, dtype=np.int64)
+    memo = np.zeros(2)
     start = min(max(bisect(x, 0.0, True) - 1, 0), x.size - 2)
     for r in range(nd):
         c = r if per_curve else 0
         row = rows[r]
-        fr, dr = f[c], d[c]
+        fr, cr = f[c], coef[c]
         k1r, k2r, k3r = j1[c], j2[c], j3[c]
         qr, wr, tr, sr = q1[r], weight[r], dthm[r], dq2[r]
         inertia = row[R_INERTIA]
         kinks = row[R_KINKS] > 0.5
         omega_s = row[R_SPEED]
         idx[:] = start
-        args = (qr, wr, tr, sr, inertia, x, fr, dr, hw, idx, y, force, kinks, levels, k1r, k2r, k3r, dv)
+        args = (qr, wr, tr, sr, inertia, x, fr, cr, idx, y, force, kinks, levels, k1r, k2r, k3r, below, memo)
+        memo[0] = 0.0
         bias = turn_mean_drag(row[R_ORBIT_SPEED] * inertia, omega_s, 0.0, *args) / (omega_s * omega_s)
+        memo[0] = 0.0  # the RK4 steps' first stages are the calls 0, 4, 8, ...
         rk4_pieces(turn_mean_drag, args, row, marks[r], steps[r], bias, out, r)
