@@ -3,7 +3,7 @@
 ``steady.py`` runs the periodic orbit, the node kinematics and the metrics of a sampled
 motion in compiled code, one design a loop pass; these are the vectorised (N, n) numpy
 versions they replaced, kept for the tests that check the kernels against them
-(``test_orbit_kernels.py``). The names are steady.py's; they call its helpers.
+(``test_orbit_kernels.py``, ``test_window_kernel.py``). The names are steady.py's; they call its helpers.
 """
 import numpy as np
 
@@ -12,7 +12,20 @@ from vibroopt.physics.gears import crank_kinematics, gear_k
 from vibroopt.physics.motion import hull_acceleration, hull_velocity, relative_momentum, relative_momentum_rate
 from vibroopt.simulate import _quadrature as quad
 from vibroopt.simulate.steady import (COARSE_TOL, MAX_ITER, N_COARSE, TOL, _Motion, _Orbit, _RPM, _Turn,
-                                      _bracketed_newton, _motion, _ripple, _rows_of)
+                                      _bracketed_newton, _ripple, _rows_of)
+
+
+def _motion(curve, par, nodes, hull_speed, omega, alpha, t, dt_du, h, last=None, wrap=True):
+    """Drag, hull acceleration, torque and input power at the nodes (see ``_Turn``)."""
+    force = curve(hull_speed)
+    theta_dot = nodes.rho * omega
+    theta_ddot = nodes.rho * alpha + nodes.drho * omega * omega
+    q_rate = alpha * nodes.q1 + omega * omega * nodes.dq2
+    accel = hull_acceleration(force, q_rate, par.inertia)
+    torque = loads.crank_torque(nodes.theta, theta_ddot, accel, par.m, par.r, par.delta)
+    mot = _Motion(hull_speed, accel, force, loads.input_power(torque, theta_dot),
+                  omega * nodes.q1, t, dt_du, h, last, wrap)
+    return mot, dict(theta_dot=theta_dot, theta_ddot=theta_ddot, torque=torque)
 
 
 def _turn(par, n, offset=None):

@@ -2,6 +2,8 @@
 import numpy as np
 import pytest
 
+import steady_numpy
+
 from vibroopt.physics.drag import DragCurve
 from vibroopt.simulate import steady
 from vibroopt.simulate.design import Design
@@ -62,7 +64,7 @@ def test_rows_are_independent_of_their_block():
 @pytest.mark.parametrize("which", ["ends", "all"])
 def test_kink_corrected_mean_drag_equals_numpy(which):
     # the compiled <F> (the table in power form; the node rule less the kink error, the crossed levels found by walking
-    # from the previous call) against steady._mean_drag_error on the same turn
+    # from the previous call) against the numpy formulation's _mean_drag_error on the same turn
     from vibroopt.simulate import transient_kernels as tk
     from vibroopt.simulate.compiled import transient_module
 
@@ -86,7 +88,7 @@ def test_kink_corrected_mean_drag_equals_numpy(which):
         alpha = rng.uniform(-50, 50)
         yy = (momentum[:, None] - W * turn.q1) / par.inertia
         ff = c(yy)
-        want = np.sum(turn.weight * ff, axis=1) - steady._mean_drag_error(yy, ff, alpha, W, turn, par.inertia, kn)
+        want = np.sum(turn.weight * ff, axis=1) - steady_numpy._mean_drag_error(yy, ff, alpha, W, turn, par.inertia, kn)
         for r in range(n_rows):
             got = k.turn_mean_drag(momentum[r], W, alpha, turn.q1[r], turn.weight[r], turn.dthm[r], turn.dq2[r],
                                    par.inertia[r, 0], c.velocity, c.force[0], coef, idx, y, force,
@@ -99,7 +101,7 @@ def test_kink_corrected_mean_drag_equals_numpy(which):
             assert plain == pytest.approx(np.sum(turn.weight[r] * ff[r]), rel=1e-10, abs=1e-9 * np.abs(ff[r]).max())
         crossed += np.sum(np.any((yy.min(axis=1)[:, None] < kn.knots) & (yy.max(axis=1)[:, None] > kn.knots), axis=1))
     assert crossed > 100
-    assert np.any(steady._mean_drag_error(yy, ff, 0.0, W, turn, par.inertia, kn) != 0)
+    assert np.any(steady_numpy._mean_drag_error(yy, ff, 0.0, W, turn, par.inertia, kn) != 0)
 
 
 def test_run_settles_on_the_steady_orbit_with_the_held_kink_error():

@@ -2,6 +2,8 @@
 import numpy as np
 import pytest
 
+from steady_numpy import _motion
+
 from vibroopt.physics.drag import DragCurve
 from vibroopt.physics.drive import drive_motion
 from vibroopt.physics.gears import crank_kinematics
@@ -9,7 +11,7 @@ from vibroopt.physics.motion import hull_velocity, relative_momentum, relative_m
 from vibroopt.simulate import _quadrature as quad
 from vibroopt.simulate import steady
 from vibroopt.simulate.design import Design
-from vibroopt.simulate.steady import _motion, _NodeData, _ripple, _rows_of, _turn, _window_layout
+from vibroopt.simulate.steady import _NodeData, _ripple, _rows_of, _turn, _window_layout
 
 
 def numpy_window_motion(curve, par, design, drive, n, p_ab, y_ab, r_ab):

@@ -626,15 +626,6 @@ def _transient_module():
                                         ("table_drag_slope", "drag_rows", "turn_ripple", "isolated_mean_drag",
                                          "graded_rk4", "isolated_transient_run"),
                                         inline_roots=False)
-    # numpy's float division (inf/nan, no ZeroDivisionError check a division): the kernel
-    # twice as fast (measured: 3.2 -> 1.6 ms a design). Set before the first compile; the
-    # module's text says so (isolated_kernels' docstring), so its on-disk cache was never
-    # built with the other error model.
-    if not getattr(module, "_numpy_error_model", False):
-        for fn in vars(module).values():
-            if hasattr(fn, "targetoptions") and not fn.overloads:
-                fn.targetoptions["error_model"] = "numpy"
-        module._numpy_error_model = True
     return module
 
 

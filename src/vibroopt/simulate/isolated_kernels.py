@@ -7,10 +7,14 @@ time-uniform nodes with the ripple of the linear two-body transfer at the frozen
 (``isolated._transfer``, summed as a real DFT), solved again at its own drag slope where
 that exceeds the orbit's by ``reslope``; RK4 as ``transient_kernels.rk4_pieces`` with the
 steps on the ramps graded around the resonance crossings. Compiled with numba's
-error_model="numpy" (``isolated._transient_module``): a float division by zero is inf or nan.
+error_model="numpy" (``JIT_OPTIONS``): a float division by zero is inf or nan.
 """
 # ruff: noqa: F821  (names resolved in the generated module)
 import numpy as np
+
+#: numba options of these kernels (``compiled._generated_module``): IEEE division, inf or NaN
+#: as numpy gives under ``errstate`` (the default model tests every divisor: ~5x a table lookup)
+JIT_OPTIONS = {"error_model": "numpy"}
 
 # columns of the per-design parameter array (the first five are transient_kernels.drive_rate's)
 R_SPEED, R_UP, R_HOLD, R_DOWN, R_COSINE = range(5)

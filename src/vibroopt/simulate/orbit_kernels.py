@@ -6,14 +6,17 @@ the physics functions they call and the scalar kernels of ``transient_kernels``
 Hermite and Bernoulli polynomials of ``_quadrature`` and ``XP`` are globals of the
 generated module. One design a loop pass, the operations of the numpy formulation in
 ``_quadrature`` and ``steady`` (kept in tests/simulate/steady_numpy.py as the yardstick),
-so that a row's result does not depend on its chunk. They are compiled with numba's
-"numpy" error model (a division by zero gives inf or NaN, as numpy's under ``errstate``;
-the default "python" model checks every division, at ~5x the cost of a table lookup).
+so that a row's result does not depend on its chunk. Compiled with numba's "numpy" error
+model (``JIT_OPTIONS``).
 """
 # ruff: noqa: F821  (names resolved in the generated module)
 import math
 
 import numpy as np
+
+#: numba options of these kernels (``compiled._generated_module``): IEEE division, inf or NaN
+#: as numpy gives under ``errstate`` (the default model tests every divisor: ~5x a table lookup)
+JIT_OPTIONS = {"error_model": "numpy"}
 
 # columns of ``steady_rows``' output
 (S_SPEED, S_POWER, S_POWER_IN, S_FORWARD, S_ACCEL_PEAK, S_SPEED_MIN, S_SPEED_MAX, S_OUTSIDE,
@@ -204,7 +207,8 @@ def orbit_rows(q1, weight, dthm, dq2, omega, inertia, stride, x, f, d, hw, level
     nd, n = q1.shape
     m = n // stride if stride > 0 else 0
     idx = np.empty(n, dtype=np.int64)
-    y, force, work, pt_new, dv = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    y, force, work, pt_new = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    below = np.zeros(n, dtype=np.int64)  # turn_kink_error's level counts (any start works)
     qc, wc, tc = np.empty(m), np.empty(m), np.empty(m)
     ptc, ptc_new = np.empty(m), np.empty(m)
     start = min(max(bisect(x, 0.0, True) - 1, 0), x.size - 2)
@@ -237,7 +241,7 @@ def orbit_rows(q1, weight, dthm, dq2, omega, inertia, stride, x, f, d, hw, level
         if kinks:
             # the last evaluation differs from the solution by < tol: its kink error
             err = turn_kink_error(y, force, 0.0, om, q1[r], weight[r], dthm[r], dq2[r], mh, levels, j1[ck], j2[ck],
-                                  j3[ck], dv)
+                                  j3[ck], below)
             v = v + ieee_div(err, s)
         speed[r], slope[r], converged[r], iterations[r] = v, s, done, it
         out = False

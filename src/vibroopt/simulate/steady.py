@@ -518,10 +518,7 @@ def orbit_module():
     entries = ("turn_rows", "orbit_rows", "state_rows", "steady_rows", "state_row")
     inlined = tuple(name for name, fn in vars(orbit_kernels).items() if isinstance(fn, types.FunctionType)
                     and fn.__module__ == orbit_kernels.__name__ and name not in entries)
-    module = _generated_module("orbit", roots, orbit_kernels, inlined, entries, inline_roots=True)
-    for name in entries:  # before their first compilation (all else is inlined into them)
-        getattr(module, name).targetoptions["error_model"] = "numpy"
-    return module
+    return _generated_module("orbit", roots, orbit_kernels, inlined, entries, inline_roots=True)
 
 
 def _ripple(force, mean_force, turn, omega):
@@ -674,19 +671,6 @@ class _Motion:
     @property
     def dv(self):
         return self.accel * self.dt_du
-
-
-def _motion(curve, par, nodes, hull_speed, omega, alpha, t, dt_du, h, last=None, wrap=True):
-    """Drag, hull acceleration, torque and input power at the nodes (see ``_Turn``)."""
-    force = curve(hull_speed)
-    theta_dot = nodes.rho * omega
-    theta_ddot = nodes.rho * alpha + nodes.drho * omega * omega
-    q_rate = alpha * nodes.q1 + omega * omega * nodes.dq2
-    accel = hull_acceleration(force, q_rate, par.inertia)
-    torque = loads.crank_torque(nodes.theta, theta_ddot, accel, par.m, par.r, par.delta)
-    mot = _Motion(hull_speed, accel, force, loads.input_power(torque, theta_dot),
-                  omega * nodes.q1, t, dt_du, h, last, wrap)
-    return mot, dict(theta_dot=theta_dot, theta_ddot=theta_ddot, torque=torque)
 
 
 def _state_metrics(curve, par, kinks, mot, speed_mean, periodic, prefix=""):
@@ -969,11 +953,13 @@ def _window_motion(curve, par, design, drive, n, p_ab, y_ab, r_ab, layout=None):
     v, om, al, t, dt_du = (np.empty((nd, width)) for _ in range(5))
     h = np.empty((nd, width - 1))
     speed_mean = np.empty(nd)
+    motion = np.empty((wk.N_MOTION, nd, width))
     table = lambda a: np.ascontiguousarray(a, dtype=float)
     wk.window_module().window_nodes(rows, n, _antiderivative_kernel(n), table(curve.velocity), table(curve.force),
                                     table(curve._slope), table(curve._h), node, v, om, al, t, dt_du, h,
-                                    speed_mean)
-    mot, _ = _motion(curve, par, _NodeData(*node), v, om, al, t, dt_du, h, last=cells, wrap=lay["aligned"])
+                                    speed_mean, motion)
+    mot = _Motion(v, motion[wk.M_ACCEL], motion[wk.M_FORCE], motion[wk.M_POWER_IN], motion[wk.M_Q], t, dt_du, h,
+                  cells, lay["aligned"])
     return mot, speed_mean
 
 

@@ -81,7 +81,7 @@ def scalar_hermite_root(y0, y1, d0, d1):
 
 
 def turn_kink_error(y, force, alpha, omega, q1, weight, dthm, dq2, inertia, levels, j1, j2, j3, below):
-    """``steady._mean_drag_error`` of one turn: the node rule's kink error of <F> [N].
+    """The node rule's kink error of <F> over one turn [N] (the numpy formulation: tests/simulate/steady_numpy.py).
 
     y, force : the hull speeds and drags at the turn's n nodes; levels, j1..j3: the kinks
     (table nodes) and the jumps of F', F'', F''' there. ``below`` (n,) holds the number of

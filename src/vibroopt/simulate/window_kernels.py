@@ -3,10 +3,11 @@
 Plain Python for numba's nopython mode, compiled by ``window_module`` (through
 ``compiled._generated_module``) with the physics functions it calls (``drive_motion``,
 ``crank_angle``, ``gear_ratio``, ``crank_kinematics``, ``relative_momentum``,
-``relative_momentum_rate``, ``slider_offset``, ``hull_velocity``, ``_hermite``,
-``hermite_value`` and ``transient_kernels.table_drag`` are globals of that module). One
-design a loop pass: the turn at the window's phase, the window's nodes and their times,
-the ripples at t_a and t_b, P(t) and the mean speed of ``steady._window_metrics``.
+``relative_momentum_rate``, ``slider_offset``, ``hull_velocity``, ``hull_acceleration``,
+``crank_torque``, ``input_power``, ``_hermite``, ``hermite_value`` and
+``transient_kernels.table_drag`` are globals of that module). One design a loop pass: the
+turn at the window's phase, the window's nodes and their times, the ripples at t_a and
+t_b, P(t), the motion at the nodes and the mean speed of ``steady._window_metrics``.
 """
 # ruff: noqa: F821  (names resolved in the generated module)
 import math
@@ -21,6 +22,9 @@ import numpy as np
 N_WINDOW = 28
 #: node fields of the output ``node`` array (``steady._NodeData.FIELDS``)
 N_NODE = 5
+#: fields of the output ``motion`` array
+M_FORCE, M_ACCEL, M_POWER_IN, M_Q = range(4)
+N_MOTION = 4
 
 
 def drive_state(t, row):
@@ -84,7 +88,7 @@ def turn_ripple(p_end, om_end, q1, dthm, weight, inertia, anti, x, f, d, hw, pt,
             pt[i] -= shift
 
 
-def window_nodes(rows, n, anti, x, f, d, hw, node, speed, omega, alpha, t, dt_du, h, speed_mean):
+def window_nodes(rows, n, anti, x, f, d, hw, node, speed, omega, alpha, t, dt_du, h, speed_mean, motion):
     """The window's motion on nodes (``steady._window_metrics`` before its metrics), row by row.
 
     rows : (N, N_WINDOW) the design, its window layout (``steady._window_layout``) and the
@@ -92,8 +96,9 @@ def window_nodes(rows, n, anti, x, f, d, hw, node, speed, omega, alpha, t, dt_du
     ``turn_ripple``'s circulant; x, hw : the drag table's grid and spacings; f, d : (C, K)
     forces and node slopes (row W_CURVE of them). Writes, on the W = cells + 1 nodes (rows
     with fewer cells padded with their last node): node (5, N, W) theta, rho, drho, q1, dq2;
-    the hull speed, omega_m, alpha_m, the node times t and dt/du (N, W); h (N, W - 1) and
-    the mean speed from the distance identity (N,).
+    the hull speed, omega_m, alpha_m, the node times t and dt/du (N, W); h (N, W - 1); the
+    mean speed from the distance identity (N,); motion (N_MOTION, N, W): the drag, hull
+    acceleration, exact input power and q at the nodes (``steady._Motion``).
     """
     nd, width = t.shape
     turn = np.empty((7, 1, n))  # theta_m, dthm, theta, rho, drho, q1, dq2 of the turn at u_a
@@ -174,6 +179,7 @@ def window_nodes(rows, n, anti, x, f, d, hw, node, speed, omega, alpha, t, dt_du
             turn_ripple(row[W_P_A] if end == 0 else row[W_P_B], om_ends[end], turn[5, 0], turn[1, 0], weight,
                         inertia, anti, x, fr, dr, hw, pt, g, acc, idx)
         step = two_pi / n
+        jd = start
         for i in range(width):
             frac = (t[r, i] - t_a) / span
             om = omega[r, i]
@@ -191,6 +197,16 @@ def window_nodes(rows, n, anti, x, f, d, hw, node, speed, omega, alpha, t, dt_du
             p_t = hermite_value(frac, row[W_P_A], row[W_P_B], row[W_R_A] * span, row[W_R_B] * span)
             speed[r, i] = hull_velocity(p_t + pt_nodes[i], om * node[3, r, i], inertia)
             dt_du[r, i] = dthm[i] / om if om > 0 else 0.0
+            # drag, acceleration, torque and input power at the node
+            al = alpha[r, i]
+            fi, jd = table_drag(speed[r, i], x, fr, dr, hw, jd)
+            accel = hull_acceleration(fi, al * node[3, r, i] + om * om * node[4, r, i], inertia)
+            theta_ddot = node[1, r, i] * al + node[2, r, i] * om * om
+            torque = crank_torque(node[0, r, i], theta_ddot, accel, row[W_MASS], row[W_RADIUS], row[W_DELTA], XP)
+            motion[M_FORCE, r, i] = fi
+            motion[M_ACCEL, r, i] = accel
+            motion[M_POWER_IN, r, i] = input_power(torque, node[1, r, i] * om)
+            motion[M_Q, r, i] = om * node[3, r, i]
         # mean speed from the distance identity y = [int p dt - (s - s_0)]/M_h
         int_pt = 0.0
         for i in range(width - 1):
@@ -207,12 +223,14 @@ def window_module():
     from ..physics import drag as _drag
     from ..physics.drive import drive_motion
     from ..physics.gears import crank_angle, crank_kinematics, gear_ratio
-    from ..physics.motion import hull_velocity, relative_momentum, relative_momentum_rate, slider_offset
+    from ..physics import loads
+    from ..physics.motion import (hull_acceleration, hull_velocity, relative_momentum, relative_momentum_rate,
+                                  slider_offset)
     from . import _quadrature as quad, compiled, transient_kernels
     from . import window_kernels
 
     roots = (drive_motion, crank_angle, gear_ratio, crank_kinematics, relative_momentum, relative_momentum_rate,
-             slider_offset, hull_velocity, _drag._hermite, quad.hermite_value, transient_kernels.table_drag,
-             transient_kernels.bisect)
+             slider_offset, hull_velocity, hull_acceleration, loads.crank_torque, loads.input_power, _drag._hermite,
+             quad.hermite_value, transient_kernels.table_drag, transient_kernels.bisect)
     return compiled._generated_module("window", roots, window_kernels, ("drive_state", "node_kinematics"),
                                       ("turn_ripple", "window_nodes"))
