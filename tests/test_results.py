@@ -174,3 +174,13 @@ def test_run_folder_refuses_to_replace_other_folders(tmp_path):
         results.check_replaceable(file)
     (tmp_path / "empty").mkdir()
     results.check_replaceable(tmp_path / "empty")  # an empty folder may be filled
+
+
+@pytest.mark.parametrize("text", ["ok", 'failed: a, "quoted" reason'])
+def test_csv_reads_back_as_pandas_wrote_it(tmp_path, text):
+    # pyarrow writes it; a value that needs quotes goes through pandas' writer
+    df = pd.DataFrame({"gear.eccentricity": [0.1, 1 / 3, np.nan], "n": [1, 2, 3], "feasible": [True, False, True],
+                       "status": ["ok", text, "diverged"]})
+    results.write_table(tmp_path / "t.csv", df)
+    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "t.csv"), df)
+    assert not list(tmp_path.glob(".*"))  # no temporary left

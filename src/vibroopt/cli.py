@@ -221,11 +221,12 @@ def evaluate_designs(
     from .workflows.evaluate import default_out, designs_from_table, read_designs, run_evaluate
 
     out = _outputs(default_out(designs) if out is None else out, kind="file", force=force, inputs=[designs, config])
+    cfg = load_config(config)
     rows = read_designs(designs)  # every input checked before the stage starts: an error is one line
-    designs_from_table(load_config(config), rows, source=str(designs))
-    n = len(rows)
-    with stage("designs", total=n, unit="designs") as st:
-        table, path, wall = run_evaluate(designs, config, out, transient=not steady_only, progress=st.update)
+    checked = cfg, rows, designs_from_table(cfg, rows, source=str(designs))
+    with stage("designs", total=len(rows), unit="designs") as st:
+        table, path, wall = run_evaluate(designs, config, out, transient=not steady_only, progress=st.update,
+                                         checked=checked)
     counts = table["status"].value_counts()
     typer.echo(f"{len(table)} designs in {wall:.2f} s ({len(table) / wall:,.0f} designs/s); "
                + ", ".join(f"{k}: {v}" for k, v in counts.items()) + f"; written {path}")

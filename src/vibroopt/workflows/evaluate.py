@@ -18,7 +18,7 @@ from ..config import ConfigError, check_design_column, load_config
 from ..config.parameters import PARAMETERS
 from ..physics.drag import scale_branches
 from ..physics.metrics import METRIC_NAMES, warning_counts
-from ..results import atomic_path, run_metadata, write_json
+from ..results import run_metadata, write_json, write_table
 from ..simulate.isolated_reference import ISOLATOR_METRICS
 from ..simulate.steady import evaluate
 
@@ -81,16 +81,19 @@ def default_out(designs_csv) -> Path:
     return Path("results") / f"{Path(designs_csv).stem}-metrics.csv"
 
 
-def run_evaluate(designs_csv, config_path, out=None, transient=True, chunk_size=4096, progress=None):
+def run_evaluate(designs_csv, config_path, out=None, transient=True, chunk_size=4096, progress=None, checked=None):
     """Evaluate every design of the table; write input columns, metrics and status.
 
     Returns (table, out path, wall time). ``out`` defaults to ``<designs stem>-metrics.csv``
-    beside the designs; metadata (config, versions) go to ``<out>.meta.json``.
+    beside the designs; metadata (config, versions) go to ``<out>.meta.json``. ``checked``:
+    (config, table, design) already read from these files (the CLI checks them first).
     """
     designs_csv = Path(designs_csv)
-    cfg = load_config(config_path)
-    table = read_designs(designs_csv)
-    design = designs_from_table(cfg, table, source=str(designs_csv))
+    if checked is None:
+        cfg = load_config(config_path)
+        table = read_designs(designs_csv)
+        checked = cfg, table, designs_from_table(cfg, table, source=str(designs_csv))
+    cfg, table, design = checked
     out = default_out(designs_csv) if out is None else Path(out)
     if out.suffix.lower() != ".csv":
         raise ConfigError(f"--out {out}: the metrics table is written as .csv")
@@ -102,8 +105,7 @@ def run_evaluate(designs_csv, config_path, out=None, transient=True, chunk_size=
     names = list(METRIC_NAMES) + (list(ISOLATOR_METRICS) + [MOUNT_RINGING] if design.isolator is not None else [])
     result = pd.concat([table.reset_index(drop=True), metrics[names + ["status", "warnings"]]], axis=1)
     out.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(out) as tmp:
-        result.to_csv(tmp, index=False)
+    write_table(out, result)
     meta = run_metadata(cfg.to_dict())
     meta.update({"designs": str(designs_csv.resolve()), "n_designs": len(result), "transient": transient,
                  "wall_time_s": wall, "status_counts": result["status"].value_counts().to_dict(),
