@@ -291,7 +291,7 @@ class CompiledEngine:
 
 
 def warm_up():
-    """Compile (once per machine: ~40 s CPU, cached) and load every kernel into this process.
+    """Compile (once per machine: minutes of CPU, cached) and load every kernel into this process.
 
     numba compiles a kernel at its first call: a short reference run (the rhs, DOP853 and
     dense output, with and without the work states) and the fast path's transient on one
