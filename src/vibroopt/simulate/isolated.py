@@ -620,10 +620,11 @@ def _transient_module():
     from ..physics import drag as _drag
     from . import compiled, isolated_kernels, transient_kernels
 
-    roots = (drive_motion, transient_kernels.drive_rate, _drag._hermite, _drag._hermite_slope)
+    roots = (drive_motion, transient_kernels.drive_rate, transient_kernels.table_drag_slope, _drag._hermite,
+             _drag._hermite_slope)
     module = compiled._generated_module("isolated_transient", roots,
                                         isolated_kernels, ("resonance_scale",),
-                                        ("table_drag_slope", "drag_rows", "turn_ripple", "isolated_mean_drag",
+                                        ("drag_rows", "turn_ripple", "isolated_mean_drag",
                                          "graded_rk4", "isolated_transient_run"),
                                         inline_roots=False)
     return module

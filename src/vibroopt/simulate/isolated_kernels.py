@@ -1,8 +1,8 @@
 """Numba kernel of the isolated fast path's transient: RK4 of the turn-averaged momentum equation.
 
 Plain Python for numba's nopython mode, compiled by ``isolated._transient_module`` (through
-``compiled._generated_module``) with ``transient_kernels.drive_rate`` and the drag table's
-``_hermite``, ``_hermite_slope`` as globals. One design a loop pass: <F> over a turn of
+``compiled._generated_module``) with ``transient_kernels.drive_rate``, ``table_drag_slope`` and
+the drag table's ``_hermite``, ``_hermite_slope`` as globals. One design a loop pass: <F> over a turn of
 time-uniform nodes with the ripple of the linear two-body transfer at the frozen omega_m
 (``isolated._transfer``, summed as a real DFT), solved again at its own drag slope where
 that exceeds the orbit's by ``reslope``; RK4 as ``transient_kernels.rk4_pieces`` with the
@@ -24,24 +24,6 @@ I_MASS, I_MD, I_MH, I_MU, I_K, I_C, I_SLOPE, I_ORBIT_SPEED = range(5, 13)
 # and the harmonics of q summed (the others are round-off)
 I_WN, I_WIDTH, I_H_FIRST, I_H_LAST, I_HARMONICS = range(13, 18)
 N_IROW = 18
-
-
-def table_drag_slope(v, x, f, d, hw, j):
-    """(F_id(v), F_id'(v), interval) of one table (``DragCurve.__call__`` and ``slope``)."""
-    k = x.size
-    if v < x[0]:
-        u = v / x[0]
-        return f[0] * u * u, 2.0 * f[0] * u / x[0], j
-    if v > x[k - 1]:
-        u = v / x[k - 1]
-        return f[k - 1] * u * u, 2.0 * f[k - 1] * u / x[k - 1], j
-    while j > 0 and v < x[j]:
-        j -= 1
-    while j < k - 2 and v >= x[j + 1]:
-        j += 1
-    s = (v - x[j]) / hw[j]
-    return (_hermite(s, hw[j], f[j], f[j + 1], d[j], d[j + 1]),
-            _hermite_slope(s, hw[j], f[j], f[j + 1], d[j], d[j + 1]), j)
 
 
 def drag_rows(v, which, x, f, d, hw, force, slope):

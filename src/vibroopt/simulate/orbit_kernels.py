@@ -2,7 +2,7 @@
 
 Plain Python for numba's nopython mode, compiled by ``steady.orbit_module`` together with
 the physics functions they call and the scalar kernels of ``transient_kernels``
-(``table_drag``, ``bisect``, ``scalar_hermite_root``, ``turn_kink_error``): those, the
+(``table_drag``, ``table_drag_slope``, ``bisect``, ``scalar_hermite_root``, ``turn_kink_error``): those, the
 Hermite and Bernoulli polynomials of ``_quadrature`` and ``XP`` are globals of the
 generated module. One design a loop pass, the operations of the numpy formulation in
 ``_quadrature`` and ``steady`` (kept in tests/simulate/steady_numpy.py as the yardstick),
@@ -45,22 +45,6 @@ def np_min(a, b):
     if a != a or b != b:
         return math.nan
     return a if a <= b else b
-
-
-def table_drag_slope(v, x, f, d, hw, j):
-    """(F_id(v), dF_id/dv, interval): ``DragCurve.value_and_slope`` of one curve, searched from j."""
-    k = x.size
-    if v < x[0]:
-        return f[0] * (v / x[0]) ** 2, 2.0 * f[0] * v / x[0] ** 2, j
-    if v > x[k - 1]:
-        return f[k - 1] * (v / x[k - 1]) ** 2, 2.0 * f[k - 1] * v / x[k - 1] ** 2, j
-    while j > 0 and v < x[j]:
-        j -= 1
-    while j < k - 2 and v >= x[j + 1]:
-        j += 1
-    s = (v - x[j]) / hw[j]
-    return (_hermite(s, hw[j], f[j], f[j + 1], d[j], d[j + 1]),
-            _hermite_slope(s, hw[j], f[j], f[j + 1], d[j], d[j + 1]), j)
 
 
 # ------------------------------------------------------------------------------------------

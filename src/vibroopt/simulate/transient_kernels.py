@@ -56,6 +56,23 @@ def power_form(f, d, h):
     return np.ascontiguousarray(np.stack([y0, d0, c2, c3], axis=-1))
 
 
+def table_drag_slope(v, x, f, d, hw, j):
+    """(F_id(v), dF_id/dv, interval): ``DragCurve.value_and_slope`` of one curve, walked from interval j
+    (the orbit's and the isolated path's kernels)."""
+    k = x.size
+    if v < x[0]:
+        return f[0] * (v / x[0]) ** 2, 2.0 * f[0] * v / x[0] ** 2, j
+    if v > x[k - 1]:
+        return f[k - 1] * (v / x[k - 1]) ** 2, 2.0 * f[k - 1] * v / x[k - 1] ** 2, j
+    while j > 0 and v < x[j]:
+        j -= 1
+    while j < k - 2 and v >= x[j + 1]:
+        j += 1
+    s = (v - x[j]) / hw[j]
+    return (_hermite(s, hw[j], f[j], f[j + 1], d[j], d[j + 1]),
+            _hermite_slope(s, hw[j], f[j], f[j + 1], d[j], d[j + 1]), j)
+
+
 def bisect(a, v, right):
     """``np.searchsorted(a, v, side="right" if right else "left")`` for a sorted array a."""
     lo, hi = 0, a.size
