@@ -6,11 +6,8 @@ from __future__ import annotations
 import re
 import signal
 
-import numpy as np
 import pandas as pd
 import pytest
-
-from conftest import EXIT_INTERRUPTED
 
 
 def _verify_module():

@@ -121,7 +121,7 @@ def test_checkpoint_resume_in_process(write_config, delta_config, tmp_path):
     assert state.generation == 3 and not state.finished and not out.exists()
     resumed = optimise(path, out, resume=True, progress=False)
     assert resumed.summary["sessions"] == 2 and not checkpoint_path(out).exists()
-    fresh = optimise(path, tmp_path / "fresh", progress=False)
+    optimise(path, tmp_path / "fresh", progress=False)
     for name in ("pareto.csv", "history.parquet", "convergence.csv"):
         pd.testing.assert_frame_equal(results.read_table(out / name), results.read_table(tmp_path / "fresh" / name),
                                       check_exact=True)

@@ -145,15 +145,7 @@ def _solve_orbit(curve, turn, par, kinks=None, speed0=None, ripple0=None, tol=No
 
 
 def _state_metrics(curve, par, kinks, mot, speed_mean, periodic, prefix=""):
-    """The six STATE_METRICS from a sampled motion over [t_0, t_1].
-
-    speed_mean [m/s] comes from the exact distance identity. The mean of Eq. 3's
-    P_av = M_h y' y'' + F y' is the kinetic-energy change over the span plus the drag work
-    (the first term integrates exactly, as in the reference). Integrals are the
-    trapezoidal rule in u with the time density dt/du (with the Gregory end terms of
-    ``quad.cell_integrals`` on a window that is not whole turns), less the kink error of
-    the drag terms (``quad.Crossings.kink_error``).
-    """
+    """``steady._state_metrics`` on (N, m + 1) arrays (its docstring says what is integrated how)."""
     h, d, v, dv = mot.h, mot.dt_du, mot.v, mot.dv
     rows = np.arange(v.shape[0])
     last = mot.last if mot.last is not None else np.full(v.shape[0], v.shape[1] - 1)

@@ -1,7 +1,6 @@
 """Design.isolator: the simulators dispatch to the isolated model when it is set, and only then."""
 import numpy as np
 import pandas as pd
-import pytest
 
 from vibroopt.physics.drag import DragCurve
 from vibroopt.simulate import isolated, isolated_reference, reference, steady

@@ -1,6 +1,5 @@
 """The window's compiled reconstruction (``window_kernels``) against the numpy one it replaced."""
 import numpy as np
-import pytest
 
 from steady_numpy import _motion
 

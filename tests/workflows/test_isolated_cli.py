@@ -36,8 +36,6 @@ def test_evaluate_reads_isolator_columns(write_config, config_dict, tmp_path):
 
 
 def test_evaluate_writes_the_mount_columns(write_config, config_dict, tmp_path):
-    import numpy as np
-
     from vibroopt.simulate.isolated_reference import ISOLATOR_METRICS
     designs = tmp_path / "d.csv"
     designs.write_text("isolator.stiffness_N_m,isolator.device_mass_kg\n1e8,500\n4e8,500\n")

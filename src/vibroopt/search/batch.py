@@ -82,40 +82,32 @@ def _is_dask(executor) -> bool:
 
 
 class ChunkedEvaluator:
-    """``evaluate(design, transient) -> DataFrame`` on an executor, a chunk per task."""
+    """``evaluate(design, transient) -> DataFrame`` on an executor, a block of at most
+    ``chunk_size`` designs per task.
 
-    def __init__(self, executor, chunk_size: int = 128):
+    ``n_parts``: each population cut into that many equal blocks instead (still at most
+    ``chunk_size`` each); ``first_here``: the first block computed in this process (it would
+    only wait). A design's row does not depend on its block (the fast simulator's rows are
+    independent: tests/search/test_batch.py), so the history is the in-process one bit for
+    bit, on any number of workers.
+    """
+
+    def __init__(self, executor, chunk_size: int = 128, n_parts: int | None = None, first_here: bool = False):
         self.executor = executor
-        self.chunk_size = int(chunk_size)
-
-    def __call__(self, design, transient):
-        cs = self.chunk_size
-        futures = [submit(self.executor, evaluate_chunk, design.take(slice(i, min(i + cs, design.n))), transient, cs)
-                   for i in range(0, design.n, cs)]
-        return pd.concat([f.result() for f in futures], ignore_index=True)
-
-
-class SplitEvaluator:
-    """``evaluate(design, transient) -> DataFrame`` on ``n_parts`` processes: each population
-    cut into that many equal blocks (at most ``max_chunk`` designs each), the first computed
-    in this process (it would only wait), the others a task each on ``executor``.
-
-    A design's row does not depend on the block it is computed in (the fast simulator's
-    rows are independent: tests/search/test_batch.py), so the history is the in-process
-    one bit for bit, on any number of workers."""
-
-    def __init__(self, executor, n_parts: int, max_chunk: int = 128):
-        self.executor = executor
-        self.n_parts = max(int(n_parts), 1)
-        self.max_chunk = max(int(max_chunk), 1)
+        self.chunk_size = max(int(chunk_size), 1)
+        self.n_parts = None if n_parts is None else max(int(n_parts), 1)
+        self.first_here = first_here
 
     def __call__(self, design, transient):
         n = design.n
-        block = min(self.max_chunk, -(-n // min(self.n_parts, max(n, 1))))
+        block = self.chunk_size
+        if self.n_parts is not None:
+            block = min(block, -(-n // min(self.n_parts, max(n, 1))))
         parts = [design.take(slice(i, min(i + block, n))) for i in range(0, n, block)]
-        futures = [submit(self.executor, evaluate_chunk, part, transient, block) for part in parts[1:]]
-        here = [evaluate_chunk(parts[0], transient, block)] if parts else []
-        return pd.concat(here + [f.result() for f in futures], ignore_index=True)
+        here = parts[:1] if self.first_here else []
+        futures = [submit(self.executor, evaluate_chunk, part, transient, block) for part in parts[len(here):]]
+        done = [evaluate_chunk(part, transient, block) for part in here]
+        return pd.concat(done + [f.result() for f in futures], ignore_index=True)
 
 
 @contextmanager
@@ -146,4 +138,4 @@ def executor(workers: int | None = None, scheduler: str | None = None) -> Iterat
         pool.shutdown()
 
 
-__all__ = ["spawn_pool", "evaluate_chunk", "evaluate_each", "submit", "ChunkedEvaluator", "SplitEvaluator", "executor"]
+__all__ = ["spawn_pool", "evaluate_chunk", "evaluate_each", "submit", "ChunkedEvaluator", "executor"]

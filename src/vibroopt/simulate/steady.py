@@ -76,7 +76,7 @@ from ..physics.drag import DragCurve
 from ..physics.drive import RAMP_SHAPES, drive_duration, drive_motion
 from ..physics.gears import crank_angle_of_half, crank_kinematics, gear_k, gear_ratio_of_cos
 from ..physics.motion import (hull_acceleration, hull_displacement, hull_velocity,
-                              relative_momentum, relative_momentum_rate, slider_offset)
+                              relative_momentum, relative_momentum_rate)
 from . import _quadrature as quad
 from .design import DOMAIN, Design, in_domain
 

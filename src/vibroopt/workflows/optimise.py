@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -263,9 +262,9 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
     algo = cfg.algorithm
     ahead = _start_ahead(prep, jobs)  # on the pool before (and between) the generations
     if evaluate is None and executor is None and jobs.n_workers > 1:  # a generation on every core
-        from ..search.batch import SplitEvaluator
+        from ..search.batch import ChunkedEvaluator
 
-        evaluate = SplitEvaluator(jobs, jobs.n_workers, problem.chunk_size)
+        evaluate = ChunkedEvaluator(jobs, problem.chunk_size, n_parts=jobs.n_workers, first_here=True)
     times["startup"] = time.perf_counter() - started
     bar, on_generation = _progress(f"optimise {Path(config_path).name}", algo.max_generations, progress,
                                    ckpt if progress else None)  # batch notes what it keeps itself
@@ -398,7 +397,6 @@ def _submit_periods(space, front: pd.DataFrame, picks: pd.DataFrame, jobs) -> Op
     """The explorer's periods of the front (fast, in a block per worker) and of the picks
     (reference integrator), submitted to ``jobs``; None when the front is empty."""
     from ..explorer.build import PERIOD_SAMPLES, period_jobs
-    from ..explorer.period import reference_period
     from ..search.batch import submit
 
     cols = space.x_columns()
