@@ -23,11 +23,19 @@ CANCEL = 1e-10
 #: both engines integrate at this tolerance: at the shipped 1e-10 the DOP853 yardstick moves
 #: by up to 1e-5 (window P_mav at e = 0.6) when tightened to 1e-12, so it cannot judge 1e-7 there
 TIGHT = 1e-12
+#: the yardstick's tolerance from e = 0.85 (the step cap's switch, ``_Model.max_step``): there the
+#: hull speed sweeps the drag table's nodes (jumps of F_id'') at 1e4 m/s^2 and scipy's error
+#: estimate passes steps across a node up to 2e-8 off in p/M_h, which leaves window and steady
+#: powers up to 7e-7 off at 1e-12 (against integrations restarted at every node: 4e-8 at 3e-14,
+#: but 1.3e-7 at e = 0.95, hence e = 0.95 in test_steady_period_across_the_drag_nodes alone); the
+#: compiled engine bounds those steps by the 5th-order estimate (compiled_kernels.dop853)
+TIGHT_HIGH_E = 3e-14
 
 CASES = [  # (eccentricity, phase Delta [deg], drag table)
     (0.0, 0.0, "fid4"),
     (0.3, 90.0, "fid0"),
     (0.6, 0.0, "fid0"),
+    (0.9, 90.0, "fid4"),
 ]
 
 
@@ -63,10 +71,12 @@ def floors(ref):
 @pytest.fixture(scope="module", params=CASES, ids=lambda c: f"e{c[0]}-d{c[1]:g}-{c[2]}")
 def pair(request):
     mp = pytest.MonkeyPatch()
-    mp.setattr(reference, "RTOL", TIGHT)
     try:
         d = design(*request.param)
-        yield reference.simulate_reference(d, engine="dop853"), reference.simulate_reference(d, engine="compiled")
+        mp.setattr(reference, "RTOL", TIGHT_HIGH_E if request.param[0] >= 0.85 else TIGHT)
+        ref = reference.simulate_reference(d, engine="dop853")
+        mp.setattr(reference, "RTOL", TIGHT)
+        yield ref, reference.simulate_reference(d, engine="compiled")
     finally:
         mp.undo()
 
@@ -75,8 +85,10 @@ def test_every_metric_agrees_with_dop853(pair):
     ref, comp = pair
     assert ref.status == comp.status == "ok"
     floor = floors(ref)
+    # NaN in both is agreement (bearing_life_L10h where the static safety is below 1)
     bad = {name: (ref.metrics[name], comp.metrics[name]) for name in METRIC_NAMES
-           if not abs(comp.metrics[name] - ref.metrics[name]) <= RTOL * abs(ref.metrics[name]) + floor[name]}
+           if not (abs(comp.metrics[name] - ref.metrics[name]) <= RTOL * abs(ref.metrics[name]) + floor[name]
+                   or math.isnan(ref.metrics[name]) and math.isnan(comp.metrics[name]))}
     assert not bad
 
 

@@ -27,20 +27,22 @@ ERROR_EXPONENT = -1.0 / 8.0
 
 
 def drag_force(v, x, f, d, h):
-    """F_id(v): ``DragCurve.scalar_function`` on arrays x, f, d (node slopes), h = diff(x)."""
+    """F_id(v) (``DragCurve.scalar_function`` on arrays x, f, d (node slopes), h = diff(x))
+    and the piece of the curve it is on: -1 below the table, j on [x_j, x_j+1], x.size - 1 above."""
     if v < x[0]:
-        return f[0] * (v / x[0]) ** 2
+        return f[0] * (v / x[0]) ** 2, -1
     if v > x[-1]:
-        return f[-1] * (v / x[-1]) ** 2
+        return f[-1] * (v / x[-1]) ** 2, x.size - 1
     j = min(np.searchsorted(x, v, side="right") - 1, x.size - 2)
-    return _hermite((v - x[j]) / h[j], h[j], f[j], f[j + 1], d[j], d[j + 1])
+    return _hermite((v - x[j]) / h[j], h[j], f[j], f[j + 1], d[j], d[j + 1]), j
 
 
 def rate(t, u, steady, work, cosine, omega, up, hold, down, e, psi, m, r, delta, inertia, x, f, d, h):
     """The momentum-form rates of ``reference._Model.rhs`` (``rhs_work`` if ``work``).
 
     They depend on the state through u = p/M_h alone. Returns du/dt, dy/dt, d(int u)/dt and,
-    if ``work`` (else 0), the drag and the exact input power over M_h.
+    if ``work`` (else 0), the drag and the exact input power over M_h, and the drag curve's
+    piece (``drag_force``).
     """
     if steady:
         th_m, w_m, a_m = omega * t, omega, 0.0
@@ -50,7 +52,7 @@ def rate(t, u, steady, work, cosine, omega, up, hold, down, e, psi, m, r, delta,
         th_m, w_m, a_m = drive_motion(t, omega, up, hold, down, "linear", XP)
     th, w, a = crank_kinematics(th_m, w_m, a_m, e, psi, XP)
     v = hull_velocity(u * inertia, relative_momentum(th, w, m, r, delta, XP), inertia)
-    force = drag_force(v, x, f, d, h)
+    force, piece = drag_force(v, x, f, d, h)
     drag_power = 0.0
     power = 0.0
     if work:
@@ -58,7 +60,7 @@ def rate(t, u, steady, work, cosine, omega, up, hold, down, e, psi, m, r, delta,
         torque = crank_torque(th, a, acc, m, r, delta, XP)
         drag_power = force * v / inertia
         power = input_power(torque, w) / inertia
-    return -force / inertia, v, u, drag_power, power
+    return -force / inertia, v, u, drag_power, power, piece
 
 
 def rate_call(t, u, steady, work, cosine, omega, up, hold, down, e, psi, m, r, delta, inertia, x, f, d, h):
@@ -106,8 +108,10 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
     t = t0
     y = y0.copy()
     y_new = np.empty(n)
-    put(K, 0, n, rate_call(t, y[0], steady, work, cosine, omega, up, hold, down, e, psi, m, r, delta, inertia,
-                           x, f, d, h))
+    k_new = rate_call(t, y[0], steady, work, cosine, omega, up, hold, down, e, psi, m, r, delta, inertia,
+                      x, f, d, h)
+    put(K, 0, n, k_new)
+    piece = k_new[5]
     nfev = 1
     if h_abs <= 0.0:
         # scipy's select_initial_step for an 8th-order method (error order 7)
@@ -149,19 +153,27 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
                     return states, h_abs, nfev, 1, d_t, d_h, d_y, d_F, count
                 t_new = min(t + h_abs, t_bound)
                 hs = t_new - t
+                lo = piece
+                hi = piece
                 for s in range(1, 12):
                     acc = 0.0
                     for j in range(s):
                         acc += K[j, 0] * A[s, j]
-                    put(K, s, n, rate(t + C[s] * hs, y[0] + acc * hs, steady, work, cosine, omega, up, hold,
-                                      down, e, psi, m, r, delta, inertia, x, f, d, h))
+                    k_new = rate(t + C[s] * hs, y[0] + acc * hs, steady, work, cosine, omega, up, hold,
+                                 down, e, psi, m, r, delta, inertia, x, f, d, h)
+                    put(K, s, n, k_new)
+                    lo = min(lo, k_new[5])
+                    hi = max(hi, k_new[5])
                 for i in range(n):
                     acc = 0.0
                     for j in range(12):
                         acc += K[j, i] * B[j]
                     y_new[i] = y[i] + hs * acc
-                put(K, 12, n, rate(t_new, y_new[0], steady, work, cosine, omega, up, hold, down, e, psi,
-                                   m, r, delta, inertia, x, f, d, h))
+                k_new = rate(t_new, y_new[0], steady, work, cosine, omega, up, hold, down, e, psi,
+                             m, r, delta, inertia, x, f, d, h)
+                put(K, 12, n, k_new)
+                lo = min(lo, k_new[5])
+                hi = max(hi, k_new[5])
                 nfev += 12
                 e5 = 0.0
                 e3 = 0.0
@@ -176,6 +188,12 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
                     e3 += (a3 / sc) ** 2
                 if e5 == 0.0 and e3 == 0.0:
                     err = 0.0
+                elif lo != hi:
+                    # the stages span a node of the drag table (a jump in F_id'' or, at its ends,
+                    # F_id'): the orders drop, and the 8th-order estimate (the 5th-order one
+                    # damped by the 3rd's) can pass a step thousands of times the tolerance
+                    # off; the 5th-order estimate alone bounds it
+                    err = abs(hs) * np.sqrt(e5 / n)
                 else:
                     err = abs(hs) * e5 / np.sqrt((e5 + 0.01 * e3) * n)
                 if not np.isfinite(err):
@@ -229,6 +247,7 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
                         d_F[count, q, i] = F[q, i]
                 count += 1
             t = t_new
+            piece = k_new[5]
             for i in range(n):
                 y[i] = y_new[i]
                 K[0, i] = K[12, i]
