@@ -122,13 +122,23 @@ def child(n, n_steady, tmp, optimise, cold, profile):
 
     # the API on all workers
     steady.evaluate(design.take(slice(0, 64)))
-    stop = getattr(steady, "_stop_pool", lambda: None)  # the pool's workers' CPU: reaped on stop
+    try:  # the pool's workers' CPU: reaped on stop
+        from vibroopt.simulate.pool import stop
+    except ImportError:  # before the pool had a module of its own
+        stop = getattr(steady, "_stop_pool", lambda: None)
 
     _, wall, cpu = _timed(lambda: (steady.evaluate(design, transient=True), stop()))
     out["api_distance"] = {"wall": wall, "cpu": cpu, "n": n}
     tiled = design.take(np.arange(n_steady) % n)
     _, wall, cpu = _timed(lambda: (steady.evaluate(tiled, transient=False), stop()))
     out["api_steady"] = {"wall": wall, "cpu": cpu, "n": n_steady}
+    # the pool started (and its kernels loaded) by a first batch: wall only (the workers'
+    # CPU is counted when they are reaped, at the stop)
+    steady.evaluate(design.take(np.arange(4096) % n), transient=False)
+    for key, d, tr in (("api_warm_distance", design, True), ("api_warm_steady", tiled, False)):
+        _, wall, _ = _timed(lambda: steady.evaluate(d, transient=tr))
+        out[key] = {"wall": wall, "cpu": float("nan"), "n": d.n}
+    stop()
 
     # the CLI as a user runs it
     for key, path, size in (("cli10k", DESIGNS, len(table)), ("cli", str(csv), n)):
@@ -190,6 +200,8 @@ ROWS = [  # key, label, per-design rate (designs/s) or seconds
     ("cli_steady", "`vibroopt evaluate` on N designs, `--steady-only`", "rate"),
     ("api_distance", "`steady.evaluate(transient=True)`", "rate"),
     ("api_steady", "`steady.evaluate(transient=False)`", "rate"),
+    ("api_warm_distance", "`steady.evaluate(transient=True)`, pool already started", "rate"),
+    ("api_warm_steady", "`steady.evaluate(transient=False)`, pool already started", "rate"),
     ("block_80", "one block of 80 designs, with the distance (in process)", "cost"),
     ("block_4096", "one block of 4096 designs, with the distance (in process)", "cost"),
     ("reference", "reference integrator, 40 s paper run (kernels loaded)", "time"),
@@ -204,7 +216,8 @@ def _cell(m, kind):
         return "-"
     if kind == "rate":
         said = f" (evaluation {m['n'] / m['reported']:,.0f}/s)" if "reported" in m else ""
-        return f"{m['n'] / m['wall']:,.0f}/s wall, {m['n'] / m['cpu']:,.0f}/s CPU{said}"
+        cpu = f", {m['n'] / m['cpu']:,.0f}/s CPU" if m["cpu"] == m["cpu"] else ""
+        return f"{m['n'] / m['wall']:,.0f}/s wall{cpu}{said}"
     if kind == "cost":
         return f"{1e3 * m['cpu'] / m['n']:.2f} ms CPU/design"
     return f"{m['wall']:.1f} s wall, {m['cpu']:.1f} s CPU"
@@ -216,7 +229,8 @@ def _ratio(a, b, kind):
         return "-"
     if kind == "cost":
         return f"{a['cpu'] / a['n'] / (b['cpu'] / b['n']):.2f}x"
-    return f"{a['wall'] / b['wall']:.2f}x wall, {a['cpu'] / b['cpu']:.2f}x CPU"
+    cpu = f", {a['cpu'] / b['cpu']:.2f}x CPU" if a["cpu"] == a["cpu"] and b["cpu"] == b["cpu"] else ""
+    return f"{a['wall'] / b['wall']:.2f}x wall{cpu}"
 
 
 def table(before, after):

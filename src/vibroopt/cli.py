@@ -61,7 +61,7 @@ def _root(
 
 Method = Literal["reference", "fast"]
 Engine = Literal["compiled", "dop853"]
-#: the fast simulator's and the reference runs' processes (simulate.steady.workers)
+#: the fast simulator's and the reference runs' processes (simulate.pool.workers)
 Workers = Annotated[Optional[int], typer.Option("--workers", "-j", min=1,
                                                 help="Worker processes [default: every core].")]
 
@@ -70,6 +70,15 @@ def _use_workers(workers):
     """--workers for this command and the processes it starts ($VIBROOPT_WORKERS)."""
     if workers is not None:
         os.environ["VIBROOPT_WORKERS"] = str(workers)
+
+def _data_lines(path: Path) -> int:
+    """Rows of a CSV, roughly (lines that are not blank or # comments, less the header);
+    0 if it cannot be read (the reader reports that)."""
+    try:
+        with open(path, "rb") as f:
+            return sum(1 for line in f if line.strip() and not line.startswith(b"#")) - 1
+    except OSError:
+        return 0
 
 #: every command that writes has --force: an existing output is refused without it
 Force = Annotated[bool, typer.Option("--force", help="Replace an existing output (an earlier run folder is kept "
@@ -217,10 +226,15 @@ def evaluate_designs(
     from .results import stage
 
     _use_workers(workers)
-    from .config import load_config
-    from .workflows.evaluate import default_out, designs_from_table, read_designs, run_evaluate
+    from .workflows.evaluate import default_out
 
     out = _outputs(default_out(designs) if out is None else out, kind="file", force=force, inputs=[designs, config])
+    from .simulate import pool
+
+    pool.start(_data_lines(designs))  # the workers load the kernels while the inputs are checked
+    from .config import load_config
+    from .workflows.evaluate import designs_from_table, read_designs, run_evaluate
+
     cfg = load_config(config)
     rows = read_designs(designs)  # every input checked before the stage starts: an error is one line
     checked = cfg, rows, designs_from_table(cfg, rows, source=str(designs))
@@ -276,9 +290,12 @@ def optimise(
 ):
     """Search designs (NSGA-II by default); write the front, plots and verified picks."""
     _use_workers(workers)
+    out = _run_folder(out, config, force=force)
+    from .simulate import pool
+
+    pool.start()  # before the imports: the workers load the kernels meanwhile
     from .workflows.optimise import optimise as run_optimise
 
-    out = _run_folder(out, config, force=force)
     result = run_optimise(config, out, resume=resume)
     typer.echo(result.text)
 
@@ -489,15 +506,10 @@ def _stop_workers():
     """Terminate this process's workers: multiprocessing's children and, on Linux, every
     descendant (a forkserver's workers are not our children)."""
     import multiprocessing
-    import multiprocessing.pool
 
-    # the fast simulator's pool would replace a killed worker (a busy one: the search's
-    # generations run there) by a new one, which then outlives the command
-    steady = sys.modules.get("vibroopt.simulate.steady")
-    pool = getattr(steady, "_POOL", {}).get("pool") if steady is not None else None
-    handler = getattr(pool, "_worker_handler", None)
-    if handler is not None:
-        handler._state = multiprocessing.pool.TERMINATE
+    pool = sys.modules.get("vibroopt.simulate.pool")
+    if pool is not None:
+        pool.terminate_on_interrupt()
     for p in multiprocessing.active_children():
         try:
             p.terminate()

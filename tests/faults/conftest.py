@@ -86,8 +86,9 @@ def work(tmp_path_factory) -> Path:
     root = tmp_path_factory.mktemp("faults")
     write_yaml(root / "tiny.yaml", tiny())
     long = tiny()
-    # long enough that the reference (~1 s for 12 s simulated) shows its progress before the signal
-    long["drive"].update(ramp_up_s=10.0, steady_s=20.0, ramp_down_s=10.0)
+    # long enough that the reference (~1 s for 40 s simulated, quiet) is still running when a
+    # test's signal comes after its first progress line, on a busy machine too
+    long["drive"].update(ramp_up_s=10.0, steady_s=200.0, ramp_down_s=10.0)
     long["window"] = {"start_s": 15.0, "end_s": 15.1}
     write_yaml(root / "long.yaml", long)
     write_yaml(root / "search.yaml", tiny(search=SEARCH, algorithm={"population": 8, "generations": 3, "seed": 1}))

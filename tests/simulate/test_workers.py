@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 
 from vibroopt.physics.drag import DragCurve
-from vibroopt.simulate import steady
+from vibroopt.simulate import pool, steady
 from vibroopt.simulate.design import Design
 
 DATA = "src/vibroopt/data"
@@ -36,10 +36,10 @@ def test_same_numbers_on_one_and_two_workers_with_a_thread_running(monkeypatch):
     seen = []
     try:
         two = steady.evaluate(d, chunk_size=12, progress=seen.append)
-        assert steady._POOL.get("size") == 2  # the pool ran, a thread notwithstanding
+        assert pool.size() == 2  # the pool ran, a thread notwithstanding
     finally:
         stop.set()
-        steady._stop_pool()
+        pool.stop()
     assert sum(seen) == d.n and len(seen) == 4
     assert (one["status"] == "ok").all()
     pd.testing.assert_frame_equal(one, two, check_exact=True)
@@ -50,4 +50,4 @@ def test_a_worker_does_not_start_a_pool(monkeypatch):
 
     monkeypatch.delenv("VIBROOPT_WORKERS", raising=False)
     monkeypatch.setattr(multiprocessing, "parent_process", lambda: object())
-    assert steady.workers() == 1
+    assert pool.workers() == 1

@@ -70,7 +70,8 @@ def advance_ratio_for_loading(loading, pitch_ratio, area_ratio, blades, j_max=1.
     shape = np.broadcast_shapes(c.shape, np.shape(pitch_ratio))
     lo, hi = np.zeros(shape), np.full(shape, j_max)
     pd, ae, z = (np.asarray(x, dtype=float) for x in (pitch_ratio, area_ratio, blades))
-    g = lambda j: bseries._polynomial(bseries.KT_TERMS, j, pd, ae, z) - c * j * j  # noqa: E731
+    kt = bseries._j_coefficients(bseries.KT_TERMS, pd, ae, z)
+    g = lambda j: bseries._cubic(kt, j) - c * j * j  # noqa: E731
     found = g(hi) < 0.0
     for _ in range(iterations):
         mid = 0.5 * (lo + hi)

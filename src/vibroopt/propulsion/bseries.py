@@ -69,15 +69,25 @@ def check_ranges(pitch_ratio, area_ratio, blades):
                              f"Oosterveld & van Oossanen range [{lo:g}, {hi:g}]")
 
 
-def _polynomial(terms, j, pd, ae, z):
+def _j_coefficients(terms, pd, ae, z):
+    """The polynomial as a cubic in J: its coefficients [a_0, a_1, a_2, a_3] at these P/D,
+    A_E/A_0 and Z (a root search in J then costs a cubic a step)."""
     # powers once per argument: s <= 3, t <= 6, u <= 2, v <= 2
-    jp = [np.ones_like(j), j, j * j, j * j * j]
     pp = [pd ** k for k in range(7)]
     ap = [np.ones_like(ae), ae, ae * ae]
     zp = [np.ones_like(z), z, z * z]
-    out = 0.0
+    a = [0.0, 0.0, 0.0, 0.0]
     for ci, si, ti, ui, vi in terms:
-        out = out + ci * jp[int(si)] * pp[int(ti)] * (ap[int(ui)] * zp[int(vi)])
+        a[int(si)] = a[int(si)] + ci * pp[int(ti)] * (ap[int(ui)] * zp[int(vi)])
+    return a
+
+
+def _cubic(a, j):
+    return a[0] + j * (a[1] + j * (a[2] + j * a[3]))
+
+
+def _polynomial(terms, j, pd, ae, z):
+    out = _cubic(_j_coefficients(terms, pd, ae, z), j)
     return out * np.ones(np.broadcast_shapes(j.shape, pd.shape, ae.shape, z.shape))
 
 

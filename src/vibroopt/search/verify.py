@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from ..physics.metrics import METRIC_NAMES
-from ..simulate.steady import workers
+from ..simulate.pool import workers
 from .batch import submit
 from .variables import DesignSpace
 
@@ -80,9 +80,15 @@ class LocalPool:
     def submit(self, fn, *args):
         if self.n_workers <= 1:
             return _Deferred(fn, args)
-        from ..simulate.steady import _pool
+        from ..simulate import pool
 
-        return _AsyncFuture(_pool(self.n_workers).apply_async(fn, args))
+        return _AsyncFuture(pool.get(self.n_workers).apply_async(fn, args))
+
+    def ready(self) -> bool:
+        """Whether a job submitted now starts at once (the pool is up, its kernels loaded)."""
+        from ..simulate import pool
+
+        return self.n_workers <= 1 or pool.size() == self.n_workers
 
     def shutdown(self, *args, **kwargs):
         """The pool stays for the process's next jobs (it is stopped at exit)."""

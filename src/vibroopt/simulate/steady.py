@@ -59,12 +59,7 @@ under "degenerate_forcing").
 """
 from __future__ import annotations
 
-import atexit
 import functools
-import multiprocessing as mp
-import os
-import signal
-import sys
 from dataclasses import dataclass
 from typing import Callable
 
@@ -78,6 +73,8 @@ from ..physics.gears import crank_angle_of_half, crank_kinematics, gear_k, gear_
 from ..physics.motion import (hull_acceleration, hull_displacement, hull_velocity,
                               relative_momentum, relative_momentum_rate)
 from . import _quadrature as quad
+from . import pool as _workers
+from .pool import PARALLEL_MIN, workers
 from .design import DOMAIN, Design, in_domain
 
 #: phase nodes per turn: the periodic orbit, its metrics, the window
@@ -123,8 +120,6 @@ OUTSIDE_KINKS = "ends"
 FINE_TABLE = 0.5
 #: rows per block of the window's reconstruction (~140 kB a row)
 WINDOW_BLOCK = 512
-#: batches smaller than this run in process (a pool costs ~0.1 s to start)
-PARALLEL_MIN = 2048
 
 STATUS_OK = "ok"
 STATUS_BEYOND = "beyond_validated_range"
@@ -190,64 +185,6 @@ def evaluate(design: Design, *, transient: bool = True, chunk_size: int = 4096,
     return frame
 
 
-def workers():
-    """Worker processes for large batches: $VIBROOPT_WORKERS, else the CPU count (1 in a worker)."""
-    if mp.parent_process() is not None:
-        return 1  # a worker process (of this pool, a batch or a cluster) does not start another
-    env = os.environ.get("VIBROOPT_WORKERS", "").strip()
-    if env:
-        try:
-            return max(int(env), 1)
-        except ValueError:
-            pass
-    return os.cpu_count() or 1
-
-
-_POOL = {}  # this process's worker pool: {"pool": multiprocessing.Pool, "size": int}
-
-
-def _worker_init():
-    # Ctrl-C reaches the whole process group: the parent stops the pool, the workers stay quiet
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    # a job's exception travels to the parent (the pool wraps it); what a worker would print
-    # itself is the pool's own traceback when the parent has gone (a broken result pipe)
-    sys.stderr = open(os.devnull, "w")  # noqa: SIM115 - for the worker's life
-
-
-def _pool(n_workers):
-    """The worker pool (started on first use, kept for the next batches, stopped at exit).
-
-    forkserver (else spawn): forking this process could copy another thread's held lock;
-    the fork server preloads this module, so a worker starts in milliseconds.
-    """
-    if _POOL.get("size") == n_workers:
-        return _POOL["pool"]
-    _stop_pool()
-    method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
-    ctx = mp.get_context(method)
-    if method == "forkserver":
-        ctx.set_forkserver_preload([__name__])
-    _POOL.update(pool=ctx.Pool(n_workers, initializer=_worker_init), size=n_workers)
-    return _POOL["pool"]
-
-
-@atexit.register
-def _stop_pool():
-    pool = _POOL.pop("pool", None)
-    _POOL.pop("size", None)
-    if pool is not None:
-        pool.terminate()
-        pool.join()
-        # and the fork server, which has reaped the workers: waited for here, their CPU time
-        # counts as this process's children's (getrusage, /usr/bin/time)
-        server = getattr(getattr(mp, "forkserver", None), "_forkserver", None)
-        if getattr(server, "_forkserver_pid", None) is not None:
-            try:
-                server._stop()
-            except OSError:  # its socket's folder already removed at exit
-                pass
-
-
 def _chunk_job(args):
     design, transient = args
     return _evaluate_chunk(design, transient)
@@ -260,12 +197,12 @@ def _chunks(design, bounds, transient, n_workers):
     evaluation seconds). An interrupt stops the pool (quietly) and propagates.
     """
     if n_workers > 1 and len(bounds) > 1:
-        pool = _pool(n_workers)
+        pool = _workers.get(n_workers)
         jobs = ((design.take(slice(start, stop)), transient) for start, stop in bounds)
         try:
             yield from pool.imap(_chunk_job, jobs)
         except BaseException:  # also GeneratorExit: the caller stopped before the end
-            _stop_pool()
+            _workers.stop()
             raise
         return
     for start, stop in bounds:

@@ -252,7 +252,9 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
     times = {}
     jobs = executor if executor is not None else LocalPool()
     if executor is None:  # the workers start (and load the kernels) while this process reads the config
-        _warm_up(jobs)
+        from ..simulate import pool
+
+        pool.start()
     prep = prepared or prepare(config_path)
     cfg, space, problem = prep.config, prep.space, prep.problem
     out = Path(out) if out is not None else default_run_folder(config_path)
@@ -264,7 +266,8 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
     if evaluate is None and executor is None and jobs.n_workers > 1:  # a generation on every core
         from ..search.batch import ChunkedEvaluator
 
-        evaluate = ChunkedEvaluator(jobs, problem.chunk_size, n_parts=jobs.n_workers, first_here=True)
+        evaluate = ChunkedEvaluator(jobs, problem.chunk_size, n_parts=jobs.n_workers, first_here=FIRST_BLOCK_HERE)
+    _import_ahead("vibroopt.plots")  # ~1 s of matplotlib, while this process waits for the generations
     times["startup"] = time.perf_counter() - started
     bar, on_generation = _progress(f"optimise {Path(config_path).name}", algo.max_generations, progress,
                                    ckpt if progress else None)  # batch notes what it keeps itself
@@ -285,15 +288,19 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
     return result
 
 
-def _warm_up(jobs) -> None:
-    """This process's pool started and one worker loading every kernel (the fast
-    simulator's and the reference integrator's; compiling them the first time on a
-    machine): the other workers take the first generation meanwhile."""
-    if getattr(jobs, "n_workers", 1) > 1:
-        from ..search.batch import submit
-        from ..simulate.compiled import warm_up
+def _import_ahead(*modules: str) -> None:
+    """Import ``modules`` in a background thread (an import error shows where they are used)."""
+    import importlib
+    import threading
 
-        submit(jobs, warm_up)
+    def run():
+        for name in modules:
+            try:
+                importlib.import_module(name)
+            except Exception:  # noqa: BLE001
+                pass
+
+    threading.Thread(target=run, name="vibroopt-import-ahead", daemon=True).start()
 
 
 def _start_ahead(prep: Prepared, jobs) -> dict:
@@ -507,6 +514,9 @@ def _verification_summary(knee_ver: pd.DataFrame) -> dict:
     return {"knee_within_tolerance": bool(knee_ver["within_tolerance"].all()) if len(knee_ver) else None,
             "knee_max_rel_error": float(knee_ver["rel_error"].max()) if len(knee_ver) else None}
 
+
+#: a generation's first block computed in this process (with the others on the workers)
+FIRST_BLOCK_HERE = True
 
 #: run.json's ``stage_times_s``: where the wall time went, in order
 STAGES = {"startup": "imports, config, worker pool", "search": "the generations",
