@@ -198,11 +198,11 @@ def transient_module():
 
 #: The run's steps (``CompiledEngine.grid``): RUN_STEP_CAP times the reference's step cap at a
 #: tolerance RUN_TIGHTEN times the reference's, so that the error control rather than the cap
-#: sets them. On the 40 s paper run: 13 % fewer right-hand-side calls, and the distance 4x and
-#: every metric about as close to a run at 1e-2 x the tolerance as with the cap (the window's
-#: and the periodic orbit's own integrations, unchanged, set the metrics' error).
+#: sets them. On the 40 s paper run: 3.14 M right-hand-side calls (3.15 M before the steps across
+#: the drag table's nodes were bounded, at 0.1), the distance within 5e-8 of a run at 1e-2 x the
+#: tolerance; the window's and the periodic orbit's own integrations set the other metrics' error.
 RUN_STEP_CAP = 4.0
-RUN_TIGHTEN = 0.1
+RUN_TIGHTEN = 0.3
 
 
 class _DenseSolution:

@@ -24,6 +24,9 @@ SAFETY = 0.9
 MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
 ERROR_EXPONENT = -1.0 / 8.0
+#: the same across a node of the drag table, where the local error drops to O(h^3) (a jump in
+#: F_id'' is one in the integrand's second derivative): one rejection reaches the tolerance
+NODE_ERROR_EXPONENT = -1.0 / 3.0
 
 
 def drag_force(v, x, f, d, h):
@@ -186,6 +189,7 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
                         a3 += K[j, i] * E3[j]
                     e5 += (a5 / sc) ** 2
                     e3 += (a3 / sc) ** 2
+                exponent = ERROR_EXPONENT
                 if e5 == 0.0 and e3 == 0.0:
                     err = 0.0
                 elif lo != hi:
@@ -194,17 +198,18 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
                     # damped by the 3rd's) can pass a step thousands of times the tolerance
                     # off; the 5th-order estimate alone bounds it
                     err = abs(hs) * np.sqrt(e5 / n)
+                    exponent = NODE_ERROR_EXPONENT
                 else:
                     err = abs(hs) * e5 / np.sqrt((e5 + 0.01 * e3) * n)
                 if not np.isfinite(err):
                     return states, h_abs, nfev, 2, d_t, d_h, d_y, d_F, count
                 if err < 1.0:
-                    factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERROR_EXPONENT)
+                    factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** exponent)
                     if rejected:
                         factor = min(1.0, factor)
                     h_abs *= factor
                     break
-                h_abs *= max(MIN_FACTOR, SAFETY * err ** ERROR_EXPONENT)
+                h_abs *= max(MIN_FACTOR, SAFETY * err ** exponent)
                 rejected = True
             if dense or (sample and k < n_stops - 1 and t_stops[k] < t_new):
                 # the dense output's stages 13-15 (the step's are 1-11, 12 the new point's)
