@@ -125,6 +125,46 @@ def test_run_grid_matches_integration_stopped_there():
         np.testing.assert_allclose(states[k], exact, rtol=0, atol=1e-7)
 
 
+def node_restarted(model, s0, t1, rtol=1e-13):
+    """The steady states at t1 by scipy's DOP853 restarted at every node of the (uniform) drag
+    table that y' crosses: no step spans a jump of F_id'', the right-hand side is smooth on each."""
+    from scipy.integrate import solve_ivp
+
+    x = model.curve.velocity
+    assert np.allclose(np.diff(x), x[1] - x[0])
+
+    def crossing(t, s):  # zero at every node (and beyond the table, harmlessly)
+        v = model.speed(np.array([t]), np.array([s[0]]), True)[0]
+        return math.sin(math.pi * (v - x[0]) / (x[1] - x[0]))
+
+    crossing.terminal = True
+    t, s = 0.0, np.asarray(s0, dtype=float)
+    while t < t1:
+        sol = solve_ivp(model.rhs(True), (t, t1), s, method="DOP853", rtol=rtol, atol=rtol,
+                        max_step=model.max_step(), events=crossing)
+        if sol.t[-1] - t < 1e-9:  # the node just left behind: past it without the event
+            sol = solve_ivp(model.rhs(True), (t, min(t + 1e-8, t1)), s, method="DOP853", rtol=rtol, atol=rtol)
+        t, s = sol.t[-1], sol.y[:, -1]
+    return s
+
+
+@pytest.mark.parametrize("case", [(0.95, 0.0, "fid0"), (0.95, 90.0, "fid4")], ids=str)
+def test_steady_period_across_the_drag_nodes(case):
+    # at e = 0.95 the hull speed sweeps the table's nodes 70 times a period, at up to 4e4 m/s^2:
+    # one period at 1e-12 against restarts at each node; DOP853's 8th-order estimate on every
+    # step left p/M_h 3.3e-10 and 1.2e-9 off here, the node-aware control 1.8e-11 and 7.2e-11
+    from vibroopt.simulate.compiled import CompiledEngine
+
+    model = reference._Model(design(*case))
+    mp = pytest.MonkeyPatch()
+    mp.setattr(reference, "RTOL", TIGHT)
+    try:
+        got = CompiledEngine(model).state(0.0, [2.0, 0.0, 0.0], model.period, steady=True)
+    finally:
+        mp.undo()
+    np.testing.assert_allclose(got, node_restarted(model, [2.0, 0.0, 0.0], model.period), rtol=0, atol=2e-10)
+
+
 def test_failure_is_reported_not_raised():
     d = design(0.3, 0.0, "fid4").replace(speed=np.array([np.nan]))
     r = reference.simulate_reference(d, engine="compiled")
