@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 
 from vibroopt.physics.drive import drive_motion
-from vibroopt.physics.gears import (crank_angle, crank_kinematics, gear_k, gear_ratio,
-                                    gear_ratio_derivative)
+from vibroopt.physics.gears import (crank_angle, crank_half_angle, crank_kinematics, crank_kinematics_of_half,
+                                    crank_sincos, gear_k, gear_ratio, gear_ratio_derivative)
 
 E = [0.0, 0.1, 0.3, 0.6, 0.8, 0.95]
 
@@ -60,3 +60,27 @@ def test_crank_kinematics_consistent_along_a_ramp():
     assert np.allclose(np.gradient(th, dt)[1:-1], w[1:-1], rtol=1e-4, atol=1e-3)
     assert np.allclose(np.gradient(w, dt)[2:-2], a[2:-2], rtol=1e-3, atol=1.0)
     assert th[0] == pytest.approx(crank_angle(th_m[0], e) + psi)
+
+
+@pytest.mark.parametrize("e", E + [-0.6, -0.95])
+def test_half_angles_follow_the_gear_law(e):
+    # e^(i theta_v/2) from the half angles of theta_m, over several turns (both signs of cos)
+    th = np.linspace(-9.0, 15.0, 2001)
+    s, c = np.sin(0.5 * th), np.cos(0.5 * th)
+    v = crank_angle(th, e)
+    sv, cv = crank_half_angle(s, c, e)
+    assert np.allclose(sv, np.sin(0.5 * v), rtol=0, atol=4e-15)
+    assert np.allclose(cv, np.cos(0.5 * v), rtol=0, atol=4e-15)
+    cos_v, sin_v = crank_sincos(s, c, e)
+    assert np.allclose(cos_v, np.cos(v), rtol=0, atol=4e-15)
+    assert np.allclose(sin_v, np.sin(v), rtol=0, atol=4e-15)
+
+
+@pytest.mark.parametrize("e", E)
+def test_crank_kinematics_of_half_angles(e):
+    # fed the exact half angles it is crank_kinematics, bit for bit
+    th = np.linspace(-7.0, 13.0, 501)
+    direct = crank_kinematics(th, 2.0, 0.5, e, 0.3)
+    halves = crank_kinematics_of_half(th, np.sin(0.5 * th), np.cos(0.5 * th), 2.0, 0.5, e, 0.3)
+    for a, b in zip(direct, halves):
+        assert np.array_equal(a, b)

@@ -14,22 +14,30 @@ def gear_k(eccentricity):
     return (1.0 - eccentricity) / (1.0 + eccentricity)
 
 
-def _half_turn_sincos(theta_m, xp):
-    """sin and cos of theta_m/2, then cos theta_m = (c - s)(c + s) and sin theta_m = 2 s c.
-
-    One sine and one cosine serve the crank angle, the ratio and its derivative (the
-    double-angle identities hold to round-off).
-    """
-    half = 0.5 * theta_m
-    s = xp.sin(half)
-    c = xp.cos(half)
-    return s, c, (c - s) * (c + s), 2.0 * s * c
-
-
 def crank_angle_of_half(theta_m, s, c, eccentricity, xp=NUMPY):
     """``crank_angle`` from s = sin(theta_m/2) and c = cos(theta_m/2) (computed once for many eccentricities)."""
     k = (1.0 - eccentricity) / (1.0 + eccentricity)
     return theta_m + 2.0 * xp.arctan2((k - 1.0) * s * c, c * c + k * s * s)
+
+
+def crank_half_angle(s, c, eccentricity, xp=NUMPY):
+    """sin and cos of theta_v/2 from s = sin(theta_m/2) and c = cos(theta_m/2), no trigonometry.
+
+    The gear law is tan(theta_v/2) = k tan(theta_m/2): e^(i theta_v/2) = (c + i k s)/|c + i k s|
+    exactly (for the continuous theta_v of ``crank_angle``, whatever the turn).
+    """
+    k = (1.0 - eccentricity) / (1.0 + eccentricity)
+    norm = 1.0 / xp.sqrt(c * c + k * k * s * s)
+    return k * s * norm, c * norm
+
+
+def crank_sincos(s, c, eccentricity):
+    """cos theta_v and sin theta_v from s = sin(theta_m/2) and c = cos(theta_m/2), no trigonometry:
+    the double angles of ``crank_half_angle``, (c^2 - k^2 s^2, 2 k s c)/(c^2 + k^2 s^2)."""
+    k = (1.0 - eccentricity) / (1.0 + eccentricity)
+    ks = k * s
+    inv = 1.0 / (c * c + ks * ks)
+    return (c - ks) * (c + ks) * inv, 2.0 * ks * c * inv
 
 
 def gear_ratio_of_cos(cos_m, eccentricity):
@@ -90,7 +98,16 @@ def crank_kinematics(theta_m, omega_m, alpha_m, eccentricity, gear_phase, xp=NUM
         with theta = theta_v + psi, theta_dot = rho omega_m,
         theta_ddot = rho alpha_m + rho' omega_m^2.
     """
-    s, c, cos_m, sin_m = _half_turn_sincos(theta_m, xp)
+    half = 0.5 * theta_m
+    return crank_kinematics_of_half(theta_m, xp.sin(half), xp.cos(half), omega_m, alpha_m, eccentricity,
+                                    gear_phase, xp)
+
+
+def crank_kinematics_of_half(theta_m, s, c, omega_m, alpha_m, eccentricity, gear_phase, xp=NUMPY):
+    """``crank_kinematics`` from s = sin(theta_m/2) and c = cos(theta_m/2) (``crank_half_angle`` gives
+    them without trigonometry along a chain of gear laws)."""
+    # the double angles: one sine and one cosine serve the angle, the ratio and its derivative
+    cos_m, sin_m = (c - s) * (c + s), 2.0 * s * c
     rho = gear_ratio_of_cos(cos_m, eccentricity)
     drho = _gear_ratio_derivative_of_sincos(cos_m, sin_m, eccentricity)
     theta = crank_angle_of_half(theta_m, s, c, eccentricity, xp) + gear_phase

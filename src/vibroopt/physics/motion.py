@@ -45,9 +45,30 @@ def rotor_sin_sum(theta, phase_delta, xp=NUMPY):
     return amplitude * xp.sin(mid)
 
 
+def rotor_shift(gear_phase, phase_delta, xp=NUMPY):
+    """cos and sin of psi + Delta/2 and 2 cos(Delta/2): a design's part of ``rotor_sums_of_crank``."""
+    shift = gear_phase + 0.5 * phase_delta
+    return xp.cos(shift), xp.sin(shift), 2.0 * xp.cos(0.5 * phase_delta)
+
+
+def rotor_sums_of_crank(cos_v, sin_v, cos_shift, sin_shift, amplitude):
+    """``rotor_cos_sum`` and ``rotor_sin_sum`` at theta = theta_v + psi from cos theta_v and sin theta_v [-].
+
+    Angle addition: theta + Delta/2 = theta_v + (psi + Delta/2), whose cosine, sine and
+    amplitude are ``rotor_shift``'s (computed once a design, no trigonometry a node).
+    """
+    return (amplitude * (cos_v * cos_shift - sin_v * sin_shift),
+            amplitude * (sin_v * cos_shift + cos_v * sin_shift))
+
+
 def relative_momentum(theta, theta_dot, rotor_mass, radius, phase_delta, xp=NUMPY):
     """q = m r theta' [cos theta + cos(theta + Delta)] [kg m/s]."""
-    return rotor_mass * radius * theta_dot * rotor_cos_sum(theta, phase_delta, xp)
+    return relative_momentum_of_sums(rotor_cos_sum(theta, phase_delta, xp), theta_dot, rotor_mass, radius)
+
+
+def relative_momentum_of_sums(cos_sum, theta_dot, rotor_mass, radius):
+    """``relative_momentum`` from cos theta + cos(theta + Delta) [kg m/s]."""
+    return rotor_mass * radius * theta_dot * cos_sum
 
 
 def relative_momentum_rate(theta, theta_dot, theta_ddot, rotor_mass, radius, phase_delta, xp=NUMPY):
@@ -55,7 +76,12 @@ def relative_momentum_rate(theta, theta_dot, theta_ddot, rotor_mass, radius, pha
     mid, amplitude = _rotor_mid_angle(theta, phase_delta, xp)
     c = amplitude * xp.cos(mid)
     s = amplitude * xp.sin(mid)
-    return rotor_mass * radius * (theta_ddot * c - theta_dot * theta_dot * s)
+    return relative_momentum_rate_of_sums(c, s, theta_dot, theta_ddot, rotor_mass, radius)
+
+
+def relative_momentum_rate_of_sums(cos_sum, sin_sum, theta_dot, theta_ddot, rotor_mass, radius):
+    """``relative_momentum_rate`` from cos theta + cos(theta + Delta) and sin theta + sin(theta + Delta) [N]."""
+    return rotor_mass * radius * (theta_ddot * cos_sum - theta_dot * theta_dot * sin_sum)
 
 
 def slider_offset(theta, rotor_mass, radius, phase_delta, xp=NUMPY):

@@ -55,7 +55,9 @@ def turn_rows(offset, shared, e_node, e, psi, m, r, delta, theta_m, dthm, weight
 
     offset (N,) phase of node 0 [rad], unless ``shared`` (all nodes at 2 pi j/n: the trigonometry
     of u in ``_quadrature.drive_angle`` and ``drive_angle_rate`` is then done once for all rows);
-    e_node, e, psi, m, r, delta (N,) the designs' columns.
+    e_node, e, psi, m, r, delta (N,) the designs' columns. Along the chain u -> theta_m ->
+    theta_v the half angles follow from the gear laws (``crank_half_angle``, ``crank_sincos``)
+    and the rotor sums by angle addition: two arctangents a node, no sine or cosine.
     """
     nd, n = theta_m.shape
     sin_half, cos_half, cos_u = np.empty(n), np.empty(n), np.empty(n)
@@ -63,21 +65,25 @@ def turn_rows(offset, shared, e_node, e, psi, m, r, delta, theta_m, dthm, weight
         u = 2.0 * math.pi * j / n
         sin_half[j], cos_half[j], cos_u[j] = math.sin(0.5 * u), math.cos(0.5 * u), math.cos(u)
     for i in range(nd):
+        cos_shift, sin_shift, amplitude = rotor_shift(psi[i], delta[i], XP)
         total = 0.0
         for j in range(n):
             if shared:
                 u = 2.0 * math.pi * j / n
-                # drive_angle(u, e_n) = crank_angle(u, -e_n), drive_angle_rate = gear_ratio(u, -e_n)
-                tm = crank_angle_of_half(u, sin_half[j], cos_half[j], -e_node[i], XP)
-                w = gear_ratio_of_cos(cos_u[j], -e_node[i])
+                su, cu, cos_uj = sin_half[j], cos_half[j], cos_u[j]
             else:
                 u = offset[i] + 2.0 * math.pi * j / n
-                tm = drive_angle(u, e_node[i], XP)
-                w = drive_angle_rate(u, e_node[i], XP)
-            th, rh, drh = crank_kinematics(tm, 1.0, 0.0, e[i], psi[i], XP)
+                su, cu, cos_uj = math.sin(0.5 * u), math.cos(0.5 * u), math.cos(u)
+            # drive_angle(u, e_n) = crank_angle(u, -e_n), drive_angle_rate = gear_ratio(u, -e_n)
+            tm = crank_angle_of_half(u, su, cu, -e_node[i], XP)
+            w = gear_ratio_of_cos(cos_uj, -e_node[i])
+            sm, cm = crank_half_angle(su, cu, -e_node[i], XP)
+            th, rh, drh = crank_kinematics_of_half(tm, sm, cm, 1.0, 0.0, e[i], psi[i], XP)
+            cos_v, sin_v = crank_sincos(sm, cm, e[i])
+            cos_sum, sin_sum = rotor_sums_of_crank(cos_v, sin_v, cos_shift, sin_shift, amplitude)
             theta_m[i, j], dthm[i, j], theta[i, j], rho[i, j], drho[i, j] = tm, w, th, rh, drh
-            q1[i, j] = relative_momentum(th, rh, m[i], r[i], delta[i], XP)
-            dq2[i, j] = relative_momentum_rate(th, rh, drh, m[i], r[i], delta[i], XP)
+            q1[i, j] = relative_momentum_of_sums(cos_sum, rh, m[i], r[i])
+            dq2[i, j] = relative_momentum_rate_of_sums(cos_sum, sin_sum, rh, drh, m[i], r[i])
             total += w
         for j in range(n):
             weight[i, j] = dthm[i, j] / total
@@ -118,10 +124,11 @@ def circulant(g, a, out):
 
 
 def fixed_point(q1, weight, dthm, omega, inertia, speed0, pt, tol, max_iter, anti, x, f, d, hw, idx,
-                y, force, work, pt_new):
+                y, force, work, pt_new, rel):
     """``steady._solve_orbit``'s iteration for one row on its nodes: V and p~ (in place).
 
-    pt holds p~'s start and returns its last update; y and force the last evaluation.
+    pt holds p~'s start and returns its last update; y and force the last evaluation; rel
+    (scratch) y' - V = (p~ - q)/M_h at the nodes, kept from the p~ update for the next pass.
     Returns (V, slope d<F>/dV, converged, iterations).
     """
     n = q1.size
@@ -129,6 +136,7 @@ def fixed_point(q1, weight, dthm, omega, inertia, speed0, pt, tol, max_iter, ant
     wmax, wmin = -math.inf, math.inf
     for i in range(n):
         w = (pt[i] - omega * q1[i]) / inertia
+        rel[i] = w
         wmax, wmin = np_max(wmax, w), np_min(wmin, w)
     lo, hi = -wmax, -wmin
     v = np_min(np_max(speed0, lo), hi)
@@ -138,7 +146,7 @@ def fixed_point(q1, weight, dthm, omega, inertia, speed0, pt, tol, max_iter, ant
         mean = 0.0
         slope = 0.0
         for i in range(n):
-            yi = v + (pt[i] - omega * q1[i]) / inertia
+            yi = v + rel[i]
             fi, si, idx[i] = table_drag_slope(yi, x, f, d, hw, idx[i])
             y[i], force[i] = yi, fi
             mean += weight[i] * fi
@@ -159,6 +167,7 @@ def fixed_point(q1, weight, dthm, omega, inertia, speed0, pt, tol, max_iter, ant
             pt_new[i] = pt_new[i] - pmean
             dpt = np_max(dpt, abs(pt_new[i] - pt[i]))
             w = (pt_new[i] - omega * q1[i]) / inertia
+            rel[i] = w
             wmax, wmin = np_max(wmax, w), np_min(wmin, w)
         dpt = dpt / inertia
         bound = tol * (1.0 + abs(v))
@@ -191,7 +200,7 @@ def orbit_rows(q1, weight, dthm, dq2, omega, inertia, stride, x, f, d, hw, level
     nd, n = q1.shape
     m = n // stride if stride > 0 else 0
     idx = np.empty(n, dtype=np.int64)
-    y, force, work, pt_new = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    y, force, work, pt_new, rel = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     below = np.zeros(n, dtype=np.int64)  # turn_kink_error's level counts (any start works)
     qc, wc, tc = np.empty(m), np.empty(m), np.empty(m)
     ptc, ptc_new = np.empty(m), np.empty(m)
@@ -217,11 +226,11 @@ def orbit_rows(q1, weight, dthm, dq2, omega, inertia, stride, x, f, d, hw, level
                 wc[i] = tc[i] / total
             idx[:m] = start
             v0, _, _, _ = fixed_point(qc, wc, tc, om, mh, 0.0, ptc, coarse_tol, max_iter, anti_coarse, x, fr, dr,
-                                      hw, idx[:m], y[:m], force[:m], work[:m], ptc_new)
+                                      hw, idx[:m], y[:m], force[:m], work[:m], ptc_new, rel[:m])
             circulant(ptc, resample, pt)
         idx[:] = start
         v, s, done, it = fixed_point(q1[r], weight[r], dthm[r], om, mh, v0, pt, tol, max_iter, anti, x, fr, dr, hw,
-                                     idx, y, force, work, pt_new)
+                                     idx, y, force, work, pt_new, rel)
         if kinks:
             # the last evaluation differs from the solution by < tol: its kink error
             err = turn_kink_error(y, force, 0.0, om, q1[r], weight[r], dthm[r], dq2[r], mh, levels, j1[ck], j2[ck],
@@ -528,12 +537,13 @@ def steady_rows(theta_m, dthm, weight, theta, rho, drho, q1, dq2, omega, inertia
         c = r if per_curve else 0
         k = r if per_kinks else 0
         om, mh = omega[r], inertia[r]
+        fr, dr = f[c], d[c]  # the row's views once (a view a node costs its reference count)
         j = 0
         mean_v, mean_bearing = 0.0, 0.0
         for i in range(n):
             qi = om * q1[r, i]
             vi = hull_velocity(mh * speed[r] + ripple[r, i], qi, mh)
-            fi, j = table_drag(vi, x, f[c], d[c], hw, j)
+            fi, j = table_drag(vi, x, fr, dr, hw, j)
             theta_dot = rho[r, i] * om
             theta_ddot = rho[r, i] * 0.0 + drho[r, i] * om * om
             acc = hull_acceleration(fi, 0.0 * q1[r, i] + om * om * dq2[r, i], mh)
@@ -551,7 +561,7 @@ def steady_rows(theta_m, dthm, weight, theta, rho, drho, q1, dq2, omega, inertia
         t[n] = t[0] + 2.0 * math.pi / om
         out[r, S_SPEED] = mean_v
         out[r, S_POWER], out[r, S_POWER_IN], out[r, S_FORWARD] = state_row(
-            v, dv, force, power_in, q, t, dt_du, h, n, n, True, True, mh, x, f[c], d[c], hw, knots, p1[k], p2[k],
+            v, dv, force, power_in, q, t, dt_du, h, n, n, True, True, mh, x, fr, dr, hw, knots, p1[k], p2[k],
             p3[k], f1[k], f2[k], f3[k], w1[k], w2[k], w3[k], whole, gauss_x, gauss_w, work)
         for i in range(n):
             accel_out[i] = abs(accel[i])

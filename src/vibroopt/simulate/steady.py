@@ -74,9 +74,10 @@ import pandas as pd
 from ..physics import loads, metrics
 from ..physics.drag import DragCurve
 from ..physics.drive import RAMP_SHAPES, drive_duration, drive_motion
-from ..physics.gears import crank_angle_of_half, crank_kinematics, gear_k, gear_ratio_of_cos
-from ..physics.motion import (hull_acceleration, hull_displacement, hull_velocity,
-                              relative_momentum, relative_momentum_rate)
+from ..physics.gears import (crank_angle_of_half, crank_half_angle, crank_kinematics, crank_kinematics_of_half,
+                             crank_sincos, gear_k, gear_ratio_of_cos)
+from ..physics.motion import (hull_acceleration, hull_displacement, hull_velocity, relative_momentum_of_sums,
+                              relative_momentum_rate_of_sums, rotor_shift, rotor_sums_of_crank)
 from . import _quadrature as quad
 from .design import DOMAIN, Design, in_domain
 
@@ -487,7 +488,8 @@ def _turn(par, n, offset=None):
     u = quad.turn_nodes(n)[None, :]
     if offset is not None:
         u = offset[:, None] + u
-    fields = [np.empty((nd, n)) for _ in range(8)]
+    # one block: numpy asks for huge pages above 4 MB (eight 2 MB arrays at 4096 rows: ~4000 page faults)
+    fields = list(np.empty((8, nd, n)))
     col = _column
     orbit_module().turn_rows(np.zeros(nd) if offset is None else col(offset), offset is None, col(par.e_node), col(par.e),
                              col(par.psi), col(par.m), col(par.r), col(par.delta), *fields)
@@ -502,14 +504,17 @@ def _column(a):
 
 def orbit_module():
     """The fast path's steady-state kernels (``orbit_kernels``): compiled once (~1 min), cached on disk."""
+    from .compiled import _modules
+    if "orbit" in _modules:  # built: three calls a chunk, ~0.3 ms each to rebuild the lists below
+        return _modules["orbit"]
     import types
 
     from ..physics import drag as _drag
     from . import orbit_kernels, transient_kernels as tk
     from .compiled import _generated_module
 
-    roots = (quad.drive_angle, quad.drive_angle_rate, crank_angle_of_half, gear_ratio_of_cos, crank_kinematics, relative_momentum,
-             relative_momentum_rate, hull_velocity, hull_acceleration, loads.crank_torque, loads.input_power,
+    roots = (crank_angle_of_half, gear_ratio_of_cos, crank_half_angle, crank_sincos, crank_kinematics_of_half,
+             rotor_shift, rotor_sums_of_crank, relative_momentum_of_sums, relative_momentum_rate_of_sums, hull_velocity, hull_acceleration, loads.crank_torque, loads.input_power,
              loads.motor_torque, loads.bearing_load, _drag._hermite, _drag._hermite_slope,
              quad.hermite_value, quad.hermite_slope, quad.hermite_curvature, quad._bernoulli2, quad._bernoulli3,
              quad._bernoulli4, tk.table_drag, tk.table_drag_slope, tk.bisect, tk.scalar_hermite_root,
