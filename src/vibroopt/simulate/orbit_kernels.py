@@ -269,6 +269,15 @@ def kink_term(s, h, g, g2, j1, j2, j3):
     return h ** 3 / 6.0 * _bernoulli3(s) * k2 - h ** 2 / 2.0 * _bernoulli2(s) * k1 - h ** 4 / 24.0 * _bernoulli4(s) * k3
 
 
+def wrap_index(j, period):
+    """j % period for j a few periods off [0, period) (an integer division costs ~30 cycles)."""
+    while j < 0:
+        j += period
+    while j >= period:
+        j -= period
+    return j
+
+
 def cell_whole(g, h, i, m, last, wrap, whole):
     """``_quadrature.cell_integrals`` of interval i over the whole interval (a = 0, b = 1)."""
     if wrap:
@@ -276,7 +285,7 @@ def cell_whole(g, h, i, m, last, wrap, whole):
         w = whole[1]
         total = 0.0
         for k in range(4):
-            total = total + g[(i - 1 + k) % period] * w[k]
+            total = total + g[wrap_index(i - 1 + k, period)] * w[k]
         return total * h[i]
     first = min(max(i - 1, 0), max(last - 3, 0))
     shift = min(max(first - (i - 1), -1), 1)
@@ -391,7 +400,7 @@ def state_row(v, dv, force, power_in, q, t, dt_du, h, m, last, wrap, periodic, i
         fl = int(flags[i])
         near = fl & 4 != 0
         if periodic:
-            near = near or (int(flags[(i - 1) % m]) & 4 != 0) or (int(flags[(i + 1) % m]) & 4 != 0)
+            near = near or (int(flags[wrap_index(i - 1, m)]) & 4 != 0) or (int(flags[wrap_index(i + 1, m)]) & 4 != 0)
         else:
             near = near or (i > 0 and int(flags[i - 1]) & 4 != 0) or (i < m - 1 and int(flags[i + 1]) & 4 != 0)
         if near and fl & 8 != 0 and h[i] > 0:
