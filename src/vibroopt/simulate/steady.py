@@ -514,11 +514,11 @@ def orbit_module():
     from .compiled import _generated_module
 
     roots = (crank_angle_of_half, gear_ratio_of_cos, crank_half_angle, crank_sincos, crank_kinematics_of_half,
-             rotor_shift, rotor_sums_of_crank, relative_momentum_of_sums, relative_momentum_rate_of_sums, hull_velocity, hull_acceleration, loads.crank_torque, loads.input_power,
-             loads.motor_torque, loads.bearing_load, _drag._hermite, _drag._hermite_slope,
-             quad.hermite_value, quad.hermite_slope, quad.hermite_curvature, quad._bernoulli2, quad._bernoulli3,
-             quad._bernoulli4, tk.table_drag, tk.table_drag_slope, tk.bisect, tk.scalar_hermite_root,
-             tk.turn_kink_error)
+             rotor_shift, rotor_sums_of_crank, relative_momentum_of_sums, relative_momentum_rate_of_sums,
+             hull_velocity, hull_acceleration, loads.crank_torque, loads.input_power, loads.motor_torque,
+             loads.bearing_load, _drag._hermite, _drag._hermite_slope, quad.hermite_value, quad.hermite_slope,
+             quad.hermite_curvature, quad._bernoulli2, quad._bernoulli3, quad._bernoulli4, tk.table_drag,
+             tk.table_drag_slope, tk.bisect, tk.scalar_hermite_root, tk.turn_kink_error)
     # five entries, everything else inlined into them: a worker process loads five functions
     # from numba's cache (~0.1 s each), not thirty
     entries = ("turn_rows", "orbit_rows", "state_rows", "steady_rows", "state_row")
