@@ -7,7 +7,8 @@ compiles and caches (see ``compiled._kernel_module``). The physics names used be
 ``E3``, ``E5`` are globals of that module.
 
 DOP853 is Hairer's 8(5,3) pair with scipy's ``solve_ivp`` step control (Hairer, Norsett &
-Wanner 1993, section II.10; scipy's ``dop853_coefficients``) and its 7th-order dense output.
+Wanner 1993, section II.10; scipy's ``dop853_coefficients``) and its 7th-order dense output,
+except on a step whose stages lie on different pieces of the drag table (``dop853``).
 """
 # ruff: noqa: F821  (names resolved in the generated module)
 import numpy as np
@@ -95,6 +96,12 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
 
     ``rate`` is inlined into the stage loop and reads only u = y[0], so the stages form
     that component alone; nothing is allocated per step.
+
+    A step whose stages fall on more than one piece of the drag table (the Hermite pieces, the
+    extrapolations beyond it) is accepted on the 5th-order error estimate alone and resized
+    with the exponent of an O(h^3) error: across a node the integrand's second derivative
+    jumps, and the 8th-order estimate (Hairer's, scipy's) passed such steps at e = 0.9 with
+    errors thousands of times the tolerance. Other steps are scipy's.
     """
     m, r, delta, inertia = P[P_ROTOR_MASS], P[P_RADIUS], P[P_DELTA], P[P_INERTIA]
     omega, up, hold, down = P[P_OMEGA], P[P_UP], P[P_HOLD], P[P_DOWN]
@@ -193,10 +200,8 @@ def dop853(P, x, f, d, h, steady, work, t0, y0, t_stops, rtol, atol, max_step, h
                 if e5 == 0.0 and e3 == 0.0:
                     err = 0.0
                 elif lo != hi:
-                    # the stages span a node of the drag table (a jump in F_id'' or, at its ends,
-                    # F_id'): the orders drop, and the 8th-order estimate (the 5th-order one
-                    # damped by the 3rd's) can pass a step thousands of times the tolerance
-                    # off; the 5th-order estimate alone bounds it
+                    # across a node of the drag table (F_id'' jumps; F_id' at its ends) the
+                    # 8th-order estimate (the 5th-order one damped by the 3rd's) fails
                     err = abs(hs) * np.sqrt(e5 / n)
                     exponent = NODE_ERROR_EXPONENT
                 else:
