@@ -184,11 +184,11 @@ class DesignProblem(Problem):
         """The table of parameters, metrics, g columns, CV and feasibility; F; G."""
         table, design = self.simulate(X, evaluate)
         F, G, reason = self.objectives_and_constraints(table, design)
-        for j, name in enumerate(self.constraint_names):
-            table[f"g:{name}"] = G[:, j]
-        table["constraint_violation"] = np.maximum(G, 0.0).sum(axis=1)
-        table["feasible"] = table["constraint_violation"] <= 0.0
-        table["failure"] = reason
+        judged = {f"g:{name}": G[:, j] for j, name in enumerate(self.constraint_names)}
+        violation = np.maximum(G, 0.0).sum(axis=1)
+        judged.update(constraint_violation=violation, feasible=violation <= 0.0, failure=reason)
+        # one concat, not a column at a time (each insertion copies the frame's blocks)
+        table = pd.concat([table, pd.DataFrame(judged, index=table.index)], axis=1)
         return Evaluated(table, F, G)
 
 
