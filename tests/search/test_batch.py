@@ -69,20 +69,6 @@ def test_a_design_s_row_does_not_depend_on_its_block(tiny, transient):
     assert ex.sizes == [3, 3, 3]
 
 
-def test_a_generation_runs_here_while_the_pool_starts(tiny):
-    """A pool that is not ``ready()`` yet gets no block (the generation would wait for it);
-    the rows are the same."""
-    design, _ = tiny.space.decode(tiny.space.sample(12, __import__("numpy").random.default_rng(2)))
-    ex = Inline()
-    ex.ready = lambda: False
-    table = batch.ChunkedEvaluator(ex, 128, n_parts=2, first_here=True)(design, True)
-    assert ex.sizes == []
-    pd.testing.assert_frame_equal(table, tiny.problem.chunked_local(design, True), check_exact=True)
-    ex.ready = lambda: True
-    batch.ChunkedEvaluator(ex, 128, n_parts=2, first_here=True)(design, True)
-    assert ex.sizes == [6]
-
-
 @pytest.mark.skipif(importlib.util.find_spec("distributed") is not None, reason="the cluster extra is installed")
 def test_a_scheduler_without_the_cluster_extra_names_it():
     with pytest.raises(ImportError, match=r"pip install -e \"\.\[cluster\]\""):

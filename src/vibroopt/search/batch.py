@@ -87,8 +87,7 @@ class ChunkedEvaluator:
 
     ``n_parts``: each population cut into that many equal blocks instead (still at most
     ``chunk_size`` each); ``first_here``: the first block computed in this process (it would
-    only wait), and every block while the executor says it is not ``ready()`` yet (a pool
-    still starting). A design's row does not depend on its block (the fast simulator's rows are
+    only wait). A design's row does not depend on its block (the fast simulator's rows are
     independent: tests/search/test_batch.py), so the history is the in-process one bit for
     bit, on any number of workers.
     """
@@ -106,8 +105,6 @@ class ChunkedEvaluator:
             block = min(block, -(-n // min(self.n_parts, max(n, 1))))
         parts = [design.take(slice(i, min(i + block, n))) for i in range(0, n, block)]
         here = parts[:1] if self.first_here else []
-        if self.first_here and not getattr(self.executor, "ready", lambda: True)():
-            here = parts
         futures = [submit(self.executor, evaluate_chunk, part, transient, block) for part in parts[len(here):]]
         done = [evaluate_chunk(part, transient, block) for part in here]
         return pd.concat(done + [f.result() for f in futures], ignore_index=True)

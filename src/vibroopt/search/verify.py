@@ -84,12 +84,6 @@ class LocalPool:
 
         return _AsyncFuture(pool.get(self.n_workers).apply_async(fn, args))
 
-    def ready(self) -> bool:
-        """Whether a job submitted now starts at once (the pool is up, its kernels loaded)."""
-        from ..simulate import pool
-
-        return self.n_workers <= 1 or pool.size() == self.n_workers
-
     def shutdown(self, *args, **kwargs):
         """The pool stays for the process's next jobs (it is stopped at exit)."""
 

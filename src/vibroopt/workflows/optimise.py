@@ -263,11 +263,13 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
 
     algo = cfg.algorithm
     ahead = _start_ahead(prep, jobs)  # on the pool before (and between) the generations
-    if evaluate is None and executor is None and jobs.n_workers > 1:  # a generation on every core
+    if evaluate is None and executor is None and jobs.n_workers > 1:
+        # a generation in a block a worker; this process computes none (it needs no kernels,
+        # and a block here would wait on this process's own share of a busy machine)
         from ..search.batch import ChunkedEvaluator
 
-        evaluate = ChunkedEvaluator(jobs, problem.chunk_size, n_parts=jobs.n_workers, first_here=FIRST_BLOCK_HERE)
-    _import_ahead("vibroopt.plots")  # ~1 s of matplotlib, while this process waits for the generations
+        evaluate = ChunkedEvaluator(jobs, problem.chunk_size, n_parts=jobs.n_workers)
+    from .. import plots  # noqa: F401 - ~1 s of matplotlib while the pool's server loads the kernels
     times["startup"] = time.perf_counter() - started
     bar, on_generation = _progress(f"optimise {Path(config_path).name}", algo.max_generations, progress,
                                    ckpt if progress else None)  # batch notes what it keeps itself
@@ -286,21 +288,6 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
                             paper=decided.paper)
     result.text = summary_text(result, space)
     return result
-
-
-def _import_ahead(*modules: str) -> None:
-    """Import ``modules`` in a background thread (an import error shows where they are used)."""
-    import importlib
-    import threading
-
-    def run():
-        for name in modules:
-            try:
-                importlib.import_module(name)
-            except Exception:  # noqa: BLE001
-                pass
-
-    threading.Thread(target=run, name="vibroopt-import-ahead", daemon=True).start()
 
 
 def _start_ahead(prep: Prepared, jobs) -> dict:
@@ -514,9 +501,6 @@ def _verification_summary(knee_ver: pd.DataFrame) -> dict:
     return {"knee_within_tolerance": bool(knee_ver["within_tolerance"].all()) if len(knee_ver) else None,
             "knee_max_rel_error": float(knee_ver["rel_error"].max()) if len(knee_ver) else None}
 
-
-#: a generation's first block computed in this process (with the others on the workers)
-FIRST_BLOCK_HERE = True
 
 #: run.json's ``stage_times_s``: where the wall time went, in order
 STAGES = {"startup": "imports, config, worker pool", "search": "the generations",
