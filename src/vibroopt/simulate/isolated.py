@@ -281,42 +281,6 @@ def _harmonics(n, omega):
     return 1j * np.arange(n // 2 + 1)[None, :] * omega
 
 
-def _transfer(body, slope, iw):
-    """(a, b): M_H-speed harmonics V = a Q + b R from those of q and the drag remainder R.
-
-    Zero at the mean (n = 0, the mean speed is solved apart) and at the Nyquist harmonic.
-    """
-    return _Transfer.of(body, iw).at(slope)
-
-
-@dataclass
-class _Transfer:
-    """The slope-free parts of ``_transfer``: a = num_a/(base + s g), b = num_b/(base + s g)."""
-
-    num_a: np.ndarray
-    num_b: np.ndarray
-    base: np.ndarray
-    g: np.ndarray
-
-    @classmethod
-    def of(cls, body, iw):
-        iw = np.where(iw == 0, 1j, iw)
-        md, mh, mass = body.md, body.mh, body.mass
-        d = body.k + iw * iw * body.mu + iw * body.c
-        return cls(-d + iw * iw * md * mh / mass, -d / iw - iw * md * md / mass, mass * d,
-                   d / iw + iw * md * md / mass)
-
-    def rows(self, index):
-        return _Transfer(self.num_a[index], self.num_b[index], self.base[index], self.g[index])
-
-    def at(self, slope):
-        den = self.base + slope * self.g
-        a, b = self.num_a / den, self.num_b / den
-        a[:, 0] = b[:, 0] = 0.0  # the mean and the Nyquist harmonic
-        a[:, -1] = b[:, -1] = 0.0
-        return a, b
-
-
 def _stroke(body, iw, speed_hat, force_hat):
     """Stroke harmonics X = (i n w M_H V_H + F)/(k + i n w c) (the hull's momentum balance)."""
     x = (iw * body.mh * speed_hat + force_hat) / (body.k + iw * body.c)
@@ -349,74 +313,51 @@ def _drag(curve, v, rows=None):
     return force, slope
 
 
-def _ripple_speed(curve, v, q_hat, transfer, n, rows=None):
-    """One update of the ripple of y_H' (zero mean) from y_H' on the nodes (of the curves
-    ``rows``); and <F>, <F'>."""
-    force, slope = _drag(curve, v, rows)
-    slope = np.mean(slope, axis=1)
-    a, b = transfer.at(slope[:, None])
-    r_hat = np.fft.rfft(force - slope[:, None] * v, axis=1)
-    return np.fft.irfft(a * q_hat + b * r_hat, n=n, axis=1), np.mean(force, axis=1), slope
-
-
 def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False, ripple=None):
     """The periodic orbit at constant omega_m: <F> = 0 jointly with the ripple.
 
     With ``fixed_speed`` the mean speed stays at ``speed`` (the ripple of a state that
     is not periodic: the window's ends in the transient). Without a start, a coarse solve
-    on every k-th node (``N_COARSE`` a turn, to ``COARSE_TOL``) gives it.
+    on every k-th node (``N_COARSE`` a turn, to ``COARSE_TOL``) gives it. Per harmonic the
+    transfer of the module's docstring (R iterated at the turn-mean slope s, safeguarded
+    Newton steps on the mean speed, ``steady._bracketed_newton``), each row until its own
+    convergence (past ``MAX_ITER`` while it still contracts, up to ``MAX_ITER_SLOW``), row by
+    row in compiled code (``isolated_orbit_kernels.orbit_rows``).
     """
-    n = turn.n
-    nd = par.omega.shape[0]
-    if speed is None and not fixed_speed and n > N_COARSE and n % N_COARSE == 0:
-        coarse = _solve_orbit(curve, turn.every(n // N_COARSE), par, body, np.zeros(nd), COARSE_TOL,
-                              ripple=-(par.omega * turn.q1[:, :: n // N_COARSE]) / body.mass)
-        speed = np.where(np.isfinite(coarse.speed), coarse.speed, 0.0)
-        ripple = quad.resample_periodic(np.nan_to_num(coarse.v - coarse.speed[:, None]), n)
-    iw_all = _harmonics(n, par.omega)
-    q_hat_all = np.fft.rfft(par.omega * turn.q1, axis=1)
-    v_mean = np.zeros(nd) if speed is None else np.asarray(speed, dtype=float).copy()
-    w_all = -(par.omega * turn.q1) / body.mass if ripple is None else np.array(ripple, dtype=float)
-    w_all = w_all - np.mean(w_all, axis=1, keepdims=True)
-    lo, hi = -w_all.max(axis=1), -w_all.min(axis=1)
-    if not fixed_speed:
-        v_mean = np.clip(v_mean, lo, hi)
-    slope_all = np.full(nd, np.nan)
+    from . import isolated_orbit_kernels as iok
+
+    nd, n = turn.q1.shape
+    stride = n // N_COARSE if speed is None and not fixed_speed and n > N_COARSE and n % N_COARSE == 0 else 0
+    w = -(par.omega * turn.q1) / body.mass if ripple is None else ripple
+    w = np.array(np.broadcast_to(w, (nd, n)), dtype=float)
+    v_mean = np.zeros(nd) if speed is None else np.array(np.broadcast_to(speed, (nd,)), dtype=float)
+    bodies = np.empty((nd, iok.N_BODY))
+    for col, a in ((iok.B_MASS, body.mass), (iok.B_MD, body.md), (iok.B_MH, body.mh), (iok.B_MU, body.mu),
+                   (iok.B_K, body.k), (iok.B_C, body.c)):
+        bodies[:, col] = np.reshape(a, -1)
+    which = np.arange(nd) if curve.n_curves > 1 else np.zeros(nd, dtype=np.int64)
+    slope, iterations = np.empty(nd), np.zeros(nd, dtype=np.int64)
     converged = np.zeros(nd, dtype=bool)
-    active = np.arange(nd)
-    transfer_all = _Transfer.of(body, iw_all)
-    transfer, q_hat = transfer_all, q_hat_all
-    checkpoint = np.full(nd, np.inf)  # the step a row had SLOW_CHECK iterations ago
-    it = 0
-    for it in range(1, MAX_ITER_SLOW + 1):
-        w, V = w_all[active], v_mean[active]
-        w_new, mean, slope = _ripple_speed(curve, V[:, None] + w, q_hat, transfer, n, active)
-        dw = np.max(np.abs(w_new - w), axis=1)
-        if fixed_speed:
-            v_new = V
-        else:
-            v_new, l, h = steady._bracketed_newton(V, mean, slope, lo[active], hi[active])
-            lo[active] = np.maximum(l - dw, -w_new.max(axis=1))
-            hi[active] = np.minimum(h + dw, -w_new.min(axis=1))
-        scale = tol * (1.0 + np.abs(V))
-        step = np.maximum(np.abs(v_new - V), dw)
-        done = step <= scale
-        w_all[active], v_mean[active], slope_all[active] = w_new, v_new, slope
-        converged[active] = done
-        keep = ~done
-        if it % SLOW_CHECK == 0:
-            # past MAX_ITER, only the rows still contracting go on (a resonant mount whose only
-            # damping is the drag's converges slowly: ~0.9 a step)
-            if it >= MAX_ITER:
-                keep &= step < 0.5 * checkpoint[active]
-            checkpoint[active] = step
-        if not keep.any():
-            break
-        if not keep.all():  # the rows still iterating (a row's result does not depend on the others)
-            active = active[keep]
-            transfer = transfer_all.rows(active)
-            q_hat = q_hat_all[active]
-    return _Orbit(v_mean, v_mean[:, None] + w_all, slope_all, converged, it)
+    table = lambda a: np.ascontiguousarray(a, dtype=float)
+    _orbit_module().orbit_rows(
+        table(turn.q1), steady._column(par.omega), bodies, np.ascontiguousarray(which, dtype=np.int64),
+        table(curve.velocity), table(np.atleast_2d(curve.force)), table(np.atleast_2d(curve._slope)), table(curve._h),
+        stride, bool(fixed_speed), float(tol), float(COARSE_TOL), int(MAX_ITER), int(SLOW_CHECK), int(MAX_ITER_SLOW),
+        v_mean, w, slope, converged, iterations)
+    return _Orbit(v_mean, v_mean[:, None] + w, slope, converged, int(iterations.max(initial=0)))
+
+
+def _orbit_module():
+    """The compiled orbit (``isolated_orbit_kernels``), generated and cached as the rigid path's."""
+    from ..physics import drag as _drag
+    from . import compiled, isolated_kernels as ik, isolated_orbit_kernels, orbit_kernels, transient_kernels
+
+    roots = (transient_kernels.table_drag_slope, _drag._hermite, _drag._hermite_slope, orbit_kernels.ieee_div,
+             orbit_kernels.np_max, orbit_kernels.np_min, orbit_kernels.bracketed_newton, ik.fft_twiddles,
+             ik.complex_fft, ik.rfft_row, ik.irfft_row)
+    return compiled._generated_module("isolated_orbit", roots, isolated_orbit_kernels,
+                                      ("nan_max", "nan_min", "transfer_parts", "ripple_update"),
+                                      ("fixed_point", "orbit_rows"), inline_roots=False)
 
 
 def _kink_step(curve, turn, par, body, kinks, orbit):
@@ -625,7 +566,8 @@ def _transient_module():
     module = compiled._generated_module("isolated_transient", roots,
                                         isolated_kernels, ("resonance_scale",),
                                         ("drag_rows", "turn_ripple", "isolated_mean_drag",
-                                         "graded_rk4", "isolated_transient_run"),
+                                         "graded_rk4", "isolated_transient_run", "fft_twiddles", "complex_fft", "rfft_row",
+                                         "irfft_row"),
                                         inline_roots=False)
     return module
 
@@ -652,12 +594,11 @@ def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances):
     size = np.abs(q_hat)
     kept = size > HARMONIC_FLOOR * np.max(size, axis=1, keepdims=True)
     rows[:, ik.I_HARMONICS] = n // 2 + 1 - np.argmax(kept[:, ::-1], axis=1)  # 1 + the last kept
-    angle = 2.0 * np.pi * np.outer(np.arange(n // 2 + 1), np.arange(n)) / n
     table = lambda a: np.ascontiguousarray(a, dtype=float)
     out = np.zeros((3,) + bp.shape)
     _transient_module().isolated_transient_run(
         rows, table(bp), np.ascontiguousarray(steps, dtype=np.int64), table(q_hat.real), table(q_hat.imag),
-        table(np.cos(angle)), table(np.sin(angle)), table(curve.velocity), table(np.atleast_2d(curve.force)),
+        n, table(curve.velocity), table(np.atleast_2d(curve.force)),
         table(np.atleast_2d(curve._slope)), table(curve._h), float(RESLOPE), float(RAMP_STEPS_PER_SCALE), out)
     inv = np.argsort(order, axis=1)
     return np.stack([np.take_along_axis(a, inv, axis=1) for a in out])

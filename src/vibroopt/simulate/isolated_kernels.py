@@ -4,7 +4,7 @@ Plain Python for numba's nopython mode, compiled by ``isolated._transient_module
 ``compiled._generated_module``) with ``transient_kernels.drive_rate``, ``table_drag_slope`` and
 the drag table's ``_hermite``, ``_hermite_slope`` as globals. One design a loop pass: <F> over a turn of
 time-uniform nodes with the ripple of the linear two-body transfer at the frozen omega_m
-(``isolated._transfer``, summed as a real DFT), solved again at its own drag slope where
+(``isolated._transfer``, by a real FFT: ``rfft_row``, ``irfft_row``), solved again at its own drag slope where
 that exceeds the orbit's by ``reslope``; RK4 as ``transient_kernels.rk4_pieces`` with the
 steps on the ramps graded around the resonance crossings. Compiled with numba's
 error_model="numpy" (``JIT_OPTIONS``): a float division by zero is inf or nan.
@@ -37,34 +37,129 @@ def drag_rows(v, which, x, f, d, hw, force, slope):
             force[r, i], slope[r, i], j = table_drag_slope(v[r, i], x, fr, dr, hw, j)
 
 
-def turn_ripple(omega, slope, row, qre, qim, cos_t, sin_t, w):
+# ------------------------------------------------------------------------------------------
+# the real FFT of n = 2^k samples (numpy.fft's rfft and irfft, by an n/2-point complex FFT)
+
+def fft_twiddles(n, tw):
+    """The tables of the n-point real FFT (n = 2^k) into tw (3, n/2 + 1): rows 0, 1
+    e^(-2 pi i k/n), k = 0..n/2 (the real transform's); row 2 (as a float) the bit
+    reversal of 0..n/2 - 1 (the n/2-point complex transform's order)."""
+    m = n // 2
+    for k in range(m + 1):
+        tw[0, k] = np.cos(2.0 * np.pi * k / n)
+        tw[1, k] = -np.sin(2.0 * np.pi * k / n)
+    j = 0
+    tw[2, 0] = 0.0
+    for i in range(1, m):
+        bit = m >> 1
+        while j & bit:
+            j ^= bit
+            bit >>= 1
+        j |= bit
+        tw[2, i] = j
+
+
+def complex_fft(re, im, m, tw):
+    """In-place forward FFT (e^(-i)) of m = 2^j points re + i im, m half the real FFT's n
+    (``fft_twiddles``' tables tw: its twiddles e^(-2 pi i k/m) are tw[:2, 2 k])."""
+    for i in range(m):  # bit-reversed order
+        j = int(tw[2, i])
+        if i < j:
+            re[i], re[j] = re[j], re[i]
+            im[i], im[j] = im[j], im[i]
+    for a in range(0, m - 1, 2):  # the first stage: twiddle 1
+        xr, xi = re[a + 1], im[a + 1]
+        re[a + 1], im[a + 1] = re[a] - xr, im[a] - xi
+        re[a], im[a] = re[a] + xr, im[a] + xi
+    half = 2
+    while half < m:
+        step = m // half  # e^(-i pi k/half) = tw[:2, step k] (n = 2 m)
+        for k in range(half):
+            wr, wi = tw[0, k * step], tw[1, k * step]
+            for a in range(k, m, 2 * half):
+                b = a + half
+                xr = re[b] * wr - im[b] * wi
+                xi = re[b] * wi + im[b] * wr
+                re[b], im[b] = re[a] - xr, im[a] - xi
+                re[a], im[a] = re[a] + xr, im[a] + xi
+        half *= 2
+
+
+def rfft_row(x, tw, out_re, out_im, zr, zi):
+    """``np.fft.rfft`` of the n real samples x into out_re, out_im (n/2 + 1); zr, zi (n/2) work."""
+    n = x.size
+    m = n // 2
+    for j in range(m):
+        zr[j], zi[j] = x[2 * j], x[2 * j + 1]
+    complex_fft(zr, zi, m, tw)
+    for k in range(m + 1):
+        a, b = k % m, (m - k) % m
+        er, ei = 0.5 * (zr[a] + zr[b]), 0.5 * (zi[a] - zi[b])  # the even samples' transform
+        orr, oi = 0.5 * (zi[a] + zi[b]), -0.5 * (zr[a] - zr[b])  # the odd samples'
+        wr, wi = tw[0, k], tw[1, k]
+        out_re[k] = er + wr * orr - wi * oi
+        out_im[k] = ei + wr * oi + wi * orr
+
+
+def irfft_row(x_re, x_im, tw, out, zr, zi):
+    """``np.fft.irfft`` of the n/2 + 1 harmonics x_re + i x_im into the n samples out (the
+    imaginary parts of the mean and the Nyquist term ignored, as numpy does); zr, zi (n/2) work."""
+    n = out.size
+    m = n // 2
+    for k in range(m):
+        br, bi = x_re[m - k], -x_im[m - k]  # conj(X_(m-k))
+        ar, ai = x_re[k], x_im[k]
+        if k == 0:
+            ai, bi = 0.0, 0.0
+        er, ei = 0.5 * (ar + br), 0.5 * (ai + bi)
+        dr, di = 0.5 * (ar - br), 0.5 * (ai - bi)
+        wr, wi = tw[0, k], -tw[1, k]  # e^(+2 pi i k/n)
+        orr, oi = dr * wr - di * wi, dr * wi + di * wr
+        # Z = E + i O, conjugated for the inverse by the forward transform
+        zr[k], zi[k] = er - oi, -(ei + orr)
+    complex_fft(zr, zi, m, tw)
+    for j in range(m):
+        out[2 * j], out[2 * j + 1] = zr[j] / m, -zi[j] / m
+
+
+# ------------------------------------------------------------------------------------------
+# the transient
+
+def turn_ripple(omega, slope, row, qre, qim, tw, work, w):
     """The hull's speed ripple on the turn's n nodes into w: irfft(a(omega) omega q1_hat).
 
     a is ``isolated._transfer``'s M_H-speed response to q at the drag slope ``slope``; the
-    mean and the Nyquist harmonic are zero.
+    mean and the Nyquist harmonic are zero. work: (4, n/2 + 1).
     """
     n = w.size
     mass, md, mh, mu, k, c = row[I_MASS], row[I_MD], row[I_MH], row[I_MU], row[I_K], row[I_C]
-    for j in range(n):
-        w[j] = 0.0
     if omega == 0.0:  # at rest: q = 0
+        for j in range(n):
+            w[j] = 0.0
         return
+    xr, xi = work[0], work[1]
+    for h in range(qre.size):
+        xr[h], xi[h] = 0.0, 0.0
+    # ``isolated._Transfer`` in real arithmetic (complex division costs ~10x here)
     for h in range(1, min(qre.size - 1, int(row[I_HARMONICS]))):
         big_w = h * omega
-        iw = 1j * big_w
-        dd = k - mu * big_w * big_w + iw * c
-        den = mass * dd + slope * (dd / iw + iw * md * md / mass)
-        if den == 0.0:  # as numpy's division: the row's result is not finite ("nan")
+        dr, di = k - mu * big_w * big_w, big_w * c  # D
+        # den = M D + s (D/(i W) + i W M_D^2/M), num = -D - W^2 M_D M_H/M
+        den_r = mass * dr + slope * di / big_w
+        den_i = mass * di + slope * (big_w * md * md / mass - dr / big_w)
+        if den_r == 0.0 and den_i == 0.0:  # as numpy's division: the row's result is not finite ("nan")
             for j in range(n):
                 w[j] = np.nan
             return
-        a = (-dd - big_w * big_w * md * mh / mass) / den * omega * (qre[h] + 1j * qim[h])
-        ar, ai = 2.0 * a.real / n, 2.0 * a.imag / n
-        for j in range(n):
-            w[j] += ar * cos_t[h, j] - ai * sin_t[h, j]
+        num_r, num_i = -dr - big_w * big_w * md * mh / mass, -di
+        size = den_r * den_r + den_i * den_i
+        tr, ti = (num_r * den_r + num_i * den_i) / size, (num_i * den_r - num_r * den_i) / size
+        qr, qi = omega * qre[h], omega * qim[h]
+        xr[h], xi[h] = tr * qr - ti * qi, tr * qi + ti * qr
+    irfft_row(xr, xi, tw, w, work[2], work[3])
 
 
-def isolated_mean_drag(p, omega, alpha, row, qre, qim, cos_t, sin_t, x, f, d, hw, idx, w, w0, memo, reslope):
+def isolated_mean_drag(p, omega, alpha, row, qre, qim, tw, work, x, f, d, hw, idx, w, w0, memo, reslope):
     """<F> [N] over a turn at total momentum p: the ripple at the orbit's drag slope, or at
     its own where that is more than ``reslope`` times larger (a resonance passed on a ramp).
     The drive's acceleration ``alpha`` is not used (the ripple is quasi-static).
@@ -76,7 +171,7 @@ def isolated_mean_drag(p, omega, alpha, row, qre, qim, cos_t, sin_t, x, f, d, hw
     v_mean = p / row[I_MASS]
     slope = row[I_SLOPE]
     if memo[0] != omega:
-        turn_ripple(omega, slope, row, qre, qim, cos_t, sin_t, w0)
+        turn_ripple(omega, slope, row, qre, qim, tw, work, w0)
         memo[0] = omega
     for j in range(n):
         w[j] = w0[j]
@@ -89,7 +184,7 @@ def isolated_mean_drag(p, omega, alpha, row, qre, qim, cos_t, sin_t, x, f, d, hw
     local /= n
     if not local > reslope * slope:
         return total / n
-    turn_ripple(omega, local, row, qre, qim, cos_t, sin_t, w)
+    turn_ripple(omega, local, row, qre, qim, tw, work, w)
     total = 0.0
     for j in range(n):
         fj, _, idx[j] = table_drag_slope(v_mean + w[j], x, f, d, hw, idx[j])
@@ -161,21 +256,23 @@ def graded_rk4(row, marks_r, steps_r, bias, out, r, per_scale, args):
     out[2, r, marks_r.size - 1] = 0.0
 
 
-def isolated_transient_run(rows, marks, steps, qre, qim, cos_t, sin_t, x, f, d, hw, reslope, per_scale, out):
+def isolated_transient_run(rows, marks, steps, qre, qim, n, x, f, d, hw, reslope, per_scale, out):
     """RK4 on dP/dt = -(<F>(P, omega_m(t)) - b omega_m^2) and int P dt through the sorted marks.
 
     rows : (N, N_IROW) the drive, the bodies, the mount, the steady orbit's drag slope and
     speed, its resonances; marks : (N, M) sorted times [s]; steps : (N, M - 1) RK4 steps of
     each piece at its longest step (``graded_rk4``); reslope : see isolated_mean_drag;
     per_scale : steps a local scale of <F>(omega_m) near a resonance crossing;
-    qre, qim : (N, n/2 + 1) the rfft of q at unit drive speed on the turn's n time nodes;
-    cos_t, sin_t : (n/2 + 1, n) cos and sin of 2 pi h j/n; x, hw : the table's grid and
+    qre, qim : (N, n/2 + 1) the rfft of q at unit drive speed on the turn's n time nodes
+    (n a power of 2); x, hw : the table's grid and
     spacings; f, d : (C, K) forces and node slopes (C = 1 or N). The bias b makes <F>
     vanish at the steady orbit. out : (3, N, M) P, int P dt at each mark and dP/dt at the
     start of the piece from each.
     """
     nd = rows.shape[0]
-    n = cos_t.shape[1]
+    tw = np.empty((3, n // 2 + 1))
+    fft_twiddles(n, tw)
+    work = np.empty((4, n // 2 + 1))
     per_curve = f.shape[0] > 1
     idx = np.empty(n, dtype=np.int64)
     w = np.empty(n)
@@ -193,6 +290,6 @@ def isolated_transient_run(rows, marks, steps, qre, qim, cos_t, sin_t, x, f, d, 
         omega_s = row[R_SPEED]
         idx[:] = start
         memo[0] = -1.0  # a new design: no ripple solved yet
-        args = (row, qr, qi, cos_t, sin_t, x, fr, dr, hw, idx, w, w0, memo, reslope)
+        args = (row, qr, qi, tw, work, x, fr, dr, hw, idx, w, w0, memo, reslope)
         bias = isolated_mean_drag(row[I_ORBIT_SPEED] * row[I_MASS], omega_s, 0.0, *args) / (omega_s * omega_s)
         graded_rk4(row, marks[r], steps[r], bias, out, r, per_scale, args)

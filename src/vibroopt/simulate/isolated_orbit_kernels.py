@@ -1,0 +1,202 @@
+"""Numba kernels of the isolated fast path's steady state: the periodic orbit of the two bodies.
+
+Plain Python for numba's nopython mode, compiled by ``isolated._orbit_module`` (through
+``compiled._generated_module``) with the real FFT of ``isolated_kernels`` (``rfft_row``,
+``irfft_row``), ``transient_kernels.table_drag_slope`` and ``orbit_kernels.bracketed_newton``
+as globals. One design a loop pass, the operations of the numpy formulation (kept in
+tests/simulate/isolated_numpy.py as the yardstick), so that a row's result does not depend
+on its chunk. Compiled with numba's error_model="numpy" (``JIT_OPTIONS``).
+"""
+# ruff: noqa: F821  (names resolved in the generated module)
+import math
+
+import numpy as np
+
+JIT_OPTIONS = {"error_model": "numpy"}
+
+# columns of the bodies' array: M, M_D, M_H, mu [kg], k [N/m], c [N s/m]
+B_MASS, B_MD, B_MH, B_MU, B_K, B_C = range(6)
+N_BODY = 6
+
+
+def nan_max(a, b):
+    """``np.maximum`` of two floats (NaN wins)."""
+    if a != a or b != b:
+        return math.nan
+    return a if a >= b else b
+
+
+def nan_min(a, b):
+    """``np.minimum`` of two floats (NaN wins)."""
+    if a != a or b != b:
+        return math.nan
+    return a if a <= b else b
+
+
+def transfer_parts(body, omega, m, parts):
+    """``isolated._Transfer.of`` for harmonics 0..m into parts (8, m + 1): the real and
+    imaginary parts of num_a, num_b, base, g (a = num_a/(base + s g), b = num_b/(base + s g))."""
+    mass, md, mh, mu, k, c = body[B_MASS], body[B_MD], body[B_MH], body[B_MU], body[B_K], body[B_C]
+    for h in range(m + 1):
+        big_w = h * omega if h > 0 else 1.0  # iw = i at the mean (zeroed there)
+        dr, di = k - mu * big_w * big_w, big_w * c  # D = k + (iW)^2 mu + iW c
+        # -D + (iW)^2 M_D M_H/M;  -D/(iW) - iW M_D^2/M;  M D;  D/(iW) + iW M_D^2/M
+        parts[0, h], parts[1, h] = -dr - big_w * big_w * md * mh / mass, -di
+        parts[2, h], parts[3, h] = -di / big_w, dr / big_w - big_w * md * md / mass
+        parts[4, h], parts[5, h] = mass * dr, mass * di
+        parts[6, h], parts[7, h] = di / big_w, -dr / big_w + big_w * md * md / mass
+
+
+def ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, work, x, f, d, hw, idx):
+    """``isolated._ripple_speed`` of one row: the new ripple into w_new from y_H' = v on the
+    nodes; returns (<F>, <F'>). work: (6, n/2 + 1)."""
+    n = v.size
+    m = n // 2
+    mean, slope = 0.0, 0.0
+    for j in range(n):
+        force[j], slope_nodes[j], idx[j] = table_drag_slope(v[j], x, f, d, hw, idx[j])
+        mean += force[j]
+        slope += slope_nodes[j]
+    mean /= n
+    slope /= n
+    for j in range(n):
+        slope_nodes[j] = force[j] - slope * v[j]  # the drag's remainder R
+    r_re, r_im = work[0], work[1]
+    rfft_row(slope_nodes, tw, r_re, r_im, work[4], work[5])
+    x_re, x_im = work[2], work[3]
+    x_re[0], x_im[0], x_re[m], x_im[m] = 0.0, 0.0, 0.0, 0.0  # the mean and the Nyquist harmonic
+    for h in range(1, m):
+        den_r = parts[4, h] + slope * parts[6, h]
+        den_i = parts[5, h] + slope * parts[7, h]
+        size = den_r * den_r + den_i * den_i
+        inv_r, inv_i = den_r / size, -den_i / size
+        a_r = parts[0, h] * inv_r - parts[1, h] * inv_i
+        a_i = parts[0, h] * inv_i + parts[1, h] * inv_r
+        b_r = parts[2, h] * inv_r - parts[3, h] * inv_i
+        b_i = parts[2, h] * inv_i + parts[3, h] * inv_r
+        x_re[h] = a_r * q_re[h] - a_i * q_im[h] + b_r * r_re[h] - b_i * r_im[h]
+        x_im[h] = a_r * q_im[h] + a_i * q_re[h] + b_r * r_im[h] + b_i * r_re[h]
+    irfft_row(x_re, x_im, tw, w_new, work[4], work[5])
+    return mean, slope
+
+
+def fixed_point(v_mean, w, q_re, q_im, parts, tw, work, x, f, d, hw, idx, v, w_new, slope_nodes, force,
+                fixed_speed, tol, max_iter, slow_check, max_iter_slow):
+    """``isolated._solve_orbit``'s iteration for one row from V = v_mean and the ripple w (in
+    place, its mean removed): (V, <F'>, converged, iterations)."""
+    n = w.size
+    total = 0.0
+    for j in range(n):
+        total += w[j]
+    total /= n
+    w_max, w_min = -math.inf, math.inf
+    for j in range(n):
+        w[j] -= total
+        w_max, w_min = nan_max(w_max, w[j]), nan_min(w_min, w[j])
+    lo, hi = -w_max, -w_min
+    if not fixed_speed:
+        v_mean = nan_min(nan_max(v_mean, lo), hi)
+    slope_out, done = math.nan, False
+    checkpoint = math.inf
+    it = 0
+    for it in range(1, max_iter_slow + 1):
+        for j in range(n):
+            v[j] = v_mean + w[j]
+        mean, slope = ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, work, x, f, d, hw, idx)
+        dw = 0.0
+        w_max, w_min = -math.inf, math.inf
+        for j in range(n):
+            dw = nan_max(dw, abs(w_new[j] - w[j]))
+            w_max, w_min = nan_max(w_max, w_new[j]), nan_min(w_min, w_new[j])
+        v_new = v_mean
+        if not fixed_speed:
+            v_new, l_new, h_new = bracketed_newton(v_mean, mean, slope, lo, hi)
+            lo = nan_max(l_new - dw, -w_max)
+            hi = nan_min(h_new + dw, -w_min)
+        scale = tol * (1.0 + abs(v_mean))
+        step = nan_max(abs(v_new - v_mean), dw)
+        done = step <= scale
+        for j in range(n):
+            w[j] = w_new[j]
+        v_mean, slope_out = v_new, slope
+        keep = not done
+        if it % slow_check == 0:
+            # past max_iter, a row goes on only while it still contracts
+            if it >= max_iter:
+                keep = keep and step < 0.5 * checkpoint
+            checkpoint = step
+        if not keep:
+            break
+    return v_mean, slope_out, done, it
+
+
+def orbit_rows(q1, omega, bodies, which, x, f, d, hw, stride, fixed_speed, tol, coarse_tol, max_iter, slow_check,
+               max_iter_slow, speed, ripple, slope, converged, iterations):
+    """``isolated._solve_orbit`` row by row: with ``stride`` > 0 a coarse solve on every
+    stride-th node (from V = 0 and w = -omega q/M, to ``coarse_tol``) resampled to all
+    nodes as the start, else the start is speed (N,) and ripple (N, n); the solve on all nodes.
+
+    q1 (N, n) q at unit drive speed on time-uniform nodes (n = 2^k); omega (N,); bodies
+    (N, N_BODY); which (N,) the drag table of each row in f, d (C, K); x, hw the tables'
+    grid and spacings. Outputs: speed (N,), ripple (N, n) the ripple w = y_H' - V, slope
+    (N,) <F'>, converged (N,) bool, iterations (N,) int.
+    """
+    nd, n = q1.shape
+    m = n // 2
+    mc = n // stride if stride > 0 else 2
+    tw, tw_c = np.empty((3, m + 1)), np.empty((3, mc // 2 + 1))
+    fft_twiddles(n, tw)
+    fft_twiddles(mc, tw_c)
+    parts, parts_c = np.empty((8, m + 1)), np.empty((8, mc // 2 + 1))
+    work, work_c = np.empty((6, m + 1)), np.empty((6, mc // 2 + 1))
+    q_re, q_im, qc_re, qc_im = np.empty(m + 1), np.empty(m + 1), np.empty(mc // 2 + 1), np.empty(mc // 2 + 1)
+    v, w_new, slope_nodes, force = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    wc, qc = np.empty(mc), np.empty(mc)
+    idx = np.empty(n, dtype=np.int64)
+    k0 = x.size
+    start = 0
+    while start < k0 - 2 and x[start + 1] <= 0.0:
+        start += 1
+    for r in range(nd):
+        fr, dr = f[which[r]], d[which[r]]
+        body = bodies[r]
+        om = omega[r]
+        w = ripple[r]
+        v0 = speed[r]
+        if stride > 0:
+            for j in range(mc):
+                qc[j] = om * q1[r, j * stride]
+                wc[j] = -qc[j] / body[B_MASS]
+            rfft_row(qc, tw_c, qc_re, qc_im, work_c[4], work_c[5])
+            transfer_parts(body, om, mc // 2, parts_c)
+            idx[:mc] = start
+            vc, _, _, _ = fixed_point(0.0, wc, qc_re, qc_im, parts_c, tw_c, work_c, x, fr, dr, hw, idx[:mc], v[:mc],
+                                      w_new[:mc], slope_nodes[:mc], force[:mc], False, coarse_tol, max_iter,
+                                      slow_check, max_iter_slow)
+            v0 = vc if math.isfinite(vc) else 0.0
+            # quad.resample_periodic of the coarse ripple (NaN as 0, as np.nan_to_num)
+            for j in range(mc):
+                if wc[j] != wc[j]:
+                    wc[j] = 0.0
+                elif wc[j] == math.inf:
+                    wc[j] = 1.7976931348623157e308
+                elif wc[j] == -math.inf:
+                    wc[j] = -1.7976931348623157e308
+            rfft_row(wc, tw_c, qc_re, qc_im, work_c[4], work_c[5])
+            qc_re[mc // 2] *= 0.5
+            qc_im[mc // 2] *= 0.5
+            scale = n / mc
+            for h in range(m + 1):
+                if h <= mc // 2:
+                    work[0, h], work[1, h] = qc_re[h] * scale, qc_im[h] * scale
+                else:
+                    work[0, h], work[1, h] = 0.0, 0.0
+            irfft_row(work[0], work[1], tw, w, work[4], work[5])
+        for j in range(n):
+            v[j] = om * q1[r, j]
+        rfft_row(v, tw, q_re, q_im, work[4], work[5])
+        transfer_parts(body, om, m, parts)
+        idx[:] = start
+        vm, s, done, it = fixed_point(v0, w, q_re, q_im, parts, tw, work, x, fr, dr, hw, idx, v, w_new, slope_nodes,
+                                      force, fixed_speed, tol, max_iter, slow_check, max_iter_slow)
+        speed[r], slope[r], converged[r], iterations[r] = vm, s, done, it

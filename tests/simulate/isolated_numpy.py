@@ -1,0 +1,122 @@
+"""The numpy formulation of the isolated fast path's periodic orbit: the yardstick of
+``isolated_orbit_kernels``.
+
+``isolated.py`` solves the orbit in compiled code, one design a loop pass; these are the
+vectorised (N, n) numpy versions it replaced (``_solve_orbit`` with its transfer and ripple
+update), kept for ``test_isolated_kernels.py``. The names are isolated.py's; they call its helpers.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from vibroopt.simulate import _quadrature as quad
+from vibroopt.simulate import isolated, steady
+from vibroopt.simulate.isolated import (COARSE_TOL, MAX_ITER, N_COARSE, SLOW_CHECK, TOL, _Orbit)
+
+
+def _transfer(body, slope, iw):
+    """(a, b): M_H-speed harmonics V = a Q + b R from those of q and the drag remainder R.
+
+    Zero at the mean (n = 0, the mean speed is solved apart) and at the Nyquist harmonic.
+    """
+    return _Transfer.of(body, iw).at(slope)
+
+
+@dataclass
+class _Transfer:
+    """The slope-free parts of ``_transfer``: a = num_a/(base + s g), b = num_b/(base + s g)."""
+
+    num_a: np.ndarray
+    num_b: np.ndarray
+    base: np.ndarray
+    g: np.ndarray
+
+    @classmethod
+    def of(cls, body, iw):
+        iw = np.where(iw == 0, 1j, iw)
+        md, mh, mass = body.md, body.mh, body.mass
+        d = body.k + iw * iw * body.mu + iw * body.c
+        return cls(-d + iw * iw * md * mh / mass, -d / iw - iw * md * md / mass, mass * d,
+                   d / iw + iw * md * md / mass)
+
+    def rows(self, index):
+        return _Transfer(self.num_a[index], self.num_b[index], self.base[index], self.g[index])
+
+    def at(self, slope):
+        den = self.base + slope * self.g
+        a, b = self.num_a / den, self.num_b / den
+        a[:, 0] = b[:, 0] = 0.0  # the mean and the Nyquist harmonic
+        a[:, -1] = b[:, -1] = 0.0
+        return a, b
+
+
+
+
+def _ripple_speed(curve, v, q_hat, transfer, n, rows=None):
+    """One update of the ripple of y_H' (zero mean) from y_H' on the nodes (of the curves
+    ``rows``); and <F>, <F'>."""
+    force, slope = isolated._drag(curve, v, rows)
+    slope = np.mean(slope, axis=1)
+    a, b = transfer.at(slope[:, None])
+    r_hat = np.fft.rfft(force - slope[:, None] * v, axis=1)
+    return np.fft.irfft(a * q_hat + b * r_hat, n=n, axis=1), np.mean(force, axis=1), slope
+
+
+def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False, ripple=None):
+    """The periodic orbit at constant omega_m: <F> = 0 jointly with the ripple.
+
+    With ``fixed_speed`` the mean speed stays at ``speed`` (the ripple of a state that
+    is not periodic: the window's ends in the transient). Without a start, a coarse solve
+    on every k-th node (``N_COARSE`` a turn, to ``COARSE_TOL``) gives it.
+    """
+    n = turn.n
+    nd = par.omega.shape[0]
+    if speed is None and not fixed_speed and n > N_COARSE and n % N_COARSE == 0:
+        coarse = _solve_orbit(curve, turn.every(n // N_COARSE), par, body, np.zeros(nd), COARSE_TOL,
+                              ripple=-(par.omega * turn.q1[:, :: n // N_COARSE]) / body.mass)
+        speed = np.where(np.isfinite(coarse.speed), coarse.speed, 0.0)
+        ripple = quad.resample_periodic(np.nan_to_num(coarse.v - coarse.speed[:, None]), n)
+    iw_all = isolated._harmonics(n, par.omega)
+    q_hat_all = np.fft.rfft(par.omega * turn.q1, axis=1)
+    v_mean = np.zeros(nd) if speed is None else np.asarray(speed, dtype=float).copy()
+    w_all = -(par.omega * turn.q1) / body.mass if ripple is None else np.array(ripple, dtype=float)
+    w_all = w_all - np.mean(w_all, axis=1, keepdims=True)
+    lo, hi = -w_all.max(axis=1), -w_all.min(axis=1)
+    if not fixed_speed:
+        v_mean = np.clip(v_mean, lo, hi)
+    slope_all = np.full(nd, np.nan)
+    converged = np.zeros(nd, dtype=bool)
+    active = np.arange(nd)
+    transfer_all = _Transfer.of(body, iw_all)
+    transfer, q_hat = transfer_all, q_hat_all
+    checkpoint = np.full(nd, np.inf)  # the step a row had SLOW_CHECK iterations ago
+    it = 0
+    for it in range(1, isolated.MAX_ITER_SLOW + 1):
+        w, V = w_all[active], v_mean[active]
+        w_new, mean, slope = _ripple_speed(curve, V[:, None] + w, q_hat, transfer, n, active)
+        dw = np.max(np.abs(w_new - w), axis=1)
+        if fixed_speed:
+            v_new = V
+        else:
+            v_new, l, h = steady._bracketed_newton(V, mean, slope, lo[active], hi[active])
+            lo[active] = np.maximum(l - dw, -w_new.max(axis=1))
+            hi[active] = np.minimum(h + dw, -w_new.min(axis=1))
+        scale = tol * (1.0 + np.abs(V))
+        step = np.maximum(np.abs(v_new - V), dw)
+        done = step <= scale
+        w_all[active], v_mean[active], slope_all[active] = w_new, v_new, slope
+        converged[active] = done
+        keep = ~done
+        if it % SLOW_CHECK == 0:
+            # past MAX_ITER, only the rows still contracting go on (a resonant mount whose only
+            # damping is the drag's converges slowly: ~0.9 a step)
+            if it >= MAX_ITER:
+                keep &= step < 0.5 * checkpoint[active]
+            checkpoint[active] = step
+        if not keep.any():
+            break
+        if not keep.all():  # the rows still iterating (a row's result does not depend on the others)
+            active = active[keep]
+            transfer = transfer_all.rows(active)
+            q_hat = q_hat_all[active]
+    return _Orbit(v_mean, v_mean[:, None] + w_all, slope_all, converged, it)

@@ -1,0 +1,94 @@
+"""The isolated fast path's compiled orbit and FFT against their numpy formulation.
+
+The yardstick is tests/simulate/isolated_numpy.py (the vectorised ``_solve_orbit`` the
+kernel replaced) and numpy's own FFT; on the shipped designs on random mounts over the
+bounds, every node count, the free orbit and the window's fixed-speed solves.
+"""
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import isolated_numpy
+from vibroopt.simulate import isolated, steady
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
+from isolator_throughput import BASE, DESIGNS, random_isolators  # noqa: E402
+
+from vibroopt.config import load_config  # noqa: E402
+from vibroopt.workflows.evaluate import designs_from_table, read_designs  # noqa: E402
+
+RTOL = 1e-10
+
+
+@pytest.fixture(scope="module")
+def chunks():
+    """(turn, par, body, curve) of 300 shipped designs on random mounts, by node count."""
+    table = designs_from_table(load_config(BASE), read_designs(DESIGNS))
+    d, m = table.take(slice(0, 300)), random_isolators(table.n, 13).take(slice(0, 300))
+    nodes = isolated.node_count(d.eccentricity)
+    out = []
+    for n in np.unique(nodes):
+        rows = np.flatnonzero(nodes == n)
+        part, mount = d.take(rows), m.take(rows)
+        par = steady._params(part)
+        par.e_node = np.zeros_like(par.e_node)
+        body = isolated._bodies(part, mount)
+        par.inertia = body.mass
+        out.append((steady._turn(par, int(n)), par, body, part.drag))
+    return out
+
+
+@pytest.mark.parametrize("n", [32, 64, 256, 512])
+def test_real_fft_is_numpys(n):
+    k = isolated._transient_module()
+    rng = np.random.default_rng(n)
+    x = rng.normal(size=n)
+    tw = np.empty((3, n // 2 + 1))
+    k.fft_twiddles(n, tw)
+    re, im, zr, zi = np.empty(n // 2 + 1), np.empty(n // 2 + 1), np.empty(n // 2), np.empty(n // 2)
+    k.rfft_row(x, tw, re, im, zr, zi)
+    assert np.allclose(re + 1j * im, np.fft.rfft(x), rtol=0, atol=1e-13 * n)
+    spec = rng.normal(size=n // 2 + 1) + 1j * rng.normal(size=n // 2 + 1)  # the ends' imaginary parts ignored
+    out = np.empty(n)
+    k.irfft_row(spec.real.copy(), spec.imag.copy(), tw, out, zr, zi)
+    assert np.allclose(out, np.fft.irfft(spec, n=n), rtol=0, atol=1e-15 * n)
+
+
+def close(a, b, scale):
+    return np.all(np.abs(a - b) <= RTOL * scale)
+
+
+def test_orbit_kernel_is_the_numpy_orbit(chunks):
+    rows = 0
+    for turn, par, body, curve in chunks:
+        with np.errstate(all="ignore"):
+            got = isolated._solve_orbit(curve, turn, par, body)
+            ref = isolated_numpy._solve_orbit(curve, turn, par, body)
+        assert (got.converged == ref.converged).all()
+        ok = ref.converged
+        scale = 1.0 + np.abs(ref.v[ok]).max(axis=1)
+        assert close(got.speed[ok], ref.speed[ok], scale), turn.n
+        assert close(got.v[ok], ref.v[ok], scale[:, None]), turn.n
+        assert close(got.slope[ok], ref.slope[ok], np.abs(ref.slope[ok])), turn.n
+        rows += ok.sum()
+    assert rows > 250
+
+
+def test_fixed_speed_kernel_is_the_numpy_solve(chunks):
+    # the window's solves: the mean speed held (off the orbit's), from the orbit's ripple
+    for turn, par, body, curve in chunks:
+        with np.errstate(all="ignore"):
+            orbit = isolated._solve_orbit(curve, turn, par, body)
+            start = np.nan_to_num(orbit.v - orbit.speed[:, None])
+            speed = 0.97 * orbit.speed
+            got = isolated._solve_orbit(curve, turn, par, body, speed=speed, fixed_speed=True, tol=1e-9,
+                                        ripple=start)
+            ref = isolated_numpy._solve_orbit(curve, turn, par, body, speed=speed, fixed_speed=True, tol=1e-9,
+                                              ripple=start)
+        ok = ref.converged & orbit.converged
+        assert (got.converged[ok]).all() and ok.sum() > 0.8 * ok.size
+        scale = 1.0 + np.abs(ref.v[ok]).max(axis=1)
+        assert np.array_equal(got.speed[ok], speed[ok])
+        assert close(got.v[ok], ref.v[ok], scale[:, None]), turn.n
