@@ -3,12 +3,13 @@
 
 ``isolated.py`` solves the orbit in compiled code, one design a loop pass; these are the
 vectorised (N, n) numpy versions it replaced (``_solve_orbit`` with its transfer and ripple
-update), kept for ``test_isolated_kernels.py``. The names are isolated.py's; they call its helpers.
+update, ``_bodies_motion``), kept for ``test_isolated_kernels.py``. The names are isolated.py's; they call its helpers.
 """
 from dataclasses import dataclass
 
 import numpy as np
 
+from vibroopt.physics import isolator as iso, loads
 from vibroopt.simulate import _quadrature as quad
 from vibroopt.simulate import isolated, steady
 from vibroopt.simulate.isolated import (COARSE_TOL, MAX_ITER, N_COARSE, SLOW_CHECK, TOL, _Orbit)
@@ -76,7 +77,7 @@ def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False,
                               ripple=-(par.omega * turn.q1[:, :: n // N_COARSE]) / body.mass)
         speed = np.where(np.isfinite(coarse.speed), coarse.speed, 0.0)
         ripple = quad.resample_periodic(np.nan_to_num(coarse.v - coarse.speed[:, None]), n)
-    iw_all = isolated._harmonics(n, par.omega)
+    iw_all = _harmonics(n, par.omega)
     q_hat_all = np.fft.rfft(par.omega * turn.q1, axis=1)
     v_mean = np.zeros(nd) if speed is None else np.asarray(speed, dtype=float).copy()
     w_all = -(par.omega * turn.q1) / body.mass if ripple is None else np.array(ripple, dtype=float)
@@ -120,3 +121,38 @@ def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False,
             transfer = transfer_all.rows(active)
             q_hat = q_hat_all[active]
     return _Orbit(v_mean, v_mean[:, None] + w_all, slope_all, converged, it)
+
+
+def _harmonics(n, omega):
+    """i n w for the rfft harmonics 0..n/2 [rad/s], (N, n/2 + 1)."""
+    return 1j * np.arange(n // 2 + 1)[None, :] * omega
+
+
+def _stroke(body, iw, speed_hat, force_hat):
+    """Stroke harmonics X = (i n w M_H V_H + F)/(k + i n w c) (the hull's momentum balance)."""
+    x = (iw * body.mh * speed_hat + force_hat) / (body.k + iw * body.c)
+    x[:, -1] = 0.0
+    return x
+
+
+def _bodies_motion(curve, turn, par, body, v, omega, alpha=0.0):
+    """Drag, stroke, mount force, accelerations, torque and input power on periodic nodes."""
+    n = turn.n
+    iw = _harmonics(n, omega)
+    force = isolated._drag(curve, v)[0]
+    v_hat = np.fft.rfft(v, axis=1)
+    v_hat[:, 0] = 0.0
+    f_hat = np.fft.rfft(force, axis=1)
+    x_hat = _stroke(body, iw, v_hat, f_hat)
+    x = np.fft.irfft(x_hat, n=n, axis=1)
+    x_dot = np.fft.irfft(iw * x_hat, n=n, axis=1)
+    mount = iso.mount_force(body.k, body.c, x, x_dot)
+    q_rate = alpha * turn.q1 + omega * omega * turn.dq2
+    acc_h = iso.isolated_hull_acceleration(mount, force, body.mh)
+    acc_d = iso.device_acceleration(mount, q_rate, body.md)
+    theta_dot = turn.rho * omega
+    theta_ddot = turn.rho * alpha + turn.drho * omega * omega
+    torque = loads.crank_torque(turn.theta, theta_ddot, acc_d, par.m, par.r, par.delta)
+    return dict(v=v, force=force, x=x, x_dot=x_dot, mount=mount, acc_h=acc_h, acc_d=acc_d,
+                theta_dot=theta_dot, theta_ddot=theta_ddot, torque=torque,
+                power_in=loads.input_power(torque, theta_dot), v_d=v + x_dot)

@@ -92,3 +92,21 @@ def test_fixed_speed_kernel_is_the_numpy_solve(chunks):
         scale = 1.0 + np.abs(ref.v[ok]).max(axis=1)
         assert np.array_equal(got.speed[ok], speed[ok])
         assert close(got.v[ok], ref.v[ok], scale[:, None]), turn.n
+
+
+def test_motion_kernel_is_the_numpy_motion(chunks):
+    for turn, par, body, curve in chunks:
+        with np.errstate(all="ignore"):
+            orbit = isolated._solve_orbit(curve, turn, par, body)
+            ok = orbit.converged
+            got = isolated._bodies_motion(curve, turn, par, body, orbit.v, par.omega, bearings=True)
+            ref = isolated_numpy._bodies_motion(curve, turn, par, body, orbit.v, par.omega)
+        bearings = [isolated.iso.bearing_load_on_device(turn.theta + phase, ref["theta_dot"], ref["theta_ddot"],
+                                                        ref["acc_d"], par.part_mass, par.r)
+                    for phase in (0.0, par.delta)]
+        for name in ("force", "x", "x_dot", "mount", "acc_h", "acc_d", "theta_dot", "theta_ddot", "torque",
+                     "power_in", "v_d"):
+            scale = np.abs(ref[name][ok]).max(axis=1, keepdims=True) + 1e-300
+            assert close(got[name][ok], ref[name][ok], scale), (turn.n, name)
+        for a, b in zip(got["bearings"], bearings):
+            assert close(a[ok], b[ok], np.abs(b[ok]).max(axis=1, keepdims=True)), turn.n

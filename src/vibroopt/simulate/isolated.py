@@ -276,18 +276,6 @@ def ringing_at_window(design, isolator, drag_slope):
 # ----------------------------------------------------------------------------------------
 # the linear two-body transfer per time harmonic
 
-def _harmonics(n, omega):
-    """i n w for the rfft harmonics 0..n/2 [rad/s], (N, n/2 + 1)."""
-    return 1j * np.arange(n // 2 + 1)[None, :] * omega
-
-
-def _stroke(body, iw, speed_hat, force_hat):
-    """Stroke harmonics X = (i n w M_H V_H + F)/(k + i n w c) (the hull's momentum balance)."""
-    x = (iw * body.mh * speed_hat + force_hat) / (body.k + iw * body.c)
-    x[:, -1] = 0.0
-    return x
-
-
 @dataclass
 class _Orbit:
     speed: np.ndarray      # V, the mean hull speed [m/s] (N,)
@@ -331,11 +319,7 @@ def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False,
     w = -(par.omega * turn.q1) / body.mass if ripple is None else ripple
     w = np.array(np.broadcast_to(w, (nd, n)), dtype=float)
     v_mean = np.zeros(nd) if speed is None else np.array(np.broadcast_to(speed, (nd,)), dtype=float)
-    bodies = np.empty((nd, iok.N_BODY))
-    for col, a in ((iok.B_MASS, body.mass), (iok.B_MD, body.md), (iok.B_MH, body.mh), (iok.B_MU, body.mu),
-                   (iok.B_K, body.k), (iok.B_C, body.c)):
-        bodies[:, col] = np.reshape(a, -1)
-    which = np.arange(nd) if curve.n_curves > 1 else np.zeros(nd, dtype=np.int64)
+    bodies, which = _body_rows(body, nd), _curve_rows(curve, nd)
     slope, iterations = np.empty(nd), np.zeros(nd, dtype=np.int64)
     converged = np.zeros(nd, dtype=bool)
     table = lambda a: np.ascontiguousarray(a, dtype=float)
@@ -354,10 +338,11 @@ def _orbit_module():
 
     roots = (transient_kernels.table_drag_slope, _drag._hermite, _drag._hermite_slope, orbit_kernels.ieee_div,
              orbit_kernels.np_max, orbit_kernels.np_min, orbit_kernels.bracketed_newton, ik.fft_twiddles,
-             ik.complex_fft, ik.rfft_row, ik.irfft_row)
+             ik.complex_fft, ik.rfft_row, ik.irfft_row, iso.mount_force, iso.device_acceleration,
+             iso.isolated_hull_acceleration, iso.bearing_load_on_device, loads.crank_torque, loads.input_power)
     return compiled._generated_module("isolated_orbit", roots, isolated_orbit_kernels,
                                       ("nan_max", "nan_min", "transfer_parts", "ripple_update"),
-                                      ("fixed_point", "orbit_rows"), inline_roots=False)
+                                      ("fixed_point", "orbit_rows", "motion_rows"), inline_roots=False)
 
 
 def _kink_step(curve, turn, par, body, kinks, orbit):
@@ -376,27 +361,47 @@ def _kink_step(curve, turn, par, body, kinks, orbit):
 # ----------------------------------------------------------------------------------------
 # the motion of both bodies on the nodes and its metrics
 
-def _bodies_motion(curve, turn, par, body, v, omega, alpha=0.0):
-    """Drag, stroke, mount force, accelerations, torque and input power on periodic nodes."""
-    n = turn.n
-    iw = _harmonics(n, omega)
-    force = _drag(curve, v)[0]
-    v_hat = np.fft.rfft(v, axis=1)
-    v_hat[:, 0] = 0.0
-    f_hat = np.fft.rfft(force, axis=1)
-    x_hat = _stroke(body, iw, v_hat, f_hat)
-    x = np.fft.irfft(x_hat, n=n, axis=1)
-    x_dot = np.fft.irfft(iw * x_hat, n=n, axis=1)
-    mount = iso.mount_force(body.k, body.c, x, x_dot)
-    q_rate = alpha * turn.q1 + omega * omega * turn.dq2
-    acc_h = iso.isolated_hull_acceleration(mount, force, body.mh)
-    acc_d = iso.device_acceleration(mount, q_rate, body.md)
-    theta_dot = turn.rho * omega
-    theta_ddot = turn.rho * alpha + turn.drho * omega * omega
-    torque = loads.crank_torque(turn.theta, theta_ddot, acc_d, par.m, par.r, par.delta)
-    return dict(v=v, force=force, x=x, x_dot=x_dot, mount=mount, acc_h=acc_h, acc_d=acc_d,
-                theta_dot=theta_dot, theta_ddot=theta_ddot, torque=torque,
-                power_in=loads.input_power(torque, theta_dot), v_d=v + x_dot)
+def _bodies_motion(curve, turn, par, body, v, omega, bearings=False):
+    """Drag, stroke, mount force, accelerations, torque and input power on periodic nodes
+    at constant omega (the stroke X of the module's docstring: the hull's momentum balance),
+    with ``bearings`` the two cranks' bearing loads on the device; row by row in compiled
+    code (``isolated_orbit_kernels.motion_rows``). A dict of (N, n) arrays."""
+    from . import isolated_orbit_kernels as iok
+
+    v = np.ascontiguousarray(v, dtype=float)
+    nd, n = v.shape
+    out = np.empty((iok.N_MOTION, nd, n))
+    col = steady._column
+    node = lambda a: np.ascontiguousarray(np.broadcast_to(a, (nd, n)), dtype=float)
+    table = lambda a: np.ascontiguousarray(a, dtype=float)
+    _orbit_module().motion_rows(
+        node(turn.theta), node(turn.rho), node(turn.drho), node(turn.dq2), col(np.broadcast_to(omega, (nd, 1))),
+        _body_rows(body, nd), _curve_rows(curve, nd), col(par.m), col(par.r), col(par.delta),
+        col(np.broadcast_to(par.part_mass, (nd, 1))), table(curve.velocity), table(np.atleast_2d(curve.force)),
+        table(np.atleast_2d(curve._slope)), table(curve._h), v, bool(bearings), out)
+    mo = dict(v=v, force=out[iok.M_FORCE], x=out[iok.M_X], x_dot=out[iok.M_X_DOT], mount=out[iok.M_MOUNT],
+              acc_h=out[iok.M_ACC_H], acc_d=out[iok.M_ACC_D], theta_dot=out[iok.M_THETA_DOT],
+              theta_ddot=out[iok.M_THETA_DDOT], torque=out[iok.M_TORQUE], power_in=out[iok.M_POWER_IN],
+              v_d=v + out[iok.M_X_DOT])
+    if bearings:
+        mo["bearings"] = (out[iok.M_BEARING_1], out[iok.M_BEARING_2])
+    return mo
+
+
+def _body_rows(body, nd):
+    """The bodies as the kernels' (N, N_BODY) array."""
+    from . import isolated_orbit_kernels as iok
+
+    rows = np.empty((nd, iok.N_BODY))
+    for col, a in ((iok.B_MASS, body.mass), (iok.B_MD, body.md), (iok.B_MH, body.mh), (iok.B_MU, body.mu),
+                   (iok.B_K, body.k), (iok.B_C, body.c)):
+        rows[:, col] = np.reshape(a, -1)
+    return rows
+
+
+def _curve_rows(curve, nd):
+    """The drag table of each row (its index in the curve's tables)."""
+    return np.arange(nd, dtype=np.int64) if curve.n_curves > 1 else np.zeros(nd, dtype=np.int64)
 
 
 def _metrics_of(curve, par, body, kinks, m, t, speed_mean, periodic, prefix="", last=None, wrap=True):
@@ -426,10 +431,11 @@ def _metrics_of(curve, par, body, kinks, m, t, speed_mean, periodic, prefix="", 
 def _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator):
     omega = par.omega
     n = turn.n
-    mo = _bodies_motion(curve, turn, par, body, orbit.v, omega)
+    mo = _bodies_motion(curve, turn, par, body, orbit.v, omega, bearings=True)
     c = quad.closed
     t = turn.theta_m / omega
-    closed = {key: c(val) for key, val in mo.items()}
+    bearings = mo.pop("bearings")
+    closed = {key: c(mo[key]) for key in ("v", "force", "power_in")}  # what _metrics_of reads
     closed["u"] = c(np.broadcast_to(turn.u, t.shape).copy())
     closed["u"][:, -1] += 2.0 * np.pi
     closed["dt_du"] = np.broadcast_to(1.0 / omega, closed["v"].shape)
@@ -439,8 +445,6 @@ def _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator):
 
     # loads and ranges over the period; the bearings ride on the device
     h = np.full((design.n, n), 2.0 * np.pi / n)
-    bearings = [iso.bearing_load_on_device(turn.theta + phase, mo["theta_dot"], mo["theta_ddot"], mo["acc_d"],
-                                           par.part_mass, par.r) for phase in (0.0, par.delta)]
     peak = np.maximum(*(quad.periodic_peak(b) for b in bearings))
     # ISO 281 weights the load by the bearing's revolutions: on time-uniform nodes, by theta_v'
     exponent = design.bearing_life_exponent
@@ -564,12 +568,19 @@ def _transient_module():
     roots = (drive_motion, transient_kernels.drive_rate, transient_kernels.table_drag_slope, _drag._hermite,
              _drag._hermite_slope)
     module = compiled._generated_module("isolated_transient", roots,
-                                        isolated_kernels, ("resonance_scale",),
+                                        isolated_kernels, ("resonance_scale", "drag_pass"),
                                         ("drag_rows", "turn_ripple", "isolated_mean_drag",
                                          "graded_rk4", "isolated_transient_run", "fft_twiddles", "complex_fft", "rfft_row",
                                          "irfft_row"),
-                                        inline_roots=False)
+                                        inline_roots=True)
     return module
+
+
+def _power_form(curve):
+    """The drag tables' pieces in powers of v - x_j, (C, K - 1, 4) (``transient_kernels.power_form``)."""
+    from . import transient_kernels
+
+    return transient_kernels.power_form(np.atleast_2d(curve.force), np.atleast_2d(curve._slope), curve._h)
 
 
 def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances):
@@ -598,8 +609,8 @@ def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances):
     out = np.zeros((3,) + bp.shape)
     _transient_module().isolated_transient_run(
         rows, table(bp), np.ascontiguousarray(steps, dtype=np.int64), table(q_hat.real), table(q_hat.imag),
-        n, table(curve.velocity), table(np.atleast_2d(curve.force)),
-        table(np.atleast_2d(curve._slope)), table(curve._h), float(RESLOPE), float(RAMP_STEPS_PER_SCALE), out)
+        n, table(curve.velocity), table(np.atleast_2d(curve.force)), _power_form(curve), float(RESLOPE),
+        float(RAMP_STEPS_PER_SCALE), out)
     inv = np.argsort(order, axis=1)
     return np.stack([np.take_along_axis(a, inv, axis=1) for a in out])
 

@@ -109,7 +109,7 @@ def irfft_row(x_re, x_im, tw, out, zr, zi):
     for k in range(m):
         br, bi = x_re[m - k], -x_im[m - k]  # conj(X_(m-k))
         ar, ai = x_re[k], x_im[k]
-        if k == 0:
+        if k == 0:  # numpy ignores the imaginary parts of the mean and the Nyquist term
             ai, bi = 0.0, 0.0
         er, ei = 0.5 * (ar + br), 0.5 * (ai + bi)
         dr, di = 0.5 * (ar - br), 0.5 * (ai - bi)
@@ -118,8 +118,9 @@ def irfft_row(x_re, x_im, tw, out, zr, zi):
         # Z = E + i O, conjugated for the inverse by the forward transform
         zr[k], zi[k] = er - oi, -(ei + orr)
     complex_fft(zr, zi, m, tw)
+    scale = 1.0 / m
     for j in range(m):
-        out[2 * j], out[2 * j + 1] = zr[j] / m, -zi[j] / m
+        out[2 * j], out[2 * j + 1] = zr[j] * scale, -zi[j] * scale
 
 
 # ------------------------------------------------------------------------------------------
@@ -141,25 +142,56 @@ def turn_ripple(omega, slope, row, qre, qim, tw, work, w):
     for h in range(qre.size):
         xr[h], xi[h] = 0.0, 0.0
     # ``isolated._Transfer`` in real arithmetic (complex division costs ~10x here)
+    dev, both = md * md / mass, md * mh / mass
     for h in range(1, min(qre.size - 1, int(row[I_HARMONICS]))):
         big_w = h * omega
+        inv_w = 1.0 / big_w
         dr, di = k - mu * big_w * big_w, big_w * c  # D
         # den = M D + s (D/(i W) + i W M_D^2/M), num = -D - W^2 M_D M_H/M
-        den_r = mass * dr + slope * di / big_w
-        den_i = mass * di + slope * (big_w * md * md / mass - dr / big_w)
+        den_r = mass * dr + slope * di * inv_w
+        den_i = mass * di + slope * (big_w * dev - dr * inv_w)
         if den_r == 0.0 and den_i == 0.0:  # as numpy's division: the row's result is not finite ("nan")
             for j in range(n):
                 w[j] = np.nan
             return
-        num_r, num_i = -dr - big_w * big_w * md * mh / mass, -di
-        size = den_r * den_r + den_i * den_i
-        tr, ti = (num_r * den_r + num_i * den_i) / size, (num_i * den_r - num_r * den_i) / size
-        qr, qi = omega * qre[h], omega * qim[h]
+        num_r, num_i = -dr - big_w * big_w * both, -di
+        inv = omega / (den_r * den_r + den_i * den_i)
+        tr, ti = (num_r * den_r + num_i * den_i) * inv, (num_i * den_r - num_r * den_i) * inv
+        qr, qi = qre[h], qim[h]
         xr[h], xi[h] = tr * qr - ti * qi, tr * qi + ti * qr
     irfft_row(xr, xi, tw, w, work[2], work[3])
 
 
-def isolated_mean_drag(p, omega, alpha, row, qre, qim, tw, work, x, f, d, hw, idx, w, w0, memo, reslope):
+def drag_pass(v_mean, w, x, f, coef, idx):
+    """(sum of F_id, sum of F_id') over the nodes at y_H' = v_mean + w: ``DragCurve.value_and_slope``
+    with the table in power form (coef (K - 1, 4), ``transient_kernels.power_form``), written
+    out (numba: 2-4x slower through a helper returning (F, F', interval) a node)."""
+    k = x.size
+    x0, x1, f0, f1 = x[0], x[k - 1], f[0], f[k - 1]
+    total, slope = 0.0, 0.0
+    for i in range(w.size):
+        v = v_mean + w[i]
+        j = idx[i]
+        if v < x0:
+            fi, gi = f0 * (v / x0) ** 2, 2.0 * f0 * v / x0 ** 2
+        elif v > x1:
+            fi, gi = f1 * (v / x1) ** 2, 2.0 * f1 * v / x1 ** 2
+        else:
+            while j > 0 and v < x[j]:
+                j -= 1
+            while j < k - 2 and v >= x[j + 1]:
+                j += 1
+            t = v - x[j]
+            c1, c2, c3 = coef[j, 1], coef[j, 2], coef[j, 3]
+            fi = coef[j, 0] + t * (c1 + t * (c2 + t * c3))
+            gi = c1 + t * (2.0 * c2 + 3.0 * t * c3)
+        idx[i] = j
+        total += fi
+        slope += gi
+    return total, slope
+
+
+def isolated_mean_drag(p, omega, alpha, row, qre, qim, tw, work, x, f, coef, idx, w, w0, memo, reslope):
     """<F> [N] over a turn at total momentum p: the ripple at the orbit's drag slope, or at
     its own where that is more than ``reslope`` times larger (a resonance passed on a ramp).
     The drive's acceleration ``alpha`` is not used (the ripple is quasi-static).
@@ -173,22 +205,12 @@ def isolated_mean_drag(p, omega, alpha, row, qre, qim, tw, work, x, f, d, hw, id
     if memo[0] != omega:
         turn_ripple(omega, slope, row, qre, qim, tw, work, w0)
         memo[0] = omega
-    for j in range(n):
-        w[j] = w0[j]
-    total = 0.0
-    local = 0.0
-    for j in range(n):
-        fj, g, idx[j] = table_drag_slope(v_mean + w[j], x, f, d, hw, idx[j])
-        total += fj
-        local += g
+    total, local = drag_pass(v_mean, w0, x, f, coef, idx)
     local /= n
     if not local > reslope * slope:
         return total / n
     turn_ripple(omega, local, row, qre, qim, tw, work, w)
-    total = 0.0
-    for j in range(n):
-        fj, _, idx[j] = table_drag_slope(v_mean + w[j], x, f, d, hw, idx[j])
-        total += fj
+    total, _ = drag_pass(v_mean, w, x, f, coef, idx)
     return total / n
 
 
@@ -256,7 +278,7 @@ def graded_rk4(row, marks_r, steps_r, bias, out, r, per_scale, args):
     out[2, r, marks_r.size - 1] = 0.0
 
 
-def isolated_transient_run(rows, marks, steps, qre, qim, n, x, f, d, hw, reslope, per_scale, out):
+def isolated_transient_run(rows, marks, steps, qre, qim, n, x, f, coef, reslope, per_scale, out):
     """RK4 on dP/dt = -(<F>(P, omega_m(t)) - b omega_m^2) and int P dt through the sorted marks.
 
     rows : (N, N_IROW) the drive, the bodies, the mount, the steady orbit's drag slope and
@@ -264,8 +286,8 @@ def isolated_transient_run(rows, marks, steps, qre, qim, n, x, f, d, hw, reslope
     each piece at its longest step (``graded_rk4``); reslope : see isolated_mean_drag;
     per_scale : steps a local scale of <F>(omega_m) near a resonance crossing;
     qre, qim : (N, n/2 + 1) the rfft of q at unit drive speed on the turn's n time nodes
-    (n a power of 2); x, hw : the table's grid and
-    spacings; f, d : (C, K) forces and node slopes (C = 1 or N). The bias b makes <F>
+    (n a power of 2); x : the table's grid; f : (C, K) its forces, coef : (C, K - 1, 4) its
+    pieces in power form (C = 1 or N). The bias b makes <F>
     vanish at the steady orbit. out : (3, N, M) P, int P dt at each mark and dP/dt at the
     start of the piece from each.
     """
@@ -285,11 +307,11 @@ def isolated_transient_run(rows, marks, steps, qre, qim, n, x, f, d, hw, reslope
     for r in range(nd):
         cv = r if per_curve else 0
         row = rows[r]
-        fr, dr = f[cv], d[cv]
+        fr, cr = f[cv], coef[cv]
         qr, qi = qre[r], qim[r]
         omega_s = row[R_SPEED]
         idx[:] = start
         memo[0] = -1.0  # a new design: no ripple solved yet
-        args = (row, qr, qi, tw, work, x, fr, dr, hw, idx, w, w0, memo, reslope)
+        args = (row, qr, qi, tw, work, x, fr, cr, idx, w, w0, memo, reslope)
         bias = isolated_mean_drag(row[I_ORBIT_SPEED] * row[I_MASS], omega_s, 0.0, *args) / (omega_s * omega_s)
         graded_rk4(row, marks[r], steps[r], bias, out, r, per_scale, args)

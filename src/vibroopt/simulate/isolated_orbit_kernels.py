@@ -200,3 +200,73 @@ def orbit_rows(q1, omega, bodies, which, x, f, d, hw, stride, fixed_speed, tol, 
         vm, s, done, it = fixed_point(v0, w, q_re, q_im, parts, tw, work, x, fr, dr, hw, idx, v, w_new, slope_nodes,
                                       force, fixed_speed, tol, max_iter, slow_check, max_iter_slow)
         speed[r], slope[r], converged[r], iterations[r] = vm, s, done, it
+
+
+# ------------------------------------------------------------------------------------------
+# the motion of both bodies on the nodes
+
+# rows of ``motion_rows``' output
+(M_FORCE, M_X, M_X_DOT, M_MOUNT, M_ACC_H, M_ACC_D, M_THETA_DOT, M_THETA_DDOT, M_TORQUE, M_POWER_IN,
+ M_BEARING_1, M_BEARING_2) = range(12)
+N_MOTION = 12
+
+
+def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius, delta, part_mass, x, f, d, hw,
+                v, bearings, out):
+    """``isolated._bodies_motion`` row by row: from y_H' = v (N, n) on time-uniform nodes at
+    constant omega (N,), the drag, the stroke X = (i W M_H V + F)/(k + i W c) and its rate (the
+    mean of V and the Nyquist harmonic of X left out), the mount force, both accelerations,
+    theta', theta'', the crank torque and the input power into out (N_MOTION, N, n); with
+    ``bearings`` the two cranks' bearing loads on the device (at theta and theta + Delta).
+    """
+    nd, n = v.shape
+    m = n // 2
+    tw = np.empty((3, m + 1))
+    fft_twiddles(n, tw)
+    work = np.empty((10, m + 1))
+    k0 = x.size
+    for r in range(nd):
+        fr, dr = f[which[r]], d[which[r]]
+        body = bodies[r]
+        om = omega[r]
+        mh, md, k, c = body[B_MH], body[B_MD], body[B_K], body[B_C]
+        force, xs, x_dot = out[M_FORCE, r], out[M_X, r], out[M_X_DOT, r]
+        vr = v[r]
+        j = 0
+        if k0 > 2:
+            j = min(max(np.searchsorted(x, vr[0]) - 1, 0), k0 - 2)
+        for i in range(n):
+            force[i], _, j = table_drag_slope(vr[i], x, fr, dr, hw, j)
+        rfft_row(vr, tw, work[0], work[1], work[8], work[9])
+        rfft_row(force, tw, work[2], work[3], work[8], work[9])
+        work[0, 0], work[1, 0] = 0.0, 0.0  # the mean speed moves no stroke
+        for h in range(m + 1):
+            big_w = h * om
+            # X = (i W M_H V + F)/(k + i W c)
+            nr = -big_w * mh * work[1, h] + work[2, h]
+            ni = big_w * mh * work[0, h] + work[3, h]
+            size = k * k + big_w * big_w * c * c
+            xr, xi = (nr * k + ni * big_w * c) / size, (ni * k - nr * big_w * c) / size
+            if h == m:
+                xr, xi = 0.0, 0.0
+            work[4, h], work[5, h] = xr, xi
+            work[6, h], work[7, h] = -big_w * xi, big_w * xr  # i W X
+        irfft_row(work[4], work[5], tw, xs, work[8], work[9])
+        irfft_row(work[6], work[7], tw, x_dot, work[8], work[9])
+        for i in range(n):
+            mount = mount_force(k, c, xs[i], x_dot[i])
+            acc_d = device_acceleration(mount, om * om * dq2[r, i], md)
+            theta_dot = rho[r, i] * om
+            theta_ddot = drho[r, i] * om * om
+            torque = crank_torque(theta[r, i], theta_ddot, acc_d, rotor_mass[r], radius[r], delta[r], XP)
+            out[M_MOUNT, r, i] = mount
+            out[M_ACC_H, r, i] = isolated_hull_acceleration(mount, force[i], mh)
+            out[M_ACC_D, r, i] = acc_d
+            out[M_THETA_DOT, r, i], out[M_THETA_DDOT, r, i] = theta_dot, theta_ddot
+            out[M_TORQUE, r, i] = torque
+            out[M_POWER_IN, r, i] = input_power(torque, theta_dot)
+            if bearings:
+                out[M_BEARING_1, r, i] = bearing_load_on_device(theta[r, i], theta_dot, theta_ddot, acc_d,
+                                                                part_mass[r], radius[r], XP)
+                out[M_BEARING_2, r, i] = bearing_load_on_device(theta[r, i] + delta[r], theta_dot, theta_ddot,
+                                                                acc_d, part_mass[r], radius[r], XP)
