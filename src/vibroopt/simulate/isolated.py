@@ -124,9 +124,10 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
     nodes = node_count(design.eccentricity)
     blocks = [(g, np.flatnonzero(nodes == g)) for g in np.unique(nodes)]
     blocks = [(g, idx[i:i + chunk_size]) for g, idx in blocks for i in range(0, idx.size, max(int(chunk_size), 1))]
+    tables = {}  # one drag table's kinks serve every block
     for n_nodes, rows in blocks:
         part, mounts = (design, isolator) if rows.size == n else (design.take(rows), isolator.take(rows))
-        values, st = _evaluate_chunk(part, mounts, transient, int(n_nodes))
+        values, st = _evaluate_chunk(part, mounts, transient, int(n_nodes), tables)
         ringing[rows] = values.pop("_ringing")
         beyond[rows] = values.pop("_beyond")
         for name, v in values.items():
@@ -187,7 +188,9 @@ def node_count(eccentricity):
     return out
 
 
-def _evaluate_chunk(design, isolator, transient, n_nodes):
+def _evaluate_chunk(design, isolator, transient, n_nodes, tables=None):
+    """(metric arrays, status array) of rows that share a node count; ``tables``: the kinks
+    of the drag tables met so far (a dict by table, filled here)."""
     status = steady._check(design)
     status[(status == STATUS_OK) & ~isolator.valid(design)] = "invalid"
     bad = status != STATUS_OK
@@ -201,7 +204,7 @@ def _evaluate_chunk(design, isolator, transient, n_nodes):
     body = _bodies(design, isolator)
     curve = design.drag
     with np.errstate(all="ignore"):
-        kinks = steady._kinks(curve)
+        kinks = _kinks_of(curve, {} if tables is None else tables)
         turn = steady._turn(par, n_nodes)
         orbit = _solve_orbit(curve, turn, par, body)
         _kink_step(curve, turn, par, body, kinks, orbit)
@@ -229,6 +232,15 @@ def _evaluate_chunk(design, isolator, transient, n_nodes):
     values["_ringing"] = np.where(failed, np.nan, ringing)
     values["_beyond"] = steady.beyond_validated(design, curve, orbit.slope, transient)
     return values, status
+
+
+def _kinks_of(curve, tables):
+    """``steady._kinks`` of a drag table, once per table shared by all rows (``tables`` by id)."""
+    if curve.n_curves > 1:
+        return steady._kinks(curve)
+    if id(curve) not in tables:
+        tables[id(curve)] = (curve, steady._kinks(curve))  # the curve held: its id stays its own
+    return tables[id(curve)][1]
 
 
 def _quasi_static(design, isolator, drag_slope):
@@ -325,23 +337,21 @@ def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False,
     table = lambda a: np.ascontiguousarray(a, dtype=float)
     _orbit_module().orbit_rows(
         table(turn.q1), steady._column(par.omega), bodies, np.ascontiguousarray(which, dtype=np.int64),
-        table(curve.velocity), table(np.atleast_2d(curve.force)), table(np.atleast_2d(curve._slope)), table(curve._h),
-        stride, bool(fixed_speed), float(tol), float(COARSE_TOL), int(MAX_ITER), int(SLOW_CHECK), int(MAX_ITER_SLOW),
+        table(curve.velocity), table(np.atleast_2d(curve.force)), _power_form(curve), stride, bool(fixed_speed), float(tol), float(COARSE_TOL), int(MAX_ITER), int(SLOW_CHECK), int(MAX_ITER_SLOW),
         v_mean, w, slope, converged, iterations)
     return _Orbit(v_mean, v_mean[:, None] + w, slope, converged, int(iterations.max(initial=0)))
 
 
 def _orbit_module():
     """The compiled orbit (``isolated_orbit_kernels``), generated and cached as the rigid path's."""
-    from ..physics import drag as _drag
-    from . import compiled, isolated_kernels as ik, isolated_orbit_kernels, orbit_kernels, transient_kernels
+    from . import compiled, isolated_kernels as ik, isolated_orbit_kernels, orbit_kernels
 
-    roots = (transient_kernels.table_drag_slope, _drag._hermite, _drag._hermite_slope, orbit_kernels.ieee_div,
+    roots = (orbit_kernels.ieee_div,
              orbit_kernels.np_max, orbit_kernels.np_min, orbit_kernels.bracketed_newton, ik.fft_twiddles,
              ik.complex_fft, ik.rfft_row, ik.irfft_row, iso.mount_force, iso.device_acceleration,
              iso.isolated_hull_acceleration, iso.bearing_load_on_device, loads.crank_torque, loads.input_power)
     return compiled._generated_module("isolated_orbit", roots, isolated_orbit_kernels,
-                                      ("nan_max", "nan_min", "transfer_parts", "ripple_update"),
+                                      ("nan_max", "nan_min", "transfer_parts", "drag_nodes", "ripple_update"),
                                       ("fixed_point", "orbit_rows", "motion_rows"), inline_roots=False)
 
 
@@ -378,7 +388,7 @@ def _bodies_motion(curve, turn, par, body, v, omega, bearings=False):
         node(turn.theta), node(turn.rho), node(turn.drho), node(turn.dq2), col(np.broadcast_to(omega, (nd, 1))),
         _body_rows(body, nd), _curve_rows(curve, nd), col(par.m), col(par.r), col(par.delta),
         col(np.broadcast_to(par.part_mass, (nd, 1))), table(curve.velocity), table(np.atleast_2d(curve.force)),
-        table(np.atleast_2d(curve._slope)), table(curve._h), v, bool(bearings), out)
+        _power_form(curve), v, bool(bearings), out)
     mo = dict(v=v, force=out[iok.M_FORCE], x=out[iok.M_X], x_dot=out[iok.M_X_DOT], mount=out[iok.M_MOUNT],
               acc_h=out[iok.M_ACC_H], acc_d=out[iok.M_ACC_D], theta_dot=out[iok.M_THETA_DOT],
               theta_ddot=out[iok.M_THETA_DDOT], torque=out[iok.M_TORQUE], power_in=out[iok.M_POWER_IN],

@@ -1,9 +1,10 @@
-"""Numba kernels of the isolated fast path's steady state: the periodic orbit of the two bodies.
+"""Numba kernels of the isolated fast path's steady state: the periodic orbit of the two
+bodies and their motion on its nodes.
 
 Plain Python for numba's nopython mode, compiled by ``isolated._orbit_module`` (through
 ``compiled._generated_module``) with the real FFT of ``isolated_kernels`` (``rfft_row``,
-``irfft_row``), ``transient_kernels.table_drag_slope`` and ``orbit_kernels.bracketed_newton``
-as globals. One design a loop pass, the operations of the numpy formulation (kept in
+``irfft_row``), ``orbit_kernels.bracketed_newton`` and the physics functions of the motion
+as globals; the drag table in power form (``transient_kernels.power_form``). One design a loop pass, the operations of the numpy formulation (kept in
 tests/simulate/isolated_numpy.py as the yardstick), so that a row's result does not depend
 on its chunk. Compiled with numba's error_model="numpy" (``JIT_OPTIONS``).
 """
@@ -47,16 +48,41 @@ def transfer_parts(body, omega, m, parts):
         parts[6, h], parts[7, h] = di / big_w, -dr / big_w + big_w * md * md / mass
 
 
-def ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, work, x, f, d, hw, idx):
+def drag_nodes(v, x, f, coef, idx, force, slope):
+    """F_id and F_id' at y_H' = v on the nodes into force, slope (``DragCurve.value_and_slope``
+    with the table in power form, ``isolated_kernels.drag_pass``); returns their sums."""
+    k = x.size
+    x0, x1, f0, f1 = x[0], x[k - 1], f[0], f[k - 1]
+    total, total_slope = 0.0, 0.0
+    for i in range(v.size):
+        vi = v[i]
+        j = idx[i]
+        if vi < x0:
+            fi, gi = f0 * (vi / x0) ** 2, 2.0 * f0 * vi / x0 ** 2
+        elif vi > x1:
+            fi, gi = f1 * (vi / x1) ** 2, 2.0 * f1 * vi / x1 ** 2
+        else:
+            while j > 0 and vi < x[j]:
+                j -= 1
+            while j < k - 2 and vi >= x[j + 1]:
+                j += 1
+            t = vi - x[j]
+            c1, c2, c3 = coef[j, 1], coef[j, 2], coef[j, 3]
+            fi = coef[j, 0] + t * (c1 + t * (c2 + t * c3))
+            gi = c1 + t * (2.0 * c2 + 3.0 * t * c3)
+        idx[i] = j
+        force[i], slope[i] = fi, gi
+        total += fi
+        total_slope += gi
+    return total, total_slope
+
+
+def ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, work, x, f, coef, idx):
     """``isolated._ripple_speed`` of one row: the new ripple into w_new from y_H' = v on the
     nodes; returns (<F>, <F'>). work: (6, n/2 + 1)."""
     n = v.size
     m = n // 2
-    mean, slope = 0.0, 0.0
-    for j in range(n):
-        force[j], slope_nodes[j], idx[j] = table_drag_slope(v[j], x, f, d, hw, idx[j])
-        mean += force[j]
-        slope += slope_nodes[j]
+    mean, slope = drag_nodes(v, x, f, coef, idx, force, slope_nodes)
     mean /= n
     slope /= n
     for j in range(n):
@@ -80,7 +106,7 @@ def ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, work, x, 
     return mean, slope
 
 
-def fixed_point(v_mean, w, q_re, q_im, parts, tw, work, x, f, d, hw, idx, v, w_new, slope_nodes, force,
+def fixed_point(v_mean, w, q_re, q_im, parts, tw, work, x, f, coef, idx, v, w_new, slope_nodes, force,
                 fixed_speed, tol, max_iter, slow_check, max_iter_slow):
     """``isolated._solve_orbit``'s iteration for one row from V = v_mean and the ripple w (in
     place, its mean removed): (V, <F'>, converged, iterations)."""
@@ -102,7 +128,7 @@ def fixed_point(v_mean, w, q_re, q_im, parts, tw, work, x, f, d, hw, idx, v, w_n
     for it in range(1, max_iter_slow + 1):
         for j in range(n):
             v[j] = v_mean + w[j]
-        mean, slope = ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, work, x, f, d, hw, idx)
+        mean, slope = ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, work, x, f, coef, idx)
         dw = 0.0
         w_max, w_min = -math.inf, math.inf
         for j in range(n):
@@ -130,15 +156,15 @@ def fixed_point(v_mean, w, q_re, q_im, parts, tw, work, x, f, d, hw, idx, v, w_n
     return v_mean, slope_out, done, it
 
 
-def orbit_rows(q1, omega, bodies, which, x, f, d, hw, stride, fixed_speed, tol, coarse_tol, max_iter, slow_check,
+def orbit_rows(q1, omega, bodies, which, x, f, coef, stride, fixed_speed, tol, coarse_tol, max_iter, slow_check,
                max_iter_slow, speed, ripple, slope, converged, iterations):
     """``isolated._solve_orbit`` row by row: with ``stride`` > 0 a coarse solve on every
     stride-th node (from V = 0 and w = -omega q/M, to ``coarse_tol``) resampled to all
     nodes as the start, else the start is speed (N,) and ripple (N, n); the solve on all nodes.
 
     q1 (N, n) q at unit drive speed on time-uniform nodes (n = 2^k); omega (N,); bodies
-    (N, N_BODY); which (N,) the drag table of each row in f, d (C, K); x, hw the tables'
-    grid and spacings. Outputs: speed (N,), ripple (N, n) the ripple w = y_H' - V, slope
+    (N, N_BODY); which (N,) the drag table of each row in f (C, K) and coef (C, K - 1, 4),
+    its forces and its pieces in power form; x the tables' grid. Outputs: speed (N,), ripple (N, n) the ripple w = y_H' - V, slope
     (N,) <F'>, converged (N,) bool, iterations (N,) int.
     """
     nd, n = q1.shape
@@ -158,7 +184,7 @@ def orbit_rows(q1, omega, bodies, which, x, f, d, hw, stride, fixed_speed, tol, 
     while start < k0 - 2 and x[start + 1] <= 0.0:
         start += 1
     for r in range(nd):
-        fr, dr = f[which[r]], d[which[r]]
+        fr, cr = f[which[r]], coef[which[r]]
         body = bodies[r]
         om = omega[r]
         w = ripple[r]
@@ -170,7 +196,7 @@ def orbit_rows(q1, omega, bodies, which, x, f, d, hw, stride, fixed_speed, tol, 
             rfft_row(qc, tw_c, qc_re, qc_im, work_c[4], work_c[5])
             transfer_parts(body, om, mc // 2, parts_c)
             idx[:mc] = start
-            vc, _, _, _ = fixed_point(0.0, wc, qc_re, qc_im, parts_c, tw_c, work_c, x, fr, dr, hw, idx[:mc], v[:mc],
+            vc, _, _, _ = fixed_point(0.0, wc, qc_re, qc_im, parts_c, tw_c, work_c, x, fr, cr, idx[:mc], v[:mc],
                                       w_new[:mc], slope_nodes[:mc], force[:mc], False, coarse_tol, max_iter,
                                       slow_check, max_iter_slow)
             v0 = vc if math.isfinite(vc) else 0.0
@@ -197,7 +223,7 @@ def orbit_rows(q1, omega, bodies, which, x, f, d, hw, stride, fixed_speed, tol, 
         rfft_row(v, tw, q_re, q_im, work[4], work[5])
         transfer_parts(body, om, m, parts)
         idx[:] = start
-        vm, s, done, it = fixed_point(v0, w, q_re, q_im, parts, tw, work, x, fr, dr, hw, idx, v, w_new, slope_nodes,
+        vm, s, done, it = fixed_point(v0, w, q_re, q_im, parts, tw, work, x, fr, cr, idx, v, w_new, slope_nodes,
                                       force, fixed_speed, tol, max_iter, slow_check, max_iter_slow)
         speed[r], slope[r], converged[r], iterations[r] = vm, s, done, it
 
@@ -211,7 +237,7 @@ def orbit_rows(q1, omega, bodies, which, x, f, d, hw, stride, fixed_speed, tol, 
 N_MOTION = 12
 
 
-def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius, delta, part_mass, x, f, d, hw,
+def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius, delta, part_mass, x, f, coef,
                 v, bearings, out):
     """``isolated._bodies_motion`` row by row: from y_H' = v (N, n) on time-uniform nodes at
     constant omega (N,), the drag, the stroke X = (i W M_H V + F)/(k + i W c) and its rate (the
@@ -224,19 +250,17 @@ def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius,
     tw = np.empty((3, m + 1))
     fft_twiddles(n, tw)
     work = np.empty((10, m + 1))
+    idx, slope = np.empty(n, dtype=np.int64), np.empty(n)
     k0 = x.size
     for r in range(nd):
-        fr, dr = f[which[r]], d[which[r]]
+        fr, cr = f[which[r]], coef[which[r]]
         body = bodies[r]
         om = omega[r]
         mh, md, k, c = body[B_MH], body[B_MD], body[B_K], body[B_C]
         force, xs, x_dot = out[M_FORCE, r], out[M_X, r], out[M_X_DOT, r]
         vr = v[r]
-        j = 0
-        if k0 > 2:
-            j = min(max(np.searchsorted(x, vr[0]) - 1, 0), k0 - 2)
-        for i in range(n):
-            force[i], _, j = table_drag_slope(vr[i], x, fr, dr, hw, j)
+        idx[:] = min(max(np.searchsorted(x, vr[0]) - 1, 0), k0 - 2)
+        drag_nodes(vr, x, fr, cr, idx, force, slope)
         rfft_row(vr, tw, work[0], work[1], work[8], work[9])
         rfft_row(force, tw, work[2], work[3], work[8], work[9])
         work[0, 0], work[1, 0] = 0.0, 0.0  # the mean speed moves no stroke
