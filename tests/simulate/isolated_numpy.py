@@ -3,7 +3,7 @@
 
 ``isolated.py`` solves the orbit in compiled code, one design a loop pass; these are the
 vectorised (N, n) numpy versions it replaced (``_solve_orbit`` with its transfer and ripple
-update, ``_bodies_motion``), kept for ``test_isolated_kernels.py``. The names are isolated.py's; they call its helpers.
+update, ``_bodies_motion``, ``_window_metrics``), kept for ``test_isolated_kernels.py``. The names are isolated.py's; they call its helpers.
 """
 from dataclasses import dataclass
 
@@ -156,3 +156,60 @@ def _bodies_motion(curve, turn, par, body, v, omega, alpha=0.0):
     return dict(v=v, force=force, x=x, x_dot=x_dot, mount=mount, acc_h=acc_h, acc_d=acc_d,
                 theta_dot=theta_dot, theta_ddot=theta_ddot, torque=torque,
                 power_in=loads.input_power(torque, theta_dot), v_d=v + x_dot)
+
+
+def _window_metrics(curve, par, body, kinks, design, drive, p_ab, r_ab, n, orbit):
+    """The window state from P and dP/dt at t_a, t_b: the ripples at both ends' speeds.
+
+    Time-uniform nodes from t_a, n a turn; y_H' = V(t) + ripple, V the cubic Hermite
+    through the RK4 states, the ripple (solved at fixed V at each end, on the turn that
+    starts at the window's phase, from the steady orbit's ripple shifted to that phase)
+    interpolated linearly in time. Windows of whole turns at constant speed (the usual, in
+    the hold); others are taken at the speed at t_a.
+    """
+    nd = design.n
+    t_a, t_b = design.window_start, design.window_end
+    (p_a, p_b), (r_a, r_b) = p_ab.T, r_ab.T
+    th_a, om_a, _ = drive(t_a)
+    omega = om_a[:, None]
+    span = t_b - t_a
+    cells = np.maximum(np.round(span * om_a / (2.0 * np.pi) * n), 3).astype(int)
+    m = int(cells.max())
+    idx = np.arange(m + 1)[None, :]
+    frac = np.minimum(idx, cells[:, None]) / cells[:, None]
+    t = t_a[:, None] + frac * span[:, None]
+    wpar = steady._Params(**{**vars(par), "omega": omega})
+    turn = steady._turn(wpar, n, offset=np.mod(th_a, 2.0 * np.pi))
+    mass = body.mass
+    rows = np.arange(nd)[:, None]
+    j = np.minimum(idx, cells[:, None]) % n
+    blend = {}
+    # the steady ripple at the window's phase: a time shift, e^(i h theta_a) on harmonic h
+    shift = np.exp(1j * np.arange(n // 2 + 1)[None, :] * np.mod(th_a, 2.0 * np.pi)[:, None])
+    ripple = np.fft.irfft(np.fft.rfft(orbit.v - orbit.speed[:, None], axis=1) * shift, n=n, axis=1)
+    for p_end, weight in ((p_a, 1.0 - frac), (p_b, frac)):
+        orb = isolated._solve_orbit(curve, turn, wpar, body, speed=p_end / mass[:, 0], fixed_speed=True, tol=1e-9,
+                           ripple=np.where(np.isfinite(ripple), ripple, 0.0))
+        mo = isolated._bodies_motion(curve, turn, wpar, body, orb.v, omega)
+        mo["ripple"] = orb.v - orb.speed[:, None]
+        ripple = mo["ripple"]  # the start at t_b
+        for key in ("ripple", "x_dot", "acc_h", "acc_d"):  # the last three have zero turn means
+            blend[key] = blend.get(key, 0.0) + weight * mo[key][rows, j]
+    hermite = (frac, p_a[:, None], p_b[:, None], (r_a * span)[:, None], (r_b * span)[:, None])
+    accel_mean = quad.hermite_slope(*hermite) / (span[:, None] * mass)  # both bodies: dV/dt
+    v = quad.hermite_value(*hermite) / mass + blend["ripple"]
+    acc_d = blend["acc_d"] + accel_mean
+    theta_ddot = turn.drho[rows, j] * omega * omega
+    torque = loads.crank_torque(turn.theta[rows, j], theta_ddot, acc_d, par.m, par.r, par.delta)
+    closed = dict(v=v, force=isolated._drag(curve, v)[0], acc_h=blend["acc_h"] + accel_mean, v_d=v + blend["x_dot"],
+                  power_in=loads.input_power(torque, turn.rho[rows, j] * omega),
+                  u=idx * (2.0 * np.pi / n) * np.ones((nd, 1)), dt_du=np.broadcast_to(1.0 / omega, v.shape))
+    return isolated._metrics_of(curve, par, body, kinks, closed, t, _mean_over(v, cells), False, last=cells,
+                       wrap=np.ones(nd, dtype=bool))
+
+
+def _mean_over(v, cells):
+    """Trapezoid mean of node samples v over the first cells intervals of each row."""
+    rows = np.arange(v.shape[0])
+    total = np.cumsum(0.5 * (v[:, 1:] + v[:, :-1]), axis=1)
+    return total[rows, cells - 1] / cells

@@ -110,3 +110,18 @@ def test_motion_kernel_is_the_numpy_motion(chunks):
             assert close(got[name][ok], ref[name][ok], scale), (turn.n, name)
         for a, b in zip(got["bearings"], bearings):
             assert close(a[ok], b[ok], np.abs(b[ok]).max(axis=1, keepdims=True)), turn.n
+
+
+def test_window_kernel_is_the_numpy_window(monkeypatch):
+    from vibroopt.physics import metrics
+    table = designs_from_table(load_config(BASE), read_designs(DESIGNS))
+    d, m = table.take(slice(0, 300)), random_isolators(table.n, 13).take(slice(0, 300))
+    got = isolated.evaluate(d, m)
+    monkeypatch.setattr(isolated, "_window_metrics", isolated_numpy._window_metrics)
+    ref = isolated.evaluate(d, m)
+    assert (got["status"] == ref["status"]).all() and (ref["status"] == "ok").sum() > 100
+    for name in metrics.STATE_METRICS:
+        a, b = got[name].to_numpy(), ref[name].to_numpy()
+        assert np.array_equal(np.isnan(a), np.isnan(b)), name
+        ok = ~np.isnan(b)
+        assert close(a[ok], b[ok], np.abs(b[ok])), name

@@ -346,13 +346,14 @@ def _orbit_module():
     """The compiled orbit (``isolated_orbit_kernels``), generated and cached as the rigid path's."""
     from . import compiled, isolated_kernels as ik, isolated_orbit_kernels, orbit_kernels
 
-    roots = (orbit_kernels.ieee_div,
+    roots = (quad.hermite_value, quad.hermite_slope, orbit_kernels.ieee_div,
              orbit_kernels.np_max, orbit_kernels.np_min, orbit_kernels.bracketed_newton, ik.fft_twiddles,
              ik.complex_fft, ik.rfft_row, ik.irfft_row, iso.mount_force, iso.device_acceleration,
              iso.isolated_hull_acceleration, iso.bearing_load_on_device, loads.crank_torque, loads.input_power)
     return compiled._generated_module("isolated_orbit", roots, isolated_orbit_kernels,
                                       ("nan_max", "nan_min", "transfer_parts", "drag_nodes", "ripple_update"),
-                                      ("fixed_point", "orbit_rows", "motion_rows"), inline_roots=False)
+                                      ("fixed_point", "orbit_rows", "motion_rows", "window_rows"),
+                                      inline_roots=False)
 
 
 def _kink_step(curve, turn, par, body, kinks, orbit):
@@ -642,41 +643,33 @@ def _window_metrics(curve, par, body, kinks, design, drive, p_ab, r_ab, n, orbit
     span = t_b - t_a
     cells = np.maximum(np.round(span * om_a / (2.0 * np.pi) * n), 3).astype(int)
     m = int(cells.max())
-    idx = np.arange(m + 1)[None, :]
-    frac = np.minimum(idx, cells[:, None]) / cells[:, None]
-    t = t_a[:, None] + frac * span[:, None]
     wpar = steady._Params(**{**vars(par), "omega": omega})
     turn = steady._turn(wpar, n, offset=np.mod(th_a, 2.0 * np.pi))
     mass = body.mass
-    rows = np.arange(nd)[:, None]
-    j = np.minimum(idx, cells[:, None]) % n
-    blend = {}
+    ends = []
     # the steady ripple at the window's phase: a time shift, e^(i h theta_a) on harmonic h
     shift = np.exp(1j * np.arange(n // 2 + 1)[None, :] * np.mod(th_a, 2.0 * np.pi)[:, None])
     ripple = np.fft.irfft(np.fft.rfft(orbit.v - orbit.speed[:, None], axis=1) * shift, n=n, axis=1)
-    for p_end, weight in ((p_a, 1.0 - frac), (p_b, frac)):
+    for p_end in (p_a, p_b):
         orb = _solve_orbit(curve, turn, wpar, body, speed=p_end / mass[:, 0], fixed_speed=True, tol=1e-9,
                            ripple=np.where(np.isfinite(ripple), ripple, 0.0))
         mo = _bodies_motion(curve, turn, wpar, body, orb.v, omega)
-        mo["ripple"] = orb.v - orb.speed[:, None]
-        ripple = mo["ripple"]  # the start at t_b
-        for key in ("ripple", "x_dot", "acc_h", "acc_d"):  # the last three have zero turn means
-            blend[key] = blend.get(key, 0.0) + weight * mo[key][rows, j]
-    hermite = (frac, p_a[:, None], p_b[:, None], (r_a * span)[:, None], (r_b * span)[:, None])
-    accel_mean = quad.hermite_slope(*hermite) / (span[:, None] * mass)  # both bodies: dV/dt
-    v = quad.hermite_value(*hermite) / mass + blend["ripple"]
-    acc_d = blend["acc_d"] + accel_mean
-    theta_ddot = turn.drho[rows, j] * omega * omega
-    torque = loads.crank_torque(turn.theta[rows, j], theta_ddot, acc_d, par.m, par.r, par.delta)
-    closed = dict(v=v, force=_drag(curve, v)[0], acc_h=blend["acc_h"] + accel_mean, v_d=v + blend["x_dot"],
-                  power_in=loads.input_power(torque, turn.rho[rows, j] * omega),
-                  u=idx * (2.0 * np.pi / n) * np.ones((nd, 1)), dt_du=np.broadcast_to(1.0 / omega, v.shape))
-    return _metrics_of(curve, par, body, kinks, closed, t, _mean_over(v, cells), False, last=cells,
+        ripple = orb.v - orb.speed[:, None]  # and the start at t_b
+        ends.append(np.stack([ripple, mo["x_dot"], mo["acc_h"], mo["acc_d"]]))  # iok.E_ rows
+    # the window's nodes from both ends' motions, row by row in compiled code
+    from . import isolated_orbit_kernels as iok
+
+    out = np.empty((iok.N_WINDOW, nd, m + 1))
+    speed_mean = np.empty(nd)
+    table = lambda a: np.ascontiguousarray(a, dtype=float)
+    col = steady._column
+    _orbit_module().window_rows(
+        np.ascontiguousarray(cells, dtype=np.int64), int(n), col(t_a), col(span), col(om_a), table(ends[0]),
+        table(ends[1]), table(p_ab), table(r_ab), col(mass), table(turn.theta), table(turn.rho), table(turn.drho),
+        col(par.m), col(par.r), col(par.delta), _curve_rows(curve, nd), table(curve.velocity),
+        table(np.atleast_2d(curve.force)), _power_form(curve), out, speed_mean)
+    closed = dict(v=out[iok.W_V], force=out[iok.W_FORCE], acc_h=out[iok.W_ACC_H], v_d=out[iok.W_V_D],
+                  power_in=out[iok.W_POWER_IN], u=np.arange(m + 1)[None, :] * (2.0 * np.pi / n) * np.ones((nd, 1)),
+                  dt_du=np.broadcast_to(1.0 / omega, (nd, m + 1)))
+    return _metrics_of(curve, par, body, kinks, closed, out[iok.W_T], speed_mean, False, last=cells,
                        wrap=np.ones(nd, dtype=bool))
-
-
-def _mean_over(v, cells):
-    """Trapezoid mean of node samples v over the first cells intervals of each row."""
-    rows = np.arange(v.shape[0])
-    total = np.cumsum(0.5 * (v[:, 1:] + v[:, :-1]), axis=1)
-    return total[rows, cells - 1] / cells

@@ -67,21 +67,32 @@ def complex_fft(re, im, m, tw):
         if i < j:
             re[i], re[j] = re[j], re[i]
             im[i], im[j] = im[j], im[i]
-    for a in range(0, m - 1, 2):  # the first stage: twiddle 1
-        xr, xi = re[a + 1], im[a + 1]
-        re[a + 1], im[a + 1] = re[a] - xr, im[a] - xi
-        re[a], im[a] = re[a] + xr, im[a] + xi
-    half = 2
+    if m < 4:
+        if m == 2:
+            re[0], re[1], im[0], im[1] = re[0] + re[1], re[0] - re[1], im[0] + im[1], im[0] - im[1]
+        return
+    for a in range(0, m, 4):  # the first two stages (twiddles 1 and -i) as one radix-4 pass
+        r0, i0, r1, i1 = re[a], im[a], re[a + 1], im[a + 1]
+        r2, i2, r3, i3 = re[a + 2], im[a + 2], re[a + 3], im[a + 3]
+        s0r, s0i, d0r, d0i = r0 + r1, i0 + i1, r0 - r1, i0 - i1
+        s1r, s1i, d1r, d1i = r2 + r3, i2 + i3, r2 - r3, i2 - i3
+        re[a], im[a] = s0r + s1r, s0i + s1i
+        re[a + 2], im[a + 2] = s0r - s1r, s0i - s1i
+        re[a + 1], im[a + 1] = d0r + d1i, d0i - d1r
+        re[a + 3], im[a + 3] = d0r - d1i, d0i + d1r
+    half = 4
     while half < m:
         step = m // half  # e^(-i pi k/half) = tw[:2, step k] (n = 2 m)
-        for k in range(half):
-            wr, wi = tw[0, k * step], tw[1, k * step]
-            for a in range(k, m, 2 * half):
+        for start in range(0, m, 2 * half):
+            for k in range(half):
+                wr, wi = tw[0, k * step], tw[1, k * step]
+                a = start + k
                 b = a + half
-                xr = re[b] * wr - im[b] * wi
-                xi = re[b] * wi + im[b] * wr
-                re[b], im[b] = re[a] - xr, im[a] - xi
-                re[a], im[a] = re[a] + xr, im[a] + xi
+                br, bi, ar, ai = re[b], im[b], re[a], im[a]
+                xr = br * wr - bi * wi
+                xi = br * wi + bi * wr
+                re[b], im[b] = ar - xr, ai - xi
+                re[a], im[a] = ar + xr, ai + xi
         half *= 2
 
 

@@ -294,3 +294,56 @@ def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius,
                                                                 part_mass[r], radius[r], XP)
                 out[M_BEARING_2, r, i] = bearing_load_on_device(theta[r, i] + delta[r], theta_dot, theta_ddot,
                                                                 acc_d, part_mass[r], radius[r], XP)
+
+
+# ------------------------------------------------------------------------------------------
+# the window's nodes
+
+# rows of ``window_rows``' ends (the motions at t_a and t_b) and of its output
+E_RIPPLE, E_X_DOT, E_ACC_H, E_ACC_D = range(4)
+N_END = 4
+(W_V, W_FORCE, W_ACC_H, W_V_D, W_POWER_IN, W_T) = range(6)
+N_WINDOW = 6
+
+
+def window_rows(cells, n, t_a, span, omega, ends_a, ends_b, p_ab, r_ab, mass, theta, rho, drho, rotor_mass, radius,
+                delta, which, x, f, coef, out, speed_mean):
+    """``isolated._window_metrics``' nodes row by row: time-uniform nodes i = 0..cells from t_a
+    over span (n a turn, node i on the turn's node i mod n; the row's last node repeated to
+    the width of out), y_H' = V(t) + ripple with V the cubic Hermite through P and dP/dt at
+    both ends (p_ab, r_ab (N, 2)) over the mass, the ends' ripple, x', y_H'' and y_D''
+    (ends_a, ends_b (N_END, N, n)) blended linearly in time, the drag, the torque and the input
+    power at the nodes into out (N_WINDOW, N, width); speed_mean (N,) the trapezoid mean of y_H'.
+    """
+    nd = cells.size
+    width = out.shape[2]
+    idx = np.empty(width, dtype=np.int64)
+    slope = np.empty(width)
+    k0 = x.size
+    for r in range(nd):
+        cr = cells[r]
+        om, sp, ms = omega[r], span[r], mass[r]
+        p_a, p_b, d_a, d_b = p_ab[r, 0], p_ab[r, 1], r_ab[r, 0] * sp, r_ab[r, 1] * sp
+        v = out[W_V, r]
+        for i in range(width):
+            ic = min(i, cr)
+            s = ic / cr
+            j = ic % n
+            a_w, b_w = 1.0 - s, s
+            accel_mean = hermite_slope(s, p_a, p_b, d_a, d_b) / (sp * ms)  # both bodies: dV/dt
+            vi = hermite_value(s, p_a, p_b, d_a, d_b) / ms + (a_w * ends_a[E_RIPPLE, r, j]
+                                                             + b_w * ends_b[E_RIPPLE, r, j])
+            acc_d = a_w * ends_a[E_ACC_D, r, j] + b_w * ends_b[E_ACC_D, r, j] + accel_mean
+            theta_ddot = drho[r, j] * om * om
+            torque = crank_torque(theta[r, j], theta_ddot, acc_d, rotor_mass[r], radius[r], delta[r], XP)
+            v[i] = vi
+            out[W_ACC_H, r, i] = a_w * ends_a[E_ACC_H, r, j] + b_w * ends_b[E_ACC_H, r, j] + accel_mean
+            out[W_V_D, r, i] = vi + a_w * ends_a[E_X_DOT, r, j] + b_w * ends_b[E_X_DOT, r, j]
+            out[W_POWER_IN, r, i] = input_power(torque, rho[r, j] * om)
+            out[W_T, r, i] = t_a[r] + s * sp
+        idx[:] = min(max(np.searchsorted(x, v[0]) - 1, 0), k0 - 2)
+        drag_nodes(v, x, f[which[r]], coef[which[r]], idx, out[W_FORCE, r], slope)
+        total = 0.0
+        for i in range(cr):
+            total += 0.5 * (v[i + 1] + v[i])
+        speed_mean[r] = total / cr
