@@ -3,13 +3,14 @@
 
 ``isolated.py`` solves the orbit in compiled code, one design a loop pass; these are the
 vectorised (N, n) numpy versions it replaced (``_solve_orbit`` with its transfer and ripple
-update, ``_bodies_motion``, ``_window_metrics``), kept for ``test_isolated_kernels.py``. The names are isolated.py's; they call its helpers.
+update, ``_bodies_motion``, ``_steady_metrics``, ``_window_metrics``), kept for ``test_isolated_kernels.py``. The names are isolated.py's; they call its helpers.
 """
 from dataclasses import dataclass
 
 import numpy as np
 
-from vibroopt.physics import isolator as iso, loads
+from vibroopt.physics import isolator as iso, loads, metrics
+from vibroopt.physics.gears import gear_k
 from vibroopt.simulate import _quadrature as quad
 from vibroopt.simulate import isolated, steady
 from vibroopt.simulate.isolated import (COARSE_TOL, MAX_ITER, N_COARSE, SLOW_CHECK, TOL, _Orbit)
@@ -213,3 +214,61 @@ def _mean_over(v, cells):
     rows = np.arange(v.shape[0])
     total = np.cumsum(0.5 * (v[:, 1:] + v[:, :-1]), axis=1)
     return total[rows, cells - 1] / cells
+
+
+def _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator):
+    omega = par.omega
+    n = turn.n
+    mo = _bodies_motion(curve, turn, par, body, orbit.v, omega)
+    c = quad.closed
+    t = turn.theta_m / omega
+    closed = {key: c(val) for key, val in mo.items()}
+    closed["u"] = c(np.broadcast_to(turn.u, t.shape).copy())
+    closed["u"][:, -1] += 2.0 * np.pi
+    closed["dt_du"] = np.broadcast_to(1.0 / omega, closed["v"].shape)
+    t_closed = np.concatenate([t, t[:, :1] + 2.0 * np.pi / omega], axis=1)
+    closed["acc_h"] = c(mo["acc_h"])
+    out = isolated._metrics_of(curve, par, body, kinks, closed, t_closed, orbit.speed, True, metrics.STEADY)
+
+    # loads and ranges over the period; the bearings ride on the device
+    h = np.full((design.n, n), 2.0 * np.pi / n)
+    bearings = [iso.bearing_load_on_device(turn.theta + phase, mo["theta_dot"], mo["theta_ddot"], mo["acc_d"],
+                                           par.part_mass, par.r) for phase in (0.0, par.delta)]
+    peak = np.maximum(*(quad.periodic_peak(b) for b in bearings))
+    # ISO 281 weights the load by the bearing's revolutions: on time-uniform nodes, by theta_v'
+    exponent = design.bearing_life_exponent
+    equivalent = np.maximum(*(loads.equivalent_dynamic_load(b, mo["theta_dot"], exponent[:, None])
+                              for b in bearings))
+    safety = loads.static_safety(design.static_load_rating, peak)
+    lo, hi = curve.velocity_range
+    dv = closed["acc_h"] / omega
+    outside = (quad.positive_fraction(closed["v"] - hi, dv, t_closed, closed["dt_du"], h)
+               + quad.positive_fraction(lo - closed["v"], -dv, t_closed, closed["dt_du"], h))
+    motor = loads.motor_torque(mo["torque"], turn.rho)
+    dissipation = np.mean(iso.mount_dissipation(body.c, mo["x_dot"]), axis=1)
+    wn = isolator.natural_frequency(design)
+    out.update({
+        "hull_accel_peak_m_s2": quad.periodic_peak(np.abs(mo["acc_h"])),
+        "hull_speed_min_m_s": -quad.periodic_peak_hermite(-mo["v"], -mo["acc_h"] / omega, h[:, 0]),
+        "hull_speed_max_m_s": quad.periodic_peak_hermite(mo["v"], mo["acc_h"] / omega, h[:, 0]),
+        "time_outside_data_frac": outside,
+        "crank_speed_peak_rpm": design.speed / gear_k(design.eccentricity) * metrics.RPM,
+        "motor_torque_peak_Nm": quad.periodic_peak(np.abs(motor)),
+        "bearing_load_peak_N": peak,
+        "bearing_load_mean_N": np.maximum(*(np.mean(b, axis=1) for b in bearings)),
+        "bearing_load_equivalent_N": equivalent,
+        "bearing_static_safety": safety,
+        "bearing_life_L10h": loads.bearing_life_hours(design.dynamic_load_rating, equivalent,
+                                                      design.speed * metrics.RPM, exponent, safety),
+        "mount_force_peak_N": quad.periodic_peak(np.abs(mo["mount"])),
+        "stroke_amplitude_m": 0.5 * (quad.periodic_peak(mo["x"]) + quad.periodic_peak(-mo["x"])),
+        "mount_dissipation_kW": dissipation / 1e3,
+        "mount_dissipation_share": dissipation / (out[metrics.STEADY + "power_mean_kW"] * 1e3),
+        isolated.ETA_INPUT: metrics.eta_effective(curve(orbit.speed), orbit.speed,
+                                         out[metrics.STEADY + "power_input_mean_kW"] * 1e3),
+        "mount_natural_frequency_Hz": wn / (2.0 * np.pi),
+        "mount_frequency_ratio": iso.frequency_ratio(design.speed, wn),
+        "mount_damping_ratio": iso.damping_ratio(isolator.stiffness, isolator.damping,
+                                                 isolator.reduced_mass(design)),
+    })
+    return out

@@ -125,3 +125,29 @@ def test_window_kernel_is_the_numpy_window(monkeypatch):
         assert np.array_equal(np.isnan(a), np.isnan(b)), name
         ok = ~np.isnan(b)
         assert close(a[ok], b[ok], np.abs(b[ok])), name
+
+
+def test_steady_metrics_kernel_is_the_numpy_formulation(monkeypatch):
+    from vibroopt.physics import metrics
+    from vibroopt.simulate.isolated_reference import ISOLATED_METRIC_NAMES
+    table = designs_from_table(load_config(BASE), read_designs(DESIGNS))
+    d, m = table.take(slice(0, 300)), random_isolators(table.n, 13).take(slice(0, 300))
+    got = isolated.evaluate(d, m, transient=False)
+    monkeypatch.setattr(isolated, "_steady_metrics", isolated_numpy._steady_metrics)
+    ref = isolated.evaluate(d, m, transient=False)
+    assert (got["status"] == ref["status"]).all() and (ref["status"] == "ok").all()
+    # the mean input power is a small mean of a large swing: to that scale (as the rigid path's)
+    swing = metrics.power_scale(d.rotor_mass, d.radius, d.speed) / 1e3
+    p_in = np.abs(ref["steady_power_input_mean_kW"].to_numpy())
+    for name in ISOLATED_METRIC_NAMES:
+        a, b = got[name].to_numpy(), ref[name].to_numpy()
+        if np.isnan(b).all():  # the run's
+            continue
+        scale = np.abs(b)
+        if name == "steady_power_input_mean_kW":
+            scale = scale + 1e-3 * swing  # RTOL x 1e-3: 1e-13 of the swing
+        elif name == "steady_eta_input":
+            scale = scale * (1.0 + 1e-3 * swing / p_in)
+        assert np.array_equal(np.isnan(a), np.isnan(b)), name  # (L10h: NaN where ISO 281 does not apply)
+        ok = ~np.isnan(b)
+        assert close(a[ok], b[ok], scale[ok]), name

@@ -344,15 +344,17 @@ def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False,
 
 def _orbit_module():
     """The compiled orbit (``isolated_orbit_kernels``), generated and cached as the rigid path's."""
-    from . import compiled, isolated_kernels as ik, isolated_orbit_kernels, orbit_kernels
+    from . import compiled, isolated_kernels as ik, isolated_orbit_kernels, orbit_kernels, transient_kernels
 
-    roots = (quad.hermite_value, quad.hermite_slope, orbit_kernels.ieee_div,
+    roots = (quad.hermite_value, quad.hermite_slope, transient_kernels.scalar_hermite_root, orbit_kernels.ieee_div,
              orbit_kernels.np_max, orbit_kernels.np_min, orbit_kernels.bracketed_newton, ik.fft_twiddles,
              ik.complex_fft, ik.rfft_row, ik.irfft_row, iso.mount_force, iso.device_acceleration,
-             iso.isolated_hull_acceleration, iso.bearing_load_on_device, loads.crank_torque, loads.input_power)
+             iso.isolated_hull_acceleration, iso.bearing_load_on_device, iso.mount_dissipation, loads.crank_torque,
+             loads.input_power, loads.motor_torque, orbit_kernels.turn_peak, orbit_kernels.turn_peak_hermite,
+             orbit_kernels.positive_time, orbit_kernels.positive_share)
     return compiled._generated_module("isolated_orbit", roots, isolated_orbit_kernels,
                                       ("nan_max", "nan_min", "transfer_parts", "drag_nodes", "ripple_update"),
-                                      ("fixed_point", "orbit_rows", "motion_rows", "window_rows"),
+                                      ("fixed_point", "orbit_rows", "motion_rows", "window_rows", "steady_rows"),
                                       inline_roots=False)
 
 
@@ -375,8 +377,23 @@ def _kink_step(curve, turn, par, body, kinks, orbit):
 def _bodies_motion(curve, turn, par, body, v, omega, bearings=False):
     """Drag, stroke, mount force, accelerations, torque and input power on periodic nodes
     at constant omega (the stroke X of the module's docstring: the hull's momentum balance),
-    with ``bearings`` the two cranks' bearing loads on the device; row by row in compiled
-    code (``isolated_orbit_kernels.motion_rows``). A dict of (N, n) arrays."""
+    with ``bearings`` the two cranks' bearing loads on the device: a dict of (N, n) arrays."""
+    from . import isolated_orbit_kernels as iok
+
+    out = _motion_rows(curve, turn, par, body, v, omega, bearings)
+    v = np.ascontiguousarray(v, dtype=float)
+    mo = dict(v=v, force=out[iok.M_FORCE], x=out[iok.M_X], x_dot=out[iok.M_X_DOT], mount=out[iok.M_MOUNT],
+              acc_h=out[iok.M_ACC_H], acc_d=out[iok.M_ACC_D], theta_dot=out[iok.M_THETA_DOT],
+              theta_ddot=out[iok.M_THETA_DDOT], torque=out[iok.M_TORQUE], power_in=out[iok.M_POWER_IN],
+              v_d=v + out[iok.M_X_DOT])
+    if bearings:
+        mo["bearings"] = (out[iok.M_BEARING_1], out[iok.M_BEARING_2])
+    return mo
+
+
+def _motion_rows(curve, turn, par, body, v, omega, bearings=False):
+    """``_bodies_motion`` as the (N_MOTION, N, n) array of ``isolated_orbit_kernels.motion_rows``
+    (row by row in compiled code)."""
     from . import isolated_orbit_kernels as iok
 
     v = np.ascontiguousarray(v, dtype=float)
@@ -390,13 +407,7 @@ def _bodies_motion(curve, turn, par, body, v, omega, bearings=False):
         _body_rows(body, nd), _curve_rows(curve, nd), col(par.m), col(par.r), col(par.delta),
         col(np.broadcast_to(par.part_mass, (nd, 1))), table(curve.velocity), table(np.atleast_2d(curve.force)),
         _power_form(curve), v, bool(bearings), out)
-    mo = dict(v=v, force=out[iok.M_FORCE], x=out[iok.M_X], x_dot=out[iok.M_X_DOT], mount=out[iok.M_MOUNT],
-              acc_h=out[iok.M_ACC_H], acc_d=out[iok.M_ACC_D], theta_dot=out[iok.M_THETA_DOT],
-              theta_ddot=out[iok.M_THETA_DDOT], torque=out[iok.M_TORQUE], power_in=out[iok.M_POWER_IN],
-              v_d=v + out[iok.M_X_DOT])
-    if bearings:
-        mo["bearings"] = (out[iok.M_BEARING_1], out[iok.M_BEARING_2])
-    return mo
+    return out
 
 
 def _body_rows(body, nd):
@@ -440,50 +451,56 @@ def _metrics_of(curve, par, body, kinks, m, t, speed_mean, periodic, prefix="", 
 
 
 def _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator):
+    """The steady metrics over the converged period: the state metrics (``_metrics_of`` on
+    the closed turn), the loads, peaks and ranges (``isolated_orbit_kernels.steady_rows``:
+    ``quad.periodic_peak``, ``periodic_peak_hermite``, ``positive_fraction`` row by row),
+    ISO 281's bearing figures and the mount's."""
+    from . import isolated_orbit_kernels as iok
+
     omega = par.omega
-    n = turn.n
-    mo = _bodies_motion(curve, turn, par, body, orbit.v, omega, bearings=True)
+    nd, n = orbit.v.shape
+    v = np.ascontiguousarray(orbit.v, dtype=float)
+    mo = _motion_rows(curve, turn, par, body, v, omega, bearings=True)
     c = quad.closed
     t = turn.theta_m / omega
-    bearings = mo.pop("bearings")
-    closed = {key: c(mo[key]) for key in ("v", "force", "power_in")}  # what _metrics_of reads
+    closed = {"v": c(v), "force": c(mo[iok.M_FORCE]), "power_in": c(mo[iok.M_POWER_IN]),
+              "acc_h": c(mo[iok.M_ACC_H])}  # what _metrics_of reads
     closed["u"] = c(np.broadcast_to(turn.u, t.shape).copy())
     closed["u"][:, -1] += 2.0 * np.pi
     closed["dt_du"] = np.broadcast_to(1.0 / omega, closed["v"].shape)
     t_closed = np.concatenate([t, t[:, :1] + 2.0 * np.pi / omega], axis=1)
-    closed["acc_h"] = c(mo["acc_h"])
     out = _metrics_of(curve, par, body, kinks, closed, t_closed, orbit.speed, True, metrics.STEADY)
 
     # loads and ranges over the period; the bearings ride on the device
-    h = np.full((design.n, n), 2.0 * np.pi / n)
-    peak = np.maximum(*(quad.periodic_peak(b) for b in bearings))
+    res = np.empty((nd, iok.N_STEADY))
+    lo, hi = curve.velocity_range
+    node = lambda a: np.ascontiguousarray(np.broadcast_to(a, (nd, n)), dtype=float)
+    _orbit_module().steady_rows(mo, node(turn.theta_m), node(turn.rho), steady._column(omega),
+                                steady._column(body.c), float(lo), float(hi), v, res)
+    peak = res[:, iok.S_BEARING_PEAK]
     # ISO 281 weights the load by the bearing's revolutions: on time-uniform nodes, by theta_v'
     exponent = design.bearing_life_exponent
-    equivalent = np.maximum(*(loads.equivalent_dynamic_load(b, mo["theta_dot"], exponent[:, None])
-                              for b in bearings))
+    theta_dot = mo[iok.M_THETA_DOT]
+    equivalent = np.maximum(*(loads.equivalent_dynamic_load(b, theta_dot, exponent[:, None])
+                              for b in (mo[iok.M_BEARING_1], mo[iok.M_BEARING_2])))
     safety = loads.static_safety(design.static_load_rating, peak)
-    lo, hi = curve.velocity_range
-    dv = closed["acc_h"] / omega
-    outside = (quad.positive_fraction(closed["v"] - hi, dv, t_closed, closed["dt_du"], h)
-               + quad.positive_fraction(lo - closed["v"], -dv, t_closed, closed["dt_du"], h))
-    motor = loads.motor_torque(mo["torque"], turn.rho)
-    dissipation = np.mean(iso.mount_dissipation(body.c, mo["x_dot"]), axis=1)
+    dissipation = res[:, iok.S_DISSIPATION]
     wn = isolator.natural_frequency(design)
     out.update({
-        "hull_accel_peak_m_s2": quad.periodic_peak(np.abs(mo["acc_h"])),
-        "hull_speed_min_m_s": -quad.periodic_peak_hermite(-mo["v"], -mo["acc_h"] / omega, h[:, 0]),
-        "hull_speed_max_m_s": quad.periodic_peak_hermite(mo["v"], mo["acc_h"] / omega, h[:, 0]),
-        "time_outside_data_frac": outside,
+        "hull_accel_peak_m_s2": res[:, iok.S_ACCEL_PEAK],
+        "hull_speed_min_m_s": res[:, iok.S_SPEED_MIN],
+        "hull_speed_max_m_s": res[:, iok.S_SPEED_MAX],
+        "time_outside_data_frac": res[:, iok.S_OUTSIDE],
         "crank_speed_peak_rpm": design.speed / gear_k(design.eccentricity) * metrics.RPM,
-        "motor_torque_peak_Nm": quad.periodic_peak(np.abs(motor)),
+        "motor_torque_peak_Nm": res[:, iok.S_TORQUE_PEAK],
         "bearing_load_peak_N": peak,
-        "bearing_load_mean_N": np.maximum(*(np.mean(b, axis=1) for b in bearings)),
+        "bearing_load_mean_N": res[:, iok.S_BEARING_MEAN],
         "bearing_load_equivalent_N": equivalent,
         "bearing_static_safety": safety,
         "bearing_life_L10h": loads.bearing_life_hours(design.dynamic_load_rating, equivalent,
                                                       design.speed * metrics.RPM, exponent, safety),
-        "mount_force_peak_N": quad.periodic_peak(np.abs(mo["mount"])),
-        "stroke_amplitude_m": 0.5 * (quad.periodic_peak(mo["x"]) + quad.periodic_peak(-mo["x"])),
+        "mount_force_peak_N": res[:, iok.S_MOUNT_PEAK],
+        "stroke_amplitude_m": res[:, iok.S_STROKE],
         "mount_dissipation_kW": dissipation / 1e3,
         "mount_dissipation_share": dissipation / (out[metrics.STEADY + "power_mean_kW"] * 1e3),
         ETA_INPUT: metrics.eta_effective(curve(orbit.speed), orbit.speed,

@@ -347,3 +347,58 @@ def window_rows(cells, n, t_a, span, omega, ends_a, ends_b, p_ab, r_ab, mass, th
         for i in range(cr):
             total += 0.5 * (v[i + 1] + v[i])
         speed_mean[r] = total / cr
+
+
+# ------------------------------------------------------------------------------------------
+# the steady turn's peaks, ranges and means
+
+# columns of ``steady_rows``' output
+(S_ACCEL_PEAK, S_SPEED_MIN, S_SPEED_MAX, S_OUTSIDE, S_TORQUE_PEAK, S_BEARING_PEAK, S_BEARING_MEAN, S_MOUNT_PEAK,
+ S_STROKE, S_DISSIPATION) = range(10)
+N_STEADY = 10
+
+
+def steady_rows(motion, theta_m, rho, omega, damping, lo_v, hi_v, v, out):
+    """``isolated._steady_metrics``' peaks and means row by row from the motion on the turn's
+    n time-uniform nodes (``motion_rows``' out with the bearings; theta_m (N, n) the nodes'
+    drive angle, rho (N, n) the gear ratio, v (N, n) y_H'): ``orbit_kernels.turn_peak`` (``quad.periodic_peak``),
+    ``turn_peak_hermite`` and ``positive_share`` (``quad.positive_fraction``, on the closed
+    turn) of the quantities, into out (N, N_STEADY); lo_v, hi_v the drag table's range [m/s]."""
+    nd, n = v.shape
+    h = np.full(n, 2.0 * math.pi / n)
+    f, g = np.empty(n), np.empty(n)
+    vc, dvc, t, dt_du = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
+    for r in range(nd):
+        om = omega[r]
+        acc, torque = motion[M_ACC_H, r], motion[M_TORQUE, r]
+        for i in range(n):
+            f[i] = abs(acc[i])
+        out[r, S_ACCEL_PEAK] = turn_peak(f, n)
+        for i in range(n):
+            f[i], g[i] = -v[r, i], -acc[i] / om
+        out[r, S_SPEED_MIN] = -turn_peak_hermite(f, g, n, h[0])
+        for i in range(n):
+            g[i] = acc[i] / om
+        out[r, S_SPEED_MAX] = turn_peak_hermite(v[r], g, n, h[0])
+        for i in range(n):
+            vc[i], dvc[i], t[i], dt_du[i] = v[r, i], acc[i] / om, theta_m[r, i] / om, 1.0 / om
+        vc[n], dvc[n], t[n], dt_du[n] = vc[0], dvc[0], t[0] + 2.0 * math.pi / om, dt_du[0]
+        out[r, S_OUTSIDE] = (positive_share(vc, dvc, t, dt_du, h, n, 1.0, hi_v)
+                             + positive_share(vc, dvc, t, dt_du, h, n, -1.0, lo_v))
+        for i in range(n):
+            f[i] = abs(motor_torque(torque[i], rho[r, i]))
+        out[r, S_TORQUE_PEAK] = turn_peak(f, n)
+        out[r, S_BEARING_PEAK] = np_max(turn_peak(motion[M_BEARING_1, r], n), turn_peak(motion[M_BEARING_2, r], n))
+        mean_1, mean_2, dissipation = 0.0, 0.0, 0.0
+        for i in range(n):
+            mean_1 += motion[M_BEARING_1, r, i]
+            mean_2 += motion[M_BEARING_2, r, i]
+            dissipation += mount_dissipation(damping[r], motion[M_X_DOT, r, i])
+        out[r, S_BEARING_MEAN] = np_max(mean_1 / n, mean_2 / n)
+        out[r, S_DISSIPATION] = dissipation / n
+        for i in range(n):
+            f[i] = abs(motion[M_MOUNT, r, i])
+        out[r, S_MOUNT_PEAK] = turn_peak(f, n)
+        for i in range(n):
+            g[i] = -motion[M_X, r, i]
+        out[r, S_STROKE] = 0.5 * (turn_peak(motion[M_X, r], n) + turn_peak(g, n))
