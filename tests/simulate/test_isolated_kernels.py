@@ -99,7 +99,7 @@ def test_motion_kernel_is_the_numpy_motion(chunks):
         with np.errstate(all="ignore"):
             orbit = isolated._solve_orbit(curve, turn, par, body)
             ok = orbit.converged
-            got = isolated._bodies_motion(curve, turn, par, body, orbit.v, par.omega, bearings=True)
+            got = isolated._bodies_motion(curve, turn, par, body, orbit.v, par.omega, level=2)
             ref = isolated_numpy._bodies_motion(curve, turn, par, body, orbit.v, par.omega)
         bearings = [isolated.iso.bearing_load_on_device(turn.theta + phase, ref["theta_dot"], ref["theta_ddot"],
                                                         ref["acc_d"], par.part_mass, par.r)

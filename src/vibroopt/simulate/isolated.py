@@ -360,7 +360,7 @@ def _orbit_module():
 
 def _kink_step(curve, turn, par, body, kinks, orbit):
     """One Newton step on the kink-corrected <F> (the drag table's nodes, its v|v| ends), in place."""
-    mo = _bodies_motion(curve, turn, par, body, orbit.v, par.omega)
+    mo = _bodies_motion(curve, turn, par, body, orbit.v, par.omega, level=0)
     c = quad.closed
     h = np.full(orbit.v.shape, 2.0 * np.pi / turn.n)
     cross = quad.Crossings(c(orbit.v), c(mo["acc_h"] / par.omega), h, kinks.knots)
@@ -374,26 +374,28 @@ def _kink_step(curve, turn, par, body, kinks, orbit):
 # ----------------------------------------------------------------------------------------
 # the motion of both bodies on the nodes and its metrics
 
-def _bodies_motion(curve, turn, par, body, v, omega, bearings=False):
-    """Drag, stroke, mount force, accelerations, torque and input power on periodic nodes
-    at constant omega (the stroke X of the module's docstring: the hull's momentum balance),
-    with ``bearings`` the two cranks' bearing loads on the device: a dict of (N, n) arrays."""
+def _bodies_motion(curve, turn, par, body, v, omega, level=1):
+    """Drag, stroke, mount force, accelerations on periodic nodes at constant omega (the
+    stroke X of the module's docstring: the hull's momentum balance), from ``level`` 1 on
+    also theta', theta'', the torque and the input power, at 2 the two cranks' bearing loads
+    on the device: a dict of (N, n) arrays."""
     from . import isolated_orbit_kernels as iok
 
-    out = _motion_rows(curve, turn, par, body, v, omega, bearings)
+    out = _motion_rows(curve, turn, par, body, v, omega, level)
     v = np.ascontiguousarray(v, dtype=float)
     mo = dict(v=v, force=out[iok.M_FORCE], x=out[iok.M_X], x_dot=out[iok.M_X_DOT], mount=out[iok.M_MOUNT],
-              acc_h=out[iok.M_ACC_H], acc_d=out[iok.M_ACC_D], theta_dot=out[iok.M_THETA_DOT],
-              theta_ddot=out[iok.M_THETA_DDOT], torque=out[iok.M_TORQUE], power_in=out[iok.M_POWER_IN],
-              v_d=v + out[iok.M_X_DOT])
-    if bearings:
+              acc_h=out[iok.M_ACC_H], acc_d=out[iok.M_ACC_D], v_d=v + out[iok.M_X_DOT])
+    if level >= 1:
+        mo.update(theta_dot=out[iok.M_THETA_DOT], theta_ddot=out[iok.M_THETA_DDOT], torque=out[iok.M_TORQUE],
+                  power_in=out[iok.M_POWER_IN])
+    if level >= 2:
         mo["bearings"] = (out[iok.M_BEARING_1], out[iok.M_BEARING_2])
     return mo
 
 
-def _motion_rows(curve, turn, par, body, v, omega, bearings=False):
+def _motion_rows(curve, turn, par, body, v, omega, level=1):
     """``_bodies_motion`` as the (N_MOTION, N, n) array of ``isolated_orbit_kernels.motion_rows``
-    (row by row in compiled code)."""
+    (row by row in compiled code; the rows above ``level`` not filled)."""
     from . import isolated_orbit_kernels as iok
 
     v = np.ascontiguousarray(v, dtype=float)
@@ -406,7 +408,7 @@ def _motion_rows(curve, turn, par, body, v, omega, bearings=False):
         node(turn.theta), node(turn.rho), node(turn.drho), node(turn.dq2), col(np.broadcast_to(omega, (nd, 1))),
         _body_rows(body, nd), _curve_rows(curve, nd), col(par.m), col(par.r), col(par.delta),
         col(np.broadcast_to(par.part_mass, (nd, 1))), table(curve.velocity), table(np.atleast_2d(curve.force)),
-        _power_form(curve), v, bool(bearings), out)
+        _power_form(curve), v, int(level), out)
     return out
 
 
@@ -460,7 +462,7 @@ def _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator):
     omega = par.omega
     nd, n = orbit.v.shape
     v = np.ascontiguousarray(orbit.v, dtype=float)
-    mo = _motion_rows(curve, turn, par, body, v, omega, bearings=True)
+    mo = _motion_rows(curve, turn, par, body, v, omega, level=2)
     c = quad.closed
     t = turn.theta_m / omega
     closed = {"v": c(v), "force": c(mo[iok.M_FORCE]), "power_in": c(mo[iok.M_POWER_IN]),
@@ -670,7 +672,7 @@ def _window_metrics(curve, par, body, kinks, design, drive, p_ab, r_ab, n, orbit
     for p_end in (p_a, p_b):
         orb = _solve_orbit(curve, turn, wpar, body, speed=p_end / mass[:, 0], fixed_speed=True, tol=1e-9,
                            ripple=np.where(np.isfinite(ripple), ripple, 0.0))
-        mo = _bodies_motion(curve, turn, wpar, body, orb.v, omega)
+        mo = _bodies_motion(curve, turn, wpar, body, orb.v, omega, level=0)
         ripple = orb.v - orb.speed[:, None]  # and the start at t_b
         ends.append(np.stack([ripple, mo["x_dot"], mo["acc_h"], mo["acc_d"]]))  # iok.E_ rows
     # the window's nodes from both ends' motions, row by row in compiled code

@@ -238,12 +238,12 @@ N_MOTION = 12
 
 
 def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius, delta, part_mass, x, f, coef,
-                v, bearings, out):
+                v, level, out):
     """``isolated._bodies_motion`` row by row: from y_H' = v (N, n) on time-uniform nodes at
     constant omega (N,), the drag, the stroke X = (i W M_H V + F)/(k + i W c) and its rate (the
-    mean of V and the Nyquist harmonic of X left out), the mount force, both accelerations,
-    theta', theta'', the crank torque and the input power into out (N_MOTION, N, n); with
-    ``bearings`` the two cranks' bearing loads on the device (at theta and theta + Delta).
+    mean of V and the Nyquist harmonic of X left out), the mount force and both accelerations
+    into out (N_MOTION, N, n); from ``level`` 1 on also theta', theta'', the crank torque and
+    the input power, at 2 the two cranks' bearing loads on the device (at theta and theta + Delta).
     """
     nd, n = v.shape
     m = n // 2
@@ -280,16 +280,18 @@ def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius,
         for i in range(n):
             mount = mount_force(k, c, xs[i], x_dot[i])
             acc_d = device_acceleration(mount, om * om * dq2[r, i], md)
-            theta_dot = rho[r, i] * om
-            theta_ddot = drho[r, i] * om * om
-            torque = crank_torque(theta[r, i], theta_ddot, acc_d, rotor_mass[r], radius[r], delta[r], XP)
             out[M_MOUNT, r, i] = mount
             out[M_ACC_H, r, i] = isolated_hull_acceleration(mount, force[i], mh)
             out[M_ACC_D, r, i] = acc_d
+            if level < 1:
+                continue
+            theta_dot = rho[r, i] * om
+            theta_ddot = drho[r, i] * om * om
+            torque = crank_torque(theta[r, i], theta_ddot, acc_d, rotor_mass[r], radius[r], delta[r], XP)
             out[M_THETA_DOT, r, i], out[M_THETA_DDOT, r, i] = theta_dot, theta_ddot
             out[M_TORQUE, r, i] = torque
             out[M_POWER_IN, r, i] = input_power(torque, theta_dot)
-            if bearings:
+            if level > 1:
                 out[M_BEARING_1, r, i] = bearing_load_on_device(theta[r, i], theta_dot, theta_ddot, acc_d,
                                                                 part_mass[r], radius[r], XP)
                 out[M_BEARING_2, r, i] = bearing_load_on_device(theta[r, i] + delta[r], theta_dot, theta_ddot,
