@@ -3,7 +3,8 @@
 
 ``isolated.py`` solves the orbit in compiled code, one design a loop pass; these are the
 vectorised (N, n) numpy versions it replaced (``_solve_orbit`` with its transfer and ripple
-update, ``_bodies_motion``, ``_steady_metrics``, ``_window_metrics``), kept for ``test_isolated_kernels.py``. The names are isolated.py's; they call its helpers.
+update, ``_bodies_motion``, ``_steady_metrics``, ``_window_metrics``), kept for
+``test_isolated_kernels.py``. The names are isolated.py's; they call its helpers.
 """
 from dataclasses import dataclass
 

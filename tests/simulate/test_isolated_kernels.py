@@ -151,3 +151,14 @@ def test_steady_metrics_kernel_is_the_numpy_formulation(monkeypatch):
         assert np.array_equal(np.isnan(a), np.isnan(b)), name  # (L10h: NaN where ISO 281 does not apply)
         ok = ~np.isnan(b)
         assert close(a[ok], b[ok], scale[ok]), name
+
+
+def test_a_rows_numbers_do_not_depend_on_its_block():
+    table = designs_from_table(load_config(BASE), read_designs(DESIGNS))
+    d, m = table.take(slice(0, 120)), random_isolators(table.n, 13).take(slice(0, 120))
+    whole = isolated.evaluate(d, m, chunk_size=120)
+    parts = isolated.evaluate(d, m, chunk_size=7)
+    assert (whole["status"] == parts["status"]).all()
+    for name in whole.columns:
+        if whole[name].dtype.kind == "f":
+            assert np.array_equal(whole[name].to_numpy(), parts[name].to_numpy(), equal_nan=True), name

@@ -16,7 +16,9 @@ X = (i n w M_H V_H + F) / (k + i n w c). k -> infinity is the rigid model (D -> 
 
 Nodes are uniform in time (the transfer is per time harmonic), ``N_NODES`` a turn (by e); every
 metric uses ``steady``'s quadrature (Hermite roots, kink-corrected drag power, peaks) and
-the formulas of ``physics``.
+the formulas of ``physics``. The orbit, the bodies' motion on its nodes, the steady turn's
+peaks and the window's nodes run per design in compiled code (``isolated_orbit_kernels``,
+a real FFT of ``isolated_kernels``; their numpy formulation is tests/simulate/isolated_numpy.py).
 
 Transient (``distance_m`` and the window): as the rigid path, RK4 on the turn-averaged
 dP/dt = -<F>(P, omega_m(t)) per design in compiled code (``isolated_kernels``), with the
@@ -324,8 +326,6 @@ def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False,
     convergence (past ``MAX_ITER`` while it still contracts, up to ``MAX_ITER_SLOW``), row by
     row in compiled code (``isolated_orbit_kernels.orbit_rows``).
     """
-    from . import isolated_orbit_kernels as iok
-
     nd, n = turn.q1.shape
     stride = n // N_COARSE if speed is None and not fixed_speed and n > N_COARSE and n % N_COARSE == 0 else 0
     w = -(par.omega * turn.q1) / body.mass if ripple is None else ripple
@@ -337,7 +337,8 @@ def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False,
     table = lambda a: np.ascontiguousarray(a, dtype=float)
     _orbit_module().orbit_rows(
         table(turn.q1), steady._column(par.omega), bodies, np.ascontiguousarray(which, dtype=np.int64),
-        table(curve.velocity), table(np.atleast_2d(curve.force)), _power_form(curve), stride, bool(fixed_speed), float(tol), float(COARSE_TOL), int(MAX_ITER), int(SLOW_CHECK), int(MAX_ITER_SLOW),
+        table(curve.velocity), table(np.atleast_2d(curve.force)), _power_form(curve), stride, bool(fixed_speed),
+        float(tol), float(COARSE_TOL), int(MAX_ITER), int(SLOW_CHECK), int(MAX_ITER_SLOW),
         v_mean, w, slope, converged, iterations)
     return _Orbit(v_mean, v_mean[:, None] + w, slope, converged, int(iterations.max(initial=0)))
 
@@ -600,8 +601,8 @@ def _transient_module():
     module = compiled._generated_module("isolated_transient", roots,
                                         isolated_kernels, ("resonance_scale", "drag_pass"),
                                         ("drag_rows", "turn_ripple", "isolated_mean_drag",
-                                         "graded_rk4", "isolated_transient_run", "fft_twiddles", "complex_fft", "rfft_row",
-                                         "irfft_row"),
+                                         "graded_rk4", "isolated_transient_run", "fft_twiddles", "complex_fft",
+                                         "rfft_row", "irfft_row"),
                                         inline_roots=True)
     return module
 
@@ -656,7 +657,7 @@ def _window_metrics(curve, par, body, kinks, design, drive, p_ab, r_ab, n, orbit
     """
     nd = design.n
     t_a, t_b = design.window_start, design.window_end
-    (p_a, p_b), (r_a, r_b) = p_ab.T, r_ab.T
+    p_a, p_b = p_ab.T
     th_a, om_a, _ = drive(t_a)
     omega = om_a[:, None]
     span = t_b - t_a

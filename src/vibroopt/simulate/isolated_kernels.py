@@ -1,13 +1,15 @@
-"""Numba kernel of the isolated fast path's transient: RK4 of the turn-averaged momentum equation.
+"""Numba kernels of the isolated fast path's transient (RK4 of the turn-averaged momentum
+equation) and the real FFT the isolated kernels share.
 
 Plain Python for numba's nopython mode, compiled by ``isolated._transient_module`` (through
 ``compiled._generated_module``) with ``transient_kernels.drive_rate``, ``table_drag_slope`` and
-the drag table's ``_hermite``, ``_hermite_slope`` as globals. One design a loop pass: <F> over a turn of
-time-uniform nodes with the ripple of the linear two-body transfer at the frozen omega_m
-(``isolated._transfer``, by a real FFT: ``rfft_row``, ``irfft_row``), solved again at its own drag slope where
-that exceeds the orbit's by ``reslope``; RK4 as ``transient_kernels.rk4_pieces`` with the
-steps on the ramps graded around the resonance crossings. Compiled with numba's
-error_model="numpy" (``JIT_OPTIONS``): a float division by zero is inf or nan.
+the drag table's ``_hermite``, ``_hermite_slope`` as globals. One design a loop pass: <F> over
+a turn of time-uniform nodes (the table in power form) with the ripple of the linear two-body
+transfer at the frozen omega_m (``isolated``'s docstring, by the real FFT ``rfft_row``,
+``irfft_row``), solved again at its own drag slope where that exceeds the orbit's by
+``reslope``; RK4 as ``transient_kernels.rk4_pieces`` with the steps on the ramps graded around
+the resonance crossings. Compiled with numba's error_model="numpy" (``JIT_OPTIONS``): a float
+division by zero is inf or nan.
 """
 # ruff: noqa: F821  (names resolved in the generated module)
 import numpy as np
@@ -140,7 +142,7 @@ def irfft_row(x_re, x_im, tw, out, zr, zi):
 def turn_ripple(omega, slope, row, qre, qim, tw, work, w):
     """The hull's speed ripple on the turn's n nodes into w: irfft(a(omega) omega q1_hat).
 
-    a is ``isolated._transfer``'s M_H-speed response to q at the drag slope ``slope``; the
+    a is the M_H-speed response to q at the drag slope ``slope`` (``isolated``'s docstring); the
     mean and the Nyquist harmonic are zero. work: (4, n/2 + 1).
     """
     n = w.size
@@ -152,7 +154,7 @@ def turn_ripple(omega, slope, row, qre, qim, tw, work, w):
     xr, xi = work[0], work[1]
     for h in range(qre.size):
         xr[h], xi[h] = 0.0, 0.0
-    # ``isolated._Transfer`` in real arithmetic (complex division costs ~10x here)
+    # ``isolated_orbit_kernels.transfer_parts``' a in real arithmetic (complex division costs ~10x here)
     dev, both = md * md / mass, md * mh / mass
     for h in range(1, min(qre.size - 1, int(row[I_HARMONICS]))):
         big_w = h * omega

@@ -1,10 +1,11 @@
 """Numba kernels of the isolated fast path's steady state: the periodic orbit of the two
-bodies and their motion on its nodes.
+bodies, their motion on its nodes, the steady turn's peaks and the window's nodes.
 
 Plain Python for numba's nopython mode, compiled by ``isolated._orbit_module`` (through
 ``compiled._generated_module``) with the real FFT of ``isolated_kernels`` (``rfft_row``,
-``irfft_row``), ``orbit_kernels.bracketed_newton`` and the physics functions of the motion
-as globals; the drag table in power form (``transient_kernels.power_form``). One design a loop pass, the operations of the numpy formulation (kept in
+``irfft_row``), ``orbit_kernels``' Newton step, peaks and ranges and the physics functions
+of the motion as globals; the drag table in power form (``transient_kernels.power_form``).
+One design a loop pass, the operations of the numpy formulation (kept in
 tests/simulate/isolated_numpy.py as the yardstick), so that a row's result does not depend
 on its chunk. Compiled with numba's error_model="numpy" (``JIT_OPTIONS``).
 """
@@ -35,8 +36,9 @@ def nan_min(a, b):
 
 
 def transfer_parts(body, omega, m, parts):
-    """``isolated._Transfer.of`` for harmonics 0..m into parts (8, m + 1): the real and
-    imaginary parts of num_a, num_b, base, g (a = num_a/(base + s g), b = num_b/(base + s g))."""
+    """The slope-free parts of the transfer of ``isolated``'s docstring for harmonics 0..m into
+    parts (8, m + 1): the real and imaginary parts of num_a, num_b, base, g, the M_H-speed
+    harmonics V = a Q + b R with a = num_a/(base + s g), b = num_b/(base + s g)."""
     mass, md, mh, mu, k, c = body[B_MASS], body[B_MD], body[B_MH], body[B_MU], body[B_K], body[B_C]
     for h in range(m + 1):
         big_w = h * omega if h > 0 else 1.0  # iw = i at the mean (zeroed there)
@@ -78,8 +80,8 @@ def drag_nodes(v, x, f, coef, idx, force, slope):
 
 
 def ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, work, x, f, coef, idx):
-    """``isolated._ripple_speed`` of one row: the new ripple into w_new from y_H' = v on the
-    nodes; returns (<F>, <F'>). work: (6, n/2 + 1)."""
+    """One ripple update of one row (``_ripple_speed`` of tests/simulate/isolated_numpy.py):
+    into w_new from y_H' = v on the nodes; returns (<F>, <F'>). work: (6, n/2 + 1)."""
     n = v.size
     m = n // 2
     mean, slope = drag_nodes(v, x, f, coef, idx, force, slope_nodes)
@@ -164,8 +166,8 @@ def orbit_rows(q1, omega, bodies, which, x, f, coef, stride, fixed_speed, tol, c
 
     q1 (N, n) q at unit drive speed on time-uniform nodes (n = 2^k); omega (N,); bodies
     (N, N_BODY); which (N,) the drag table of each row in f (C, K) and coef (C, K - 1, 4),
-    its forces and its pieces in power form; x the tables' grid. Outputs: speed (N,), ripple (N, n) the ripple w = y_H' - V, slope
-    (N,) <F'>, converged (N,) bool, iterations (N,) int.
+    its forces and its pieces in power form; x the tables' grid. Outputs: speed (N,), ripple
+    (N, n) the ripple w = y_H' - V, slope (N,) <F'>, converged (N,) bool, iterations (N,) int.
     """
     nd, n = q1.shape
     m = n // 2
