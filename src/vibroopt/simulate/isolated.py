@@ -127,9 +127,10 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
     blocks = [(g, np.flatnonzero(nodes == g)) for g in np.unique(nodes)]
     blocks = [(g, idx[i:i + chunk_size]) for g, idx in blocks for i in range(0, idx.size, max(int(chunk_size), 1))]
     tables = {}  # one drag table's kinks serve every block
+    checked = _checked(design, isolator)  # row by row: once for all blocks
     for n_nodes, rows in blocks:
         part, mounts = (design, isolator) if rows.size == n else (design.take(rows), isolator.take(rows))
-        values, st = _evaluate_chunk(part, mounts, transient, int(n_nodes), tables)
+        values, st = _evaluate_chunk(part, mounts, transient, int(n_nodes), tables, checked[rows])
         ringing[rows] = values.pop("_ringing")
         beyond[rows] = values.pop("_beyond")
         for name, v in values.items():
@@ -138,11 +139,9 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
         if progress is not None:
             progress(rows.size)
     warnings = _warnings(out, design, status, beyond)
-    frame = pd.DataFrame(out, columns=list(ISOLATED_METRIC_NAMES), copy=False)
-    frame["warnings"] = warnings
-    frame["status"] = status
-    frame["mount_ringing_at_window"] = ringing
-    return frame
+    columns = {name: out[name] for name in ISOLATED_METRIC_NAMES}
+    columns.update(warnings=warnings, status=status, mount_ringing_at_window=ringing)
+    return pd.DataFrame(columns, copy=False)
 
 
 def _warnings(values, design, status, beyond):
@@ -190,11 +189,18 @@ def node_count(eccentricity):
     return out
 
 
-def _evaluate_chunk(design, isolator, transient, n_nodes, tables=None):
-    """(metric arrays, status array) of rows that share a node count; ``tables``: the kinks
-    of the drag tables met so far (a dict by table, filled here)."""
+def _checked(design, isolator):
+    """The status of each row before it runs: ``steady._check``'s, or "invalid" (the isolator)."""
     status = steady._check(design)
     status[(status == STATUS_OK) & ~isolator.valid(design)] = "invalid"
+    return status
+
+
+def _evaluate_chunk(design, isolator, transient, n_nodes, tables=None, checked=None):
+    """(metric arrays, status array) of rows that share a node count; ``tables``: the kinks
+    of the drag tables met so far (a dict by table, filled here); ``checked``: the rows'
+    ``_checked`` status (computed when not given)."""
+    status = _checked(design, isolator) if checked is None else np.array(checked, dtype=object)
     bad = status != STATUS_OK
     design = steady._sanitised(design, bad)
     if bad.any():
