@@ -85,6 +85,28 @@ def complex_fft(re, im, m, tw):
     half = 4
     while half < m:
         step = m // half  # e^(-i pi k/half) = tw[:2, step k] (n = 2 m)
+        if 4 * half <= m:
+            # two stages (blocks of half to 4 half) a pass: half the loads and stores
+            for start in range(0, m, 4 * half):
+                for k in range(half):
+                    ar, ai = tw[0, k * step], tw[1, k * step]  # the first stage's twiddle
+                    br, bi = tw[0, k * step // 2], tw[1, k * step // 2]  # the second's (and -i that)
+                    a0 = start + k
+                    a1, a2, a3 = a0 + half, a0 + 2 * half, a0 + 3 * half
+                    x1r, x1i, x3r, x3i = re[a1], im[a1], re[a3], im[a3]
+                    t1r, t1i = x1r * ar - x1i * ai, x1r * ai + x1i * ar
+                    t3r, t3i = x3r * ar - x3i * ai, x3r * ai + x3i * ar
+                    x0r, x0i, x2r, x2i = re[a0], im[a0], re[a2], im[a2]
+                    u0r, u0i, u1r, u1i = x0r + t1r, x0i + t1i, x0r - t1r, x0i - t1i
+                    u2r, u2i, u3r, u3i = x2r + t3r, x2i + t3i, x2r - t3r, x2i - t3i
+                    pr, pi = u2r * br - u2i * bi, u2r * bi + u2i * br
+                    qr, qi = u3r * bi + u3i * br, -(u3r * br - u3i * bi)  # -i b u3
+                    re[a0], im[a0] = u0r + pr, u0i + pi
+                    re[a2], im[a2] = u0r - pr, u0i - pi
+                    re[a1], im[a1] = u1r + qr, u1i + qi
+                    re[a3], im[a3] = u1r - qr, u1i - qi
+            half *= 4
+            continue
         for start in range(0, m, 2 * half):
             for k in range(half):
                 wr, wi = tw[0, k * step], tw[1, k * step]
@@ -106,7 +128,7 @@ def rfft_row(x, tw, out_re, out_im, zr, zi):
         zr[j], zi[j] = x[2 * j], x[2 * j + 1]
     complex_fft(zr, zi, m, tw)
     for k in range(m + 1):
-        a, b = k % m, (m - k) % m
+        a, b = (k if k < m else 0), (m - k if k > 0 else 0)  # k mod m, (m - k) mod m
         er, ei = 0.5 * (zr[a] + zr[b]), 0.5 * (zi[a] - zi[b])  # the even samples' transform
         orr, oi = 0.5 * (zi[a] + zi[b]), -0.5 * (zr[a] - zr[b])  # the odd samples'
         wr, wi = tw[0, k], tw[1, k]
