@@ -17,6 +17,14 @@ from vibroopt.simulate import isolated, steady
 from vibroopt.simulate.isolated import (COARSE_TOL, MAX_ITER, N_COARSE, SLOW_CHECK, TOL, _Orbit)
 
 
+def _drag(curve, v, rows=None):
+    """(F_id(v), F_id'(v)) on (N, n) nodes by ``DragCurve.value_and_slope`` (numpy); ``rows``:
+    the curves of v's rows, for a curve per design."""
+    if curve.n_curves > 1 and rows is not None:
+        curve = curve.take(rows)
+    return curve.value_and_slope(v)
+
+
 def _transfer(body, slope, iw):
     """(a, b): M_H-speed harmonics V = a Q + b R from those of q and the drag remainder R.
 
@@ -58,7 +66,7 @@ class _Transfer:
 def _ripple_speed(curve, v, q_hat, transfer, n, rows=None):
     """One update of the ripple of y_H' (zero mean) from y_H' on the nodes (of the curves
     ``rows``); and <F>, <F'>."""
-    force, slope = isolated._drag(curve, v, rows)
+    force, slope = _drag(curve, v, rows)
     slope = np.mean(slope, axis=1)
     a, b = transfer.at(slope[:, None])
     r_hat = np.fft.rfft(force - slope[:, None] * v, axis=1)
@@ -141,7 +149,7 @@ def _bodies_motion(curve, turn, par, body, v, omega, alpha=0.0):
     """Drag, stroke, mount force, accelerations, torque and input power on periodic nodes."""
     n = turn.n
     iw = _harmonics(n, omega)
-    force = isolated._drag(curve, v)[0]
+    force = _drag(curve, v)[0]
     v_hat = np.fft.rfft(v, axis=1)
     v_hat[:, 0] = 0.0
     f_hat = np.fft.rfft(force, axis=1)
@@ -203,7 +211,7 @@ def _window_metrics(curve, par, body, kinks, design, drive, p_ab, r_ab, n, orbit
     acc_d = blend["acc_d"] + accel_mean
     theta_ddot = turn.drho[rows, j] * omega * omega
     torque = loads.crank_torque(turn.theta[rows, j], theta_ddot, acc_d, par.m, par.r, par.delta)
-    closed = dict(v=v, force=isolated._drag(curve, v)[0], acc_h=blend["acc_h"] + accel_mean, v_d=v + blend["x_dot"],
+    closed = dict(v=v, force=_drag(curve, v)[0], acc_h=blend["acc_h"] + accel_mean, v_d=v + blend["x_dot"],
                   power_in=loads.input_power(torque, turn.rho[rows, j] * omega),
                   u=idx * (2.0 * np.pi / n) * np.ones((nd, 1)), dt_du=np.broadcast_to(1.0 / omega, v.shape))
     return isolated._metrics_of(curve, par, body, kinks, closed, t, _mean_over(v, cells), False, last=cells,

@@ -305,22 +305,6 @@ class _Orbit:
     iterations: int
 
 
-def _drag(curve, v, rows=None):
-    """(F_id(v), F_id'(v)) on (N, n) nodes: ``DragCurve.value_and_slope`` in compiled code
-    (``isolated_kernels.drag_rows``, ~4x numpy's); ``rows``: the curves of v's rows (default
-    0..N-1), for a curve per design."""
-    v = np.ascontiguousarray(v, dtype=float)
-    force, slope = np.empty_like(v), np.empty_like(v)
-    if curve.n_curves == 1:
-        which = np.zeros(v.shape[0], dtype=np.int64)
-    else:
-        which = np.arange(v.shape[0], dtype=np.int64) if rows is None else np.asarray(rows, dtype=np.int64)
-    table = lambda a: np.ascontiguousarray(a, dtype=float)
-    _transient_module().drag_rows(v, which, table(curve.velocity), table(np.atleast_2d(curve.force)),
-                                  table(np.atleast_2d(curve._slope)), table(curve._h), force, slope)
-    return force, slope
-
-
 def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False, ripple=None):
     """The periodic orbit at constant omega_m: <F> = 0 jointly with the ripple.
 
@@ -599,14 +583,12 @@ def _rk_steps(marks, drive, max_step, ramp_steps):
 
 def _transient_module():
     """The compiled transient (``isolated_kernels``), generated and cached as the rigid path's."""
-    from ..physics import drag as _drag
     from . import compiled, isolated_kernels, transient_kernels
 
-    roots = (drive_motion, transient_kernels.drive_rate, transient_kernels.table_drag_slope, _drag._hermite,
-             _drag._hermite_slope)
+    roots = (drive_motion, transient_kernels.drive_rate)
     module = compiled._generated_module("isolated_transient", roots,
                                         isolated_kernels, ("resonance_scale", "drag_pass"),
-                                        ("drag_rows", "turn_ripple", "isolated_mean_drag",
+                                        ("turn_ripple", "isolated_mean_drag",
                                          "graded_rk4", "isolated_transient_run", "fft_twiddles", "complex_fft",
                                          "rfft_row", "irfft_row"),
                                         inline_roots=True)

@@ -2,11 +2,11 @@
 equation) and the real FFT the isolated kernels share.
 
 Plain Python for numba's nopython mode, compiled by ``isolated._transient_module`` (through
-``compiled._generated_module``) with ``transient_kernels.drive_rate``, ``table_drag_slope`` and
-the drag table's ``_hermite``, ``_hermite_slope`` as globals. One design a loop pass: <F> over
-a turn of time-uniform nodes (the table in power form) with the ripple of the linear two-body
-transfer at the frozen omega_m (``isolated``'s docstring, by the real FFT ``rfft_row``,
-``irfft_row``), solved again at its own drag slope where that exceeds the orbit's by
+``compiled._generated_module``) with ``transient_kernels.drive_rate`` and the physics'
+``drive_motion`` as globals. One design a loop pass: <F> over a turn of time-uniform nodes
+(the drag table in power form, ``transient_kernels.power_form``) with the ripple of the
+linear two-body transfer at the frozen omega_m (``isolated``'s docstring, by the real FFT
+``rfft_row``, ``irfft_row``), solved again at its own drag slope where that exceeds the orbit's by
 ``reslope``; RK4 as ``transient_kernels.rk4_pieces`` with the steps on the ramps graded around
 the resonance crossings. Compiled with numba's error_model="numpy" (``JIT_OPTIONS``): a float
 division by zero is inf or nan.
@@ -26,17 +26,6 @@ I_MASS, I_MD, I_MH, I_MU, I_K, I_C, I_SLOPE, I_ORBIT_SPEED = range(5, 13)
 # and the harmonics of q summed (the others are round-off)
 I_WN, I_WIDTH, I_H_FIRST, I_H_LAST, I_HARMONICS = range(13, 18)
 N_IROW = 18
-
-
-def drag_rows(v, which, x, f, d, hw, force, slope):
-    """F_id and F_id' at v (N, n) into force and slope: ``DragCurve.value_and_slope``, row r
-    on table which[r] (f, d (C, K) the tables' forces and node slopes)."""
-    k = x.size
-    for r in range(v.shape[0]):
-        fr, dr = f[which[r]], d[which[r]]
-        j = min(max(np.searchsorted(x, v[r, 0]) - 1, 0), k - 2)
-        for i in range(v.shape[1]):
-            force[r, i], slope[r, i], j = table_drag_slope(v[r, i], x, fr, dr, hw, j)
 
 
 # ------------------------------------------------------------------------------------------
