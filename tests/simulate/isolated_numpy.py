@@ -3,7 +3,7 @@
 
 ``isolated.py`` solves the orbit in compiled code, one design a loop pass; these are the
 vectorised (N, n) numpy versions it replaced (``_solve_orbit`` with its transfer and ripple
-update, ``_bodies_motion``, ``_steady_metrics``, ``_window_metrics``), kept for
+update, ``_kink_step``, ``_bodies_motion``, ``_steady_metrics``, ``_window_metrics``), kept for
 ``test_isolated_kernels.py``. The names are isolated.py's; they call its helpers.
 """
 from dataclasses import dataclass
@@ -281,3 +281,16 @@ def _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator):
                                                  isolator.reduced_mass(design)),
     })
     return out
+
+
+def _kink_step(curve, turn, par, body, kinks, orbit):
+    """One Newton step on the kink-corrected <F> (the drag table's nodes, its v|v| ends), in place."""
+    mo = isolated._bodies_motion(curve, turn, par, body, orbit.v, par.omega, level=0)
+    c = quad.closed
+    h = np.full(orbit.v.shape, 2.0 * np.pi / turn.n)
+    cross = quad.Crossings(c(orbit.v), c(mo["acc_h"] / par.omega), h, kinks.knots)
+    err = cross.kink_error(c(turn.weight / h), kinks.force1, kinks.force2).sum(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        step = np.where(np.isfinite(err / orbit.slope), err / orbit.slope, 0.0)
+    orbit.speed += step
+    orbit.v += step[:, None]

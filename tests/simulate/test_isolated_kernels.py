@@ -162,3 +162,19 @@ def test_a_rows_numbers_do_not_depend_on_its_block():
     for name in whole.columns:
         if whole[name].dtype.kind == "f":
             assert np.array_equal(whole[name].to_numpy(), parts[name].to_numpy(), equal_nan=True), name
+
+
+def test_kink_step_kernel_is_the_numpy_step(chunks):
+    steps = 0
+    for turn, par, body, curve in chunks:
+        kinks = steady._kinks(curve)
+        with np.errstate(all="ignore"):
+            got, ref = (isolated._solve_orbit(curve, turn, par, body) for _ in range(2))
+            before = got.speed.copy()
+            isolated._kink_step(curve, turn, par, body, kinks, got)
+            isolated_numpy._kink_step(curve, turn, par, body, kinks, ref)
+        ok = ref.converged
+        step = np.abs(ref.speed - before)[ok]
+        assert np.all(np.abs(got.speed - ref.speed)[ok] <= RTOL * step + 1e-15 * (1.0 + np.abs(before[ok])))
+        steps += np.count_nonzero(step > 1e-12)
+    assert steps > 100  # the step is taken

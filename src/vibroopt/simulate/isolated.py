@@ -337,7 +337,8 @@ def _orbit_module():
     """The compiled orbit (``isolated_orbit_kernels``), generated and cached as the rigid path's."""
     from . import compiled, isolated_kernels as ik, isolated_orbit_kernels, orbit_kernels, transient_kernels
 
-    roots = (quad.hermite_value, quad.hermite_slope, transient_kernels.scalar_hermite_root, orbit_kernels.ieee_div,
+    roots = (quad.hermite_value, quad.hermite_slope, quad.hermite_curvature, quad._bernoulli2, quad._bernoulli3,
+             transient_kernels.scalar_hermite_root, orbit_kernels.ieee_div,
              orbit_kernels.np_max, orbit_kernels.np_min, orbit_kernels.bracketed_newton, ik.fft_twiddles,
              ik.complex_fft, ik.rfft_row, ik.irfft_row, iso.mount_force, iso.device_acceleration,
              iso.isolated_hull_acceleration, iso.bearing_load_on_device, iso.mount_dissipation, loads.crank_torque,
@@ -345,17 +346,23 @@ def _orbit_module():
              orbit_kernels.positive_time, orbit_kernels.positive_share)
     return compiled._generated_module("isolated_orbit", roots, isolated_orbit_kernels,
                                       ("nan_max", "nan_min", "transfer_parts", "drag_nodes", "ripple_update"),
-                                      ("fixed_point", "orbit_rows", "motion_rows", "window_rows", "steady_rows"),
+                                      ("fixed_point", "orbit_rows", "motion_rows", "window_rows", "steady_rows",
+                                       "kink_rows"),
                                       inline_roots=False)
 
 
 def _kink_step(curve, turn, par, body, kinks, orbit):
-    """One Newton step on the kink-corrected <F> (the drag table's nodes, its v|v| ends), in place."""
-    mo = _bodies_motion(curve, turn, par, body, orbit.v, par.omega, level=0)
-    c = quad.closed
-    h = np.full(orbit.v.shape, 2.0 * np.pi / turn.n)
-    cross = quad.Crossings(c(orbit.v), c(mo["acc_h"] / par.omega), h, kinks.knots)
-    err = cross.kink_error(c(turn.weight / h), kinks.force1, kinks.force2).sum(axis=1)
+    """One Newton step on the kink-corrected <F> (the drag table's nodes, its v|v| ends), in
+    place; the kink error row by row in compiled code (``isolated_orbit_kernels.kink_rows``)."""
+    from . import isolated_orbit_kernels as iok
+
+    nd, n = orbit.v.shape
+    acc_h = _motion_rows(curve, turn, par, body, orbit.v, par.omega, level=0)[iok.M_ACC_H]
+    err = np.empty(nd)
+    table = lambda a: np.ascontiguousarray(a, dtype=float)
+    _orbit_module().kink_rows(table(orbit.v), acc_h, table(np.broadcast_to(turn.weight, (nd, n))),
+                              steady._column(par.omega), table(kinks.knots), table(kinks.force1),
+                              table(kinks.force2), err)
     with np.errstate(divide="ignore", invalid="ignore"):
         step = np.where(np.isfinite(err / orbit.slope), err / orbit.slope, 0.0)
     orbit.speed += step

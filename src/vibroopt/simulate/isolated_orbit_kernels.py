@@ -406,3 +406,55 @@ def steady_rows(motion, theta_m, rho, omega, damping, lo_v, hi_v, v, out):
         for i in range(n):
             g[i] = -motion[M_X, r, i]
         out[r, S_STROKE] = 0.5 * (turn_peak(motion[M_X, r], n) + turn_peak(g, n))
+
+
+# ------------------------------------------------------------------------------------------
+# the kink-corrected Newton step of the orbit
+
+def kink_rows(v, acc_h, weight, omega, levels, j1, j2, err):
+    """``quad.Crossings(...).kink_error`` of <F> over each row's closed turn (``isolated._kink_step``):
+    the node rule's error [N] from F's kinks at the table's nodes ``levels`` (the jumps j1, j2
+    of F', F'' there, (C, K), C = 1 or N) where y_H' = v (N, n) crosses them, its slope
+    y_H'' dt/du = acc_h/omega; weight (N, n) the time weights. Into err (N,); as
+    ``transient_kernels.turn_kink_error`` without the third-order term.
+    """
+    nd, n = v.shape
+    n_lev = levels.size
+    h = 2.0 * math.pi / n
+    below = np.empty(n, dtype=np.int64)
+    for r in range(nd):
+        c = r if j1.shape[0] > 1 else 0
+        y = v[r]
+        k = 0
+        for i in range(n):
+            while k > 0 and levels[k - 1] > y[i]:
+                k -= 1
+            while k < n_lev and levels[k] <= y[i]:
+                k += 1
+            below[i] = k
+        total = 0.0
+        for i in range(n):
+            i1 = i + 1 if i + 1 < n else 0
+            y0, y1 = y[i], y[i1]
+            # the levels in [min, max) of the interval's ends (np.searchsorted right and left)
+            if y0 <= y1:
+                lo, hi, top = below[i], below[i1], y1
+            else:
+                lo, hi, top = below[i1], below[i], y0
+            if hi > 0 and levels[hi - 1] == top:
+                hi -= 1
+            if hi <= lo:
+                continue
+            d0, d1 = acc_h[r, i] / omega[r] * h, acc_h[r, i1] / omega[r] * h
+            a0, a1 = weight[r, i] / h, weight[r, i1] / h
+            for lev in range(lo, hi):
+                x = levels[lev]
+                s = scalar_hermite_root(y0 - x, y1 - x, d0, d1)
+                g = hermite_slope(s, y0, y1, d0, d1) / h
+                g2 = hermite_curvature(s, y0, y1, d0, d1) / (h * h)
+                sign = 1.0 if g > 0 else (-1.0 if g < 0 else 0.0)
+                k1 = j1[c, lev] * abs(g)
+                k2 = j2[c, lev] * g * abs(g) + sign * j1[c, lev] * g2
+                e = h ** 3 / 6.0 * _bernoulli3(s) * k2 - h ** 2 / 2.0 * _bernoulli2(s) * k1
+                total += e * (a0 + s * (a1 - a0))
+        err[r] = total
