@@ -243,12 +243,14 @@ def _evaluate_chunk(design, isolator, transient, n_nodes, tables=None, checked=N
 
 
 def _kinks_of(curve, tables):
-    """``steady._kinks`` of a drag table, once per table shared by all rows (``tables`` by id)."""
+    """``steady._kinks`` of a drag table, once per table shared by all rows (``tables`` by the
+    table's values: each block's ``Design.take`` makes a new curve of the same table)."""
     if curve.n_curves > 1:
         return steady._kinks(curve)
-    if id(curve) not in tables:
-        tables[id(curve)] = (curve, steady._kinks(curve))  # the curve held: its id stays its own
-    return tables[id(curve)][1]
+    key = (curve.velocity.tobytes(), np.asarray(curve.force).tobytes())
+    if key not in tables:
+        tables[key] = steady._kinks(curve)
+    return tables[key]
 
 
 def _quasi_static(design, isolator, drag_slope):
@@ -602,11 +604,20 @@ def _transient_module():
     return module
 
 
+_POWER_FORMS = {}  # id(curve) -> (curve, its power form): the curve held, its id stays its own
+
+
 def _power_form(curve):
-    """The drag tables' pieces in powers of v - x_j, (C, K - 1, 4) (``transient_kernels.power_form``)."""
+    """The drag tables' pieces in powers of v - x_j, (C, K - 1, 4) (``transient_kernels.power_form``),
+    kept for the last few curves (a block's kernels all use its curve)."""
     from . import transient_kernels
 
-    return transient_kernels.power_form(np.atleast_2d(curve.force), np.atleast_2d(curve._slope), curve._h)
+    if id(curve) not in _POWER_FORMS:
+        if len(_POWER_FORMS) >= 4:
+            _POWER_FORMS.clear()
+        coef = transient_kernels.power_form(np.atleast_2d(curve.force), np.atleast_2d(curve._slope), curve._h)
+        _POWER_FORMS[id(curve)] = (curve, coef)
+    return _POWER_FORMS[id(curve)][1]
 
 
 def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances):
