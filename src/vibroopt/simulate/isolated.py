@@ -16,7 +16,9 @@ X = (i n w M_H V_H + F) / (k + i n w c). k -> infinity is the rigid model (D -> 
 
 Nodes are uniform in time (the transfer is per time harmonic), ``N_NODES`` a turn (by e); every
 metric uses ``steady``'s quadrature (Hermite roots, kink-corrected drag power, peaks) and
-the formulas of ``physics``.
+the formulas of ``physics``. The orbit, the bodies' motion on its nodes, the steady turn's
+peaks and the window's nodes run per design in compiled code (``isolated_orbit_kernels``,
+a real FFT of ``isolated_kernels``; their numpy formulation is tests/simulate/isolated_numpy.py).
 
 Transient (``distance_m`` and the window): as the rigid path, RK4 on the turn-averaged
 dP/dt = -<F>(P, omega_m(t)) per design in compiled code (``isolated_kernels``), with the
@@ -124,9 +126,11 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
     nodes = node_count(design.eccentricity)
     blocks = [(g, np.flatnonzero(nodes == g)) for g in np.unique(nodes)]
     blocks = [(g, idx[i:i + chunk_size]) for g, idx in blocks for i in range(0, idx.size, max(int(chunk_size), 1))]
+    tables = {}  # one drag table's kinks serve every block
+    checked = _checked(design, isolator)  # row by row: once for all blocks
     for n_nodes, rows in blocks:
         part, mounts = (design, isolator) if rows.size == n else (design.take(rows), isolator.take(rows))
-        values, st = _evaluate_chunk(part, mounts, transient, int(n_nodes))
+        values, st = _evaluate_chunk(part, mounts, transient, int(n_nodes), tables, checked[rows])
         ringing[rows] = values.pop("_ringing")
         beyond[rows] = values.pop("_beyond")
         for name, v in values.items():
@@ -135,11 +139,9 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
         if progress is not None:
             progress(rows.size)
     warnings = _warnings(out, design, status, beyond)
-    frame = pd.DataFrame(out, columns=list(ISOLATED_METRIC_NAMES), copy=False)
-    frame["warnings"] = warnings
-    frame["status"] = status
-    frame["mount_ringing_at_window"] = ringing
-    return frame
+    columns = {name: out[name] for name in ISOLATED_METRIC_NAMES}
+    columns.update(warnings=warnings, status=status, mount_ringing_at_window=ringing)
+    return pd.DataFrame(columns, copy=False)
 
 
 def _warnings(values, design, status, beyond):
@@ -187,9 +189,18 @@ def node_count(eccentricity):
     return out
 
 
-def _evaluate_chunk(design, isolator, transient, n_nodes):
+def _checked(design, isolator):
+    """The status of each row before it runs: ``steady._check``'s, or "invalid" (the isolator)."""
     status = steady._check(design)
     status[(status == STATUS_OK) & ~isolator.valid(design)] = "invalid"
+    return status
+
+
+def _evaluate_chunk(design, isolator, transient, n_nodes, tables=None, checked=None):
+    """(metric arrays, status array) of rows that share a node count; ``tables``: the kinks
+    of the drag tables met so far (a dict by table, filled here); ``checked``: the rows'
+    ``_checked`` status (computed when not given)."""
+    status = _checked(design, isolator) if checked is None else np.array(checked, dtype=object)
     bad = status != STATUS_OK
     design = steady._sanitised(design, bad)
     if bad.any():
@@ -201,7 +212,7 @@ def _evaluate_chunk(design, isolator, transient, n_nodes):
     body = _bodies(design, isolator)
     curve = design.drag
     with np.errstate(all="ignore"):
-        kinks = steady._kinks(curve)
+        kinks = _kinks_of(curve, {} if tables is None else tables)
         turn = steady._turn(par, n_nodes)
         orbit = _solve_orbit(curve, turn, par, body)
         _kink_step(curve, turn, par, body, kinks, orbit)
@@ -229,6 +240,17 @@ def _evaluate_chunk(design, isolator, transient, n_nodes):
     values["_ringing"] = np.where(failed, np.nan, ringing)
     values["_beyond"] = steady.beyond_validated(design, curve, orbit.slope, transient)
     return values, status
+
+
+def _kinks_of(curve, tables):
+    """``steady._kinks`` of a drag table, once per table shared by all rows (``tables`` by the
+    table's values: each block's ``Design.take`` makes a new curve of the same table)."""
+    if curve.n_curves > 1:
+        return steady._kinks(curve)
+    key = (curve.velocity.tobytes(), np.asarray(curve.force).tobytes())
+    if key not in tables:
+        tables[key] = steady._kinks(curve)
+    return tables[key]
 
 
 def _quasi_static(design, isolator, drag_slope):
@@ -276,54 +298,6 @@ def ringing_at_window(design, isolator, drag_slope):
 # ----------------------------------------------------------------------------------------
 # the linear two-body transfer per time harmonic
 
-def _harmonics(n, omega):
-    """i n w for the rfft harmonics 0..n/2 [rad/s], (N, n/2 + 1)."""
-    return 1j * np.arange(n // 2 + 1)[None, :] * omega
-
-
-def _transfer(body, slope, iw):
-    """(a, b): M_H-speed harmonics V = a Q + b R from those of q and the drag remainder R.
-
-    Zero at the mean (n = 0, the mean speed is solved apart) and at the Nyquist harmonic.
-    """
-    return _Transfer.of(body, iw).at(slope)
-
-
-@dataclass
-class _Transfer:
-    """The slope-free parts of ``_transfer``: a = num_a/(base + s g), b = num_b/(base + s g)."""
-
-    num_a: np.ndarray
-    num_b: np.ndarray
-    base: np.ndarray
-    g: np.ndarray
-
-    @classmethod
-    def of(cls, body, iw):
-        iw = np.where(iw == 0, 1j, iw)
-        md, mh, mass = body.md, body.mh, body.mass
-        d = body.k + iw * iw * body.mu + iw * body.c
-        return cls(-d + iw * iw * md * mh / mass, -d / iw - iw * md * md / mass, mass * d,
-                   d / iw + iw * md * md / mass)
-
-    def rows(self, index):
-        return _Transfer(self.num_a[index], self.num_b[index], self.base[index], self.g[index])
-
-    def at(self, slope):
-        den = self.base + slope * self.g
-        a, b = self.num_a / den, self.num_b / den
-        a[:, 0] = b[:, 0] = 0.0  # the mean and the Nyquist harmonic
-        a[:, -1] = b[:, -1] = 0.0
-        return a, b
-
-
-def _stroke(body, iw, speed_hat, force_hat):
-    """Stroke harmonics X = (i n w M_H V_H + F)/(k + i n w c) (the hull's momentum balance)."""
-    x = (iw * body.mh * speed_hat + force_hat) / (body.k + iw * body.c)
-    x[:, -1] = 0.0
-    return x
-
-
 @dataclass
 class _Orbit:
     speed: np.ndarray      # V, the mean hull speed [m/s] (N,)
@@ -333,99 +307,64 @@ class _Orbit:
     iterations: int
 
 
-def _drag(curve, v, rows=None):
-    """(F_id(v), F_id'(v)) on (N, n) nodes: ``DragCurve.value_and_slope`` in compiled code
-    (``isolated_kernels.drag_rows``, ~4x numpy's); ``rows``: the curves of v's rows (default
-    0..N-1), for a curve per design."""
-    v = np.ascontiguousarray(v, dtype=float)
-    force, slope = np.empty_like(v), np.empty_like(v)
-    if curve.n_curves == 1:
-        which = np.zeros(v.shape[0], dtype=np.int64)
-    else:
-        which = np.arange(v.shape[0], dtype=np.int64) if rows is None else np.asarray(rows, dtype=np.int64)
-    table = lambda a: np.ascontiguousarray(a, dtype=float)
-    _transient_module().drag_rows(v, which, table(curve.velocity), table(np.atleast_2d(curve.force)),
-                                  table(np.atleast_2d(curve._slope)), table(curve._h), force, slope)
-    return force, slope
-
-
-def _ripple_speed(curve, v, q_hat, transfer, n, rows=None):
-    """One update of the ripple of y_H' (zero mean) from y_H' on the nodes (of the curves
-    ``rows``); and <F>, <F'>."""
-    force, slope = _drag(curve, v, rows)
-    slope = np.mean(slope, axis=1)
-    a, b = transfer.at(slope[:, None])
-    r_hat = np.fft.rfft(force - slope[:, None] * v, axis=1)
-    return np.fft.irfft(a * q_hat + b * r_hat, n=n, axis=1), np.mean(force, axis=1), slope
-
-
 def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False, ripple=None):
     """The periodic orbit at constant omega_m: <F> = 0 jointly with the ripple.
 
     With ``fixed_speed`` the mean speed stays at ``speed`` (the ripple of a state that
     is not periodic: the window's ends in the transient). Without a start, a coarse solve
-    on every k-th node (``N_COARSE`` a turn, to ``COARSE_TOL``) gives it.
+    on every k-th node (``N_COARSE`` a turn, to ``COARSE_TOL``) gives it. Per harmonic the
+    transfer of the module's docstring (R iterated at the turn-mean slope s, safeguarded
+    Newton steps on the mean speed, ``steady._bracketed_newton``), each row until its own
+    convergence (past ``MAX_ITER`` while it still contracts, up to ``MAX_ITER_SLOW``), row by
+    row in compiled code (``isolated_orbit_kernels.orbit_rows``).
     """
-    n = turn.n
-    nd = par.omega.shape[0]
-    if speed is None and not fixed_speed and n > N_COARSE and n % N_COARSE == 0:
-        coarse = _solve_orbit(curve, turn.every(n // N_COARSE), par, body, np.zeros(nd), COARSE_TOL,
-                              ripple=-(par.omega * turn.q1[:, :: n // N_COARSE]) / body.mass)
-        speed = np.where(np.isfinite(coarse.speed), coarse.speed, 0.0)
-        ripple = quad.resample_periodic(np.nan_to_num(coarse.v - coarse.speed[:, None]), n)
-    iw_all = _harmonics(n, par.omega)
-    q_hat_all = np.fft.rfft(par.omega * turn.q1, axis=1)
-    v_mean = np.zeros(nd) if speed is None else np.asarray(speed, dtype=float).copy()
-    w_all = -(par.omega * turn.q1) / body.mass if ripple is None else np.array(ripple, dtype=float)
-    w_all = w_all - np.mean(w_all, axis=1, keepdims=True)
-    lo, hi = -w_all.max(axis=1), -w_all.min(axis=1)
-    if not fixed_speed:
-        v_mean = np.clip(v_mean, lo, hi)
-    slope_all = np.full(nd, np.nan)
+    nd, n = turn.q1.shape
+    stride = n // N_COARSE if speed is None and not fixed_speed and n > N_COARSE and n % N_COARSE == 0 else 0
+    w = -(par.omega * turn.q1) / body.mass if ripple is None else ripple
+    w = np.array(np.broadcast_to(w, (nd, n)), dtype=float)
+    v_mean = np.zeros(nd) if speed is None else np.array(np.broadcast_to(speed, (nd,)), dtype=float)
+    bodies, which = _body_rows(body, nd), _curve_rows(curve, nd)
+    slope, iterations = np.empty(nd), np.zeros(nd, dtype=np.int64)
     converged = np.zeros(nd, dtype=bool)
-    active = np.arange(nd)
-    transfer_all = _Transfer.of(body, iw_all)
-    transfer, q_hat = transfer_all, q_hat_all
-    checkpoint = np.full(nd, np.inf)  # the step a row had SLOW_CHECK iterations ago
-    it = 0
-    for it in range(1, MAX_ITER_SLOW + 1):
-        w, V = w_all[active], v_mean[active]
-        w_new, mean, slope = _ripple_speed(curve, V[:, None] + w, q_hat, transfer, n, active)
-        dw = np.max(np.abs(w_new - w), axis=1)
-        if fixed_speed:
-            v_new = V
-        else:
-            v_new, l, h = steady._bracketed_newton(V, mean, slope, lo[active], hi[active])
-            lo[active] = np.maximum(l - dw, -w_new.max(axis=1))
-            hi[active] = np.minimum(h + dw, -w_new.min(axis=1))
-        scale = tol * (1.0 + np.abs(V))
-        step = np.maximum(np.abs(v_new - V), dw)
-        done = step <= scale
-        w_all[active], v_mean[active], slope_all[active] = w_new, v_new, slope
-        converged[active] = done
-        keep = ~done
-        if it % SLOW_CHECK == 0:
-            # past MAX_ITER, only the rows still contracting go on (a resonant mount whose only
-            # damping is the drag's converges slowly: ~0.9 a step)
-            if it >= MAX_ITER:
-                keep &= step < 0.5 * checkpoint[active]
-            checkpoint[active] = step
-        if not keep.any():
-            break
-        if not keep.all():  # the rows still iterating (a row's result does not depend on the others)
-            active = active[keep]
-            transfer = transfer_all.rows(active)
-            q_hat = q_hat_all[active]
-    return _Orbit(v_mean, v_mean[:, None] + w_all, slope_all, converged, it)
+    table = lambda a: np.ascontiguousarray(a, dtype=float)
+    _orbit_module().orbit_rows(
+        table(turn.q1), steady._column(par.omega), bodies, np.ascontiguousarray(which, dtype=np.int64),
+        table(curve.velocity), table(np.atleast_2d(curve.force)), _power_form(curve), stride, bool(fixed_speed),
+        float(tol), float(COARSE_TOL), int(MAX_ITER), int(SLOW_CHECK), int(MAX_ITER_SLOW),
+        v_mean, w, slope, converged, iterations)
+    return _Orbit(v_mean, v_mean[:, None] + w, slope, converged, int(iterations.max(initial=0)))
+
+
+def _orbit_module():
+    """The compiled orbit (``isolated_orbit_kernels``), generated and cached as the rigid path's."""
+    from . import compiled, isolated_kernels as ik, isolated_orbit_kernels, orbit_kernels, transient_kernels
+
+    roots = (quad.hermite_value, quad.hermite_slope, quad.hermite_curvature, quad._bernoulli2, quad._bernoulli3,
+             transient_kernels.scalar_hermite_root, orbit_kernels.ieee_div,
+             orbit_kernels.np_max, orbit_kernels.np_min, orbit_kernels.bracketed_newton, ik.fft_twiddles,
+             ik.complex_fft, ik.rfft_row, ik.irfft_row, iso.mount_force, iso.device_acceleration,
+             iso.isolated_hull_acceleration, iso.bearing_load_on_device, iso.mount_dissipation, loads.crank_torque,
+             loads.input_power, loads.motor_torque, orbit_kernels.turn_peak, orbit_kernels.turn_peak_hermite,
+             orbit_kernels.positive_time, orbit_kernels.positive_share)
+    return compiled._generated_module("isolated_orbit", roots, isolated_orbit_kernels,
+                                      ("nan_max", "nan_min", "transfer_parts", "drag_nodes", "ripple_update"),
+                                      ("fixed_point", "orbit_rows", "motion_rows", "window_rows", "steady_rows",
+                                       "kink_rows"),
+                                      inline_roots=False)
 
 
 def _kink_step(curve, turn, par, body, kinks, orbit):
-    """One Newton step on the kink-corrected <F> (the drag table's nodes, its v|v| ends), in place."""
-    mo = _bodies_motion(curve, turn, par, body, orbit.v, par.omega)
-    c = quad.closed
-    h = np.full(orbit.v.shape, 2.0 * np.pi / turn.n)
-    cross = quad.Crossings(c(orbit.v), c(mo["acc_h"] / par.omega), h, kinks.knots)
-    err = cross.kink_error(c(turn.weight / h), kinks.force1, kinks.force2).sum(axis=1)
+    """One Newton step on the kink-corrected <F> (the drag table's nodes, its v|v| ends), in
+    place; the kink error row by row in compiled code (``isolated_orbit_kernels.kink_rows``)."""
+    from . import isolated_orbit_kernels as iok
+
+    nd, n = orbit.v.shape
+    acc_h = _motion_rows(curve, turn, par, body, orbit.v, par.omega, level=0)[iok.M_ACC_H]
+    err = np.empty(nd)
+    table = lambda a: np.ascontiguousarray(a, dtype=float)
+    _orbit_module().kink_rows(table(orbit.v), acc_h, table(np.broadcast_to(turn.weight, (nd, n))),
+                              steady._column(par.omega), table(kinks.knots), table(kinks.force1),
+                              table(kinks.force2), err)
     with np.errstate(divide="ignore", invalid="ignore"):
         step = np.where(np.isfinite(err / orbit.slope), err / orbit.slope, 0.0)
     orbit.speed += step
@@ -435,27 +374,58 @@ def _kink_step(curve, turn, par, body, kinks, orbit):
 # ----------------------------------------------------------------------------------------
 # the motion of both bodies on the nodes and its metrics
 
-def _bodies_motion(curve, turn, par, body, v, omega, alpha=0.0):
-    """Drag, stroke, mount force, accelerations, torque and input power on periodic nodes."""
-    n = turn.n
-    iw = _harmonics(n, omega)
-    force = _drag(curve, v)[0]
-    v_hat = np.fft.rfft(v, axis=1)
-    v_hat[:, 0] = 0.0
-    f_hat = np.fft.rfft(force, axis=1)
-    x_hat = _stroke(body, iw, v_hat, f_hat)
-    x = np.fft.irfft(x_hat, n=n, axis=1)
-    x_dot = np.fft.irfft(iw * x_hat, n=n, axis=1)
-    mount = iso.mount_force(body.k, body.c, x, x_dot)
-    q_rate = alpha * turn.q1 + omega * omega * turn.dq2
-    acc_h = iso.isolated_hull_acceleration(mount, force, body.mh)
-    acc_d = iso.device_acceleration(mount, q_rate, body.md)
-    theta_dot = turn.rho * omega
-    theta_ddot = turn.rho * alpha + turn.drho * omega * omega
-    torque = loads.crank_torque(turn.theta, theta_ddot, acc_d, par.m, par.r, par.delta)
-    return dict(v=v, force=force, x=x, x_dot=x_dot, mount=mount, acc_h=acc_h, acc_d=acc_d,
-                theta_dot=theta_dot, theta_ddot=theta_ddot, torque=torque,
-                power_in=loads.input_power(torque, theta_dot), v_d=v + x_dot)
+def _bodies_motion(curve, turn, par, body, v, omega, level=1):
+    """Drag, stroke, mount force, accelerations on periodic nodes at constant omega (the
+    stroke X of the module's docstring: the hull's momentum balance), from ``level`` 1 on
+    also theta', theta'', the torque and the input power, at 2 the two cranks' bearing loads
+    on the device: a dict of (N, n) arrays."""
+    from . import isolated_orbit_kernels as iok
+
+    out = _motion_rows(curve, turn, par, body, v, omega, level)
+    v = np.ascontiguousarray(v, dtype=float)
+    mo = dict(v=v, force=out[iok.M_FORCE], x=out[iok.M_X], x_dot=out[iok.M_X_DOT], mount=out[iok.M_MOUNT],
+              acc_h=out[iok.M_ACC_H], acc_d=out[iok.M_ACC_D], v_d=v + out[iok.M_X_DOT])
+    if level >= 1:
+        mo.update(theta_dot=out[iok.M_THETA_DOT], theta_ddot=out[iok.M_THETA_DDOT], torque=out[iok.M_TORQUE],
+                  power_in=out[iok.M_POWER_IN])
+    if level >= 2:
+        mo["bearings"] = (out[iok.M_BEARING_1], out[iok.M_BEARING_2])
+    return mo
+
+
+def _motion_rows(curve, turn, par, body, v, omega, level=1):
+    """``_bodies_motion`` as the (N_MOTION, N, n) array of ``isolated_orbit_kernels.motion_rows``
+    (row by row in compiled code; the rows above ``level`` not filled)."""
+    from . import isolated_orbit_kernels as iok
+
+    v = np.ascontiguousarray(v, dtype=float)
+    nd, n = v.shape
+    out = np.empty((iok.N_MOTION, nd, n))
+    col = steady._column
+    node = lambda a: np.ascontiguousarray(np.broadcast_to(a, (nd, n)), dtype=float)
+    table = lambda a: np.ascontiguousarray(a, dtype=float)
+    _orbit_module().motion_rows(
+        node(turn.theta), node(turn.rho), node(turn.drho), node(turn.dq2), col(np.broadcast_to(omega, (nd, 1))),
+        _body_rows(body, nd), _curve_rows(curve, nd), col(par.m), col(par.r), col(par.delta),
+        col(np.broadcast_to(par.part_mass, (nd, 1))), table(curve.velocity), table(np.atleast_2d(curve.force)),
+        _power_form(curve), v, int(level), out)
+    return out
+
+
+def _body_rows(body, nd):
+    """The bodies as the kernels' (N, N_BODY) array."""
+    from . import isolated_orbit_kernels as iok
+
+    rows = np.empty((nd, iok.N_BODY))
+    for col, a in ((iok.B_MASS, body.mass), (iok.B_MD, body.md), (iok.B_MH, body.mh), (iok.B_MU, body.mu),
+                   (iok.B_K, body.k), (iok.B_C, body.c)):
+        rows[:, col] = np.reshape(a, -1)
+    return rows
+
+
+def _curve_rows(curve, nd):
+    """The drag table of each row (its index in the curve's tables)."""
+    return np.arange(nd, dtype=np.int64) if curve.n_curves > 1 else np.zeros(nd, dtype=np.int64)
 
 
 def _metrics_of(curve, par, body, kinks, m, t, speed_mean, periodic, prefix="", last=None, wrap=True):
@@ -483,51 +453,56 @@ def _metrics_of(curve, par, body, kinks, m, t, speed_mean, periodic, prefix="", 
 
 
 def _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator):
+    """The steady metrics over the converged period: the state metrics (``_metrics_of`` on
+    the closed turn), the loads, peaks and ranges (``isolated_orbit_kernels.steady_rows``:
+    ``quad.periodic_peak``, ``periodic_peak_hermite``, ``positive_fraction`` row by row),
+    ISO 281's bearing figures and the mount's."""
+    from . import isolated_orbit_kernels as iok
+
     omega = par.omega
-    n = turn.n
-    mo = _bodies_motion(curve, turn, par, body, orbit.v, omega)
+    nd, n = orbit.v.shape
+    v = np.ascontiguousarray(orbit.v, dtype=float)
+    mo = _motion_rows(curve, turn, par, body, v, omega, level=2)
     c = quad.closed
     t = turn.theta_m / omega
-    closed = {key: c(val) for key, val in mo.items()}
+    closed = {"v": c(v), "force": c(mo[iok.M_FORCE]), "power_in": c(mo[iok.M_POWER_IN]),
+              "acc_h": c(mo[iok.M_ACC_H])}  # what _metrics_of reads
     closed["u"] = c(np.broadcast_to(turn.u, t.shape).copy())
     closed["u"][:, -1] += 2.0 * np.pi
     closed["dt_du"] = np.broadcast_to(1.0 / omega, closed["v"].shape)
     t_closed = np.concatenate([t, t[:, :1] + 2.0 * np.pi / omega], axis=1)
-    closed["acc_h"] = c(mo["acc_h"])
     out = _metrics_of(curve, par, body, kinks, closed, t_closed, orbit.speed, True, metrics.STEADY)
 
     # loads and ranges over the period; the bearings ride on the device
-    h = np.full((design.n, n), 2.0 * np.pi / n)
-    bearings = [iso.bearing_load_on_device(turn.theta + phase, mo["theta_dot"], mo["theta_ddot"], mo["acc_d"],
-                                           par.part_mass, par.r) for phase in (0.0, par.delta)]
-    peak = np.maximum(*(quad.periodic_peak(b) for b in bearings))
+    res = np.empty((nd, iok.N_STEADY))
+    lo, hi = curve.velocity_range
+    node = lambda a: np.ascontiguousarray(np.broadcast_to(a, (nd, n)), dtype=float)
+    _orbit_module().steady_rows(mo, node(turn.theta_m), node(turn.rho), steady._column(omega),
+                                steady._column(body.c), float(lo), float(hi), v, res)
+    peak = res[:, iok.S_BEARING_PEAK]
     # ISO 281 weights the load by the bearing's revolutions: on time-uniform nodes, by theta_v'
     exponent = design.bearing_life_exponent
-    equivalent = np.maximum(*(loads.equivalent_dynamic_load(b, mo["theta_dot"], exponent[:, None])
-                              for b in bearings))
+    theta_dot = mo[iok.M_THETA_DOT]
+    equivalent = np.maximum(*(loads.equivalent_dynamic_load(b, theta_dot, exponent[:, None])
+                              for b in (mo[iok.M_BEARING_1], mo[iok.M_BEARING_2])))
     safety = loads.static_safety(design.static_load_rating, peak)
-    lo, hi = curve.velocity_range
-    dv = closed["acc_h"] / omega
-    outside = (quad.positive_fraction(closed["v"] - hi, dv, t_closed, closed["dt_du"], h)
-               + quad.positive_fraction(lo - closed["v"], -dv, t_closed, closed["dt_du"], h))
-    motor = loads.motor_torque(mo["torque"], turn.rho)
-    dissipation = np.mean(iso.mount_dissipation(body.c, mo["x_dot"]), axis=1)
+    dissipation = res[:, iok.S_DISSIPATION]
     wn = isolator.natural_frequency(design)
     out.update({
-        "hull_accel_peak_m_s2": quad.periodic_peak(np.abs(mo["acc_h"])),
-        "hull_speed_min_m_s": -quad.periodic_peak_hermite(-mo["v"], -mo["acc_h"] / omega, h[:, 0]),
-        "hull_speed_max_m_s": quad.periodic_peak_hermite(mo["v"], mo["acc_h"] / omega, h[:, 0]),
-        "time_outside_data_frac": outside,
+        "hull_accel_peak_m_s2": res[:, iok.S_ACCEL_PEAK],
+        "hull_speed_min_m_s": res[:, iok.S_SPEED_MIN],
+        "hull_speed_max_m_s": res[:, iok.S_SPEED_MAX],
+        "time_outside_data_frac": res[:, iok.S_OUTSIDE],
         "crank_speed_peak_rpm": design.speed / gear_k(design.eccentricity) * metrics.RPM,
-        "motor_torque_peak_Nm": quad.periodic_peak(np.abs(motor)),
+        "motor_torque_peak_Nm": res[:, iok.S_TORQUE_PEAK],
         "bearing_load_peak_N": peak,
-        "bearing_load_mean_N": np.maximum(*(np.mean(b, axis=1) for b in bearings)),
+        "bearing_load_mean_N": res[:, iok.S_BEARING_MEAN],
         "bearing_load_equivalent_N": equivalent,
         "bearing_static_safety": safety,
         "bearing_life_L10h": loads.bearing_life_hours(design.dynamic_load_rating, equivalent,
                                                       design.speed * metrics.RPM, exponent, safety),
-        "mount_force_peak_N": quad.periodic_peak(np.abs(mo["mount"])),
-        "stroke_amplitude_m": 0.5 * (quad.periodic_peak(mo["x"]) + quad.periodic_peak(-mo["x"])),
+        "mount_force_peak_N": res[:, iok.S_MOUNT_PEAK],
+        "stroke_amplitude_m": res[:, iok.S_STROKE],
         "mount_dissipation_kW": dissipation / 1e3,
         "mount_dissipation_share": dissipation / (out[metrics.STEADY + "power_mean_kW"] * 1e3),
         ETA_INPUT: metrics.eta_effective(curve(orbit.speed), orbit.speed,
@@ -617,17 +592,32 @@ def _rk_steps(marks, drive, max_step, ramp_steps):
 
 def _transient_module():
     """The compiled transient (``isolated_kernels``), generated and cached as the rigid path's."""
-    from ..physics import drag as _drag
     from . import compiled, isolated_kernels, transient_kernels
 
-    roots = (drive_motion, transient_kernels.drive_rate, transient_kernels.table_drag_slope, _drag._hermite,
-             _drag._hermite_slope)
+    roots = (drive_motion, transient_kernels.drive_rate)
     module = compiled._generated_module("isolated_transient", roots,
-                                        isolated_kernels, ("resonance_scale",),
-                                        ("drag_rows", "turn_ripple", "isolated_mean_drag",
-                                         "graded_rk4", "isolated_transient_run"),
-                                        inline_roots=False)
+                                        isolated_kernels, ("resonance_scale", "drag_pass"),
+                                        ("turn_ripple", "isolated_mean_drag",
+                                         "graded_rk4", "isolated_transient_run", "fft_twiddles", "complex_fft",
+                                         "rfft_row", "irfft_row"),
+                                        inline_roots=True)
     return module
+
+
+_POWER_FORMS = {}  # id(curve) -> (curve, its power form): the curve held, its id stays its own
+
+
+def _power_form(curve):
+    """The drag tables' pieces in powers of v - x_j, (C, K - 1, 4) (``transient_kernels.power_form``),
+    kept for the last few curves (a block's kernels all use its curve)."""
+    from . import transient_kernels
+
+    if id(curve) not in _POWER_FORMS:
+        if len(_POWER_FORMS) >= 4:
+            _POWER_FORMS.clear()
+        coef = transient_kernels.power_form(np.atleast_2d(curve.force), np.atleast_2d(curve._slope), curve._h)
+        _POWER_FORMS[id(curve)] = (curve, coef)
+    return _POWER_FORMS[id(curve)][1]
 
 
 def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances):
@@ -652,13 +642,12 @@ def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances):
     size = np.abs(q_hat)
     kept = size > HARMONIC_FLOOR * np.max(size, axis=1, keepdims=True)
     rows[:, ik.I_HARMONICS] = n // 2 + 1 - np.argmax(kept[:, ::-1], axis=1)  # 1 + the last kept
-    angle = 2.0 * np.pi * np.outer(np.arange(n // 2 + 1), np.arange(n)) / n
     table = lambda a: np.ascontiguousarray(a, dtype=float)
     out = np.zeros((3,) + bp.shape)
     _transient_module().isolated_transient_run(
         rows, table(bp), np.ascontiguousarray(steps, dtype=np.int64), table(q_hat.real), table(q_hat.imag),
-        table(np.cos(angle)), table(np.sin(angle)), table(curve.velocity), table(np.atleast_2d(curve.force)),
-        table(np.atleast_2d(curve._slope)), table(curve._h), float(RESLOPE), float(RAMP_STEPS_PER_SCALE), out)
+        n, table(curve.velocity), table(np.atleast_2d(curve.force)), _power_form(curve), float(RESLOPE),
+        float(RAMP_STEPS_PER_SCALE), out)
     inv = np.argsort(order, axis=1)
     return np.stack([np.take_along_axis(a, inv, axis=1) for a in out])
 
@@ -674,47 +663,39 @@ def _window_metrics(curve, par, body, kinks, design, drive, p_ab, r_ab, n, orbit
     """
     nd = design.n
     t_a, t_b = design.window_start, design.window_end
-    (p_a, p_b), (r_a, r_b) = p_ab.T, r_ab.T
+    p_a, p_b = p_ab.T
     th_a, om_a, _ = drive(t_a)
     omega = om_a[:, None]
     span = t_b - t_a
     cells = np.maximum(np.round(span * om_a / (2.0 * np.pi) * n), 3).astype(int)
     m = int(cells.max())
-    idx = np.arange(m + 1)[None, :]
-    frac = np.minimum(idx, cells[:, None]) / cells[:, None]
-    t = t_a[:, None] + frac * span[:, None]
     wpar = steady._Params(**{**vars(par), "omega": omega})
     turn = steady._turn(wpar, n, offset=np.mod(th_a, 2.0 * np.pi))
     mass = body.mass
-    rows = np.arange(nd)[:, None]
-    j = np.minimum(idx, cells[:, None]) % n
-    blend = {}
+    ends = []
     # the steady ripple at the window's phase: a time shift, e^(i h theta_a) on harmonic h
     shift = np.exp(1j * np.arange(n // 2 + 1)[None, :] * np.mod(th_a, 2.0 * np.pi)[:, None])
     ripple = np.fft.irfft(np.fft.rfft(orbit.v - orbit.speed[:, None], axis=1) * shift, n=n, axis=1)
-    for p_end, weight in ((p_a, 1.0 - frac), (p_b, frac)):
+    for p_end in (p_a, p_b):
         orb = _solve_orbit(curve, turn, wpar, body, speed=p_end / mass[:, 0], fixed_speed=True, tol=1e-9,
                            ripple=np.where(np.isfinite(ripple), ripple, 0.0))
-        mo = _bodies_motion(curve, turn, wpar, body, orb.v, omega)
-        mo["ripple"] = orb.v - orb.speed[:, None]
-        ripple = mo["ripple"]  # the start at t_b
-        for key in ("ripple", "x_dot", "acc_h", "acc_d"):  # the last three have zero turn means
-            blend[key] = blend.get(key, 0.0) + weight * mo[key][rows, j]
-    hermite = (frac, p_a[:, None], p_b[:, None], (r_a * span)[:, None], (r_b * span)[:, None])
-    accel_mean = quad.hermite_slope(*hermite) / (span[:, None] * mass)  # both bodies: dV/dt
-    v = quad.hermite_value(*hermite) / mass + blend["ripple"]
-    acc_d = blend["acc_d"] + accel_mean
-    theta_ddot = turn.drho[rows, j] * omega * omega
-    torque = loads.crank_torque(turn.theta[rows, j], theta_ddot, acc_d, par.m, par.r, par.delta)
-    closed = dict(v=v, force=_drag(curve, v)[0], acc_h=blend["acc_h"] + accel_mean, v_d=v + blend["x_dot"],
-                  power_in=loads.input_power(torque, turn.rho[rows, j] * omega),
-                  u=idx * (2.0 * np.pi / n) * np.ones((nd, 1)), dt_du=np.broadcast_to(1.0 / omega, v.shape))
-    return _metrics_of(curve, par, body, kinks, closed, t, _mean_over(v, cells), False, last=cells,
+        mo = _bodies_motion(curve, turn, wpar, body, orb.v, omega, level=0)
+        ripple = orb.v - orb.speed[:, None]  # and the start at t_b
+        ends.append(np.stack([ripple, mo["x_dot"], mo["acc_h"], mo["acc_d"]]))  # iok.E_ rows
+    # the window's nodes from both ends' motions, row by row in compiled code
+    from . import isolated_orbit_kernels as iok
+
+    out = np.empty((iok.N_WINDOW, nd, m + 1))
+    speed_mean = np.empty(nd)
+    table = lambda a: np.ascontiguousarray(a, dtype=float)
+    col = steady._column
+    _orbit_module().window_rows(
+        np.ascontiguousarray(cells, dtype=np.int64), int(n), col(t_a), col(span), col(om_a), table(ends[0]),
+        table(ends[1]), table(p_ab), table(r_ab), col(mass), table(turn.theta), table(turn.rho), table(turn.drho),
+        col(par.m), col(par.r), col(par.delta), _curve_rows(curve, nd), table(curve.velocity),
+        table(np.atleast_2d(curve.force)), _power_form(curve), out, speed_mean)
+    closed = dict(v=out[iok.W_V], force=out[iok.W_FORCE], acc_h=out[iok.W_ACC_H], v_d=out[iok.W_V_D],
+                  power_in=out[iok.W_POWER_IN], u=np.arange(m + 1)[None, :] * (2.0 * np.pi / n) * np.ones((nd, 1)),
+                  dt_du=np.broadcast_to(1.0 / omega, (nd, m + 1)))
+    return _metrics_of(curve, par, body, kinks, closed, out[iok.W_T], speed_mean, False, last=cells,
                        wrap=np.ones(nd, dtype=bool))
-
-
-def _mean_over(v, cells):
-    """Trapezoid mean of node samples v over the first cells intervals of each row."""
-    rows = np.arange(v.shape[0])
-    total = np.cumsum(0.5 * (v[:, 1:] + v[:, :-1]), axis=1)
-    return total[rows, cells - 1] / cells

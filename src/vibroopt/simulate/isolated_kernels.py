@@ -1,13 +1,15 @@
-"""Numba kernel of the isolated fast path's transient: RK4 of the turn-averaged momentum equation.
+"""Numba kernels of the isolated fast path's transient (RK4 of the turn-averaged momentum
+equation) and the real FFT the isolated kernels share.
 
 Plain Python for numba's nopython mode, compiled by ``isolated._transient_module`` (through
-``compiled._generated_module``) with ``transient_kernels.drive_rate``, ``table_drag_slope`` and
-the drag table's ``_hermite``, ``_hermite_slope`` as globals. One design a loop pass: <F> over a turn of
-time-uniform nodes with the ripple of the linear two-body transfer at the frozen omega_m
-(``isolated._transfer``, summed as a real DFT), solved again at its own drag slope where
-that exceeds the orbit's by ``reslope``; RK4 as ``transient_kernels.rk4_pieces`` with the
-steps on the ramps graded around the resonance crossings. Compiled with numba's
-error_model="numpy" (``JIT_OPTIONS``): a float division by zero is inf or nan.
+``compiled._generated_module``) with ``transient_kernels.drive_rate`` and the physics'
+``drive_motion`` as globals. One design a loop pass: <F> over a turn of time-uniform nodes
+(the drag table in power form, ``transient_kernels.power_form``) with the ripple of the
+linear two-body transfer at the frozen omega_m (``isolated``'s docstring, by the real FFT
+``rfft_row``, ``irfft_row``), solved again at its own drag slope where that exceeds the orbit's by
+``reslope``; RK4 as ``transient_kernels.rk4_pieces`` with the steps on the ramps graded around
+the resonance crossings. Compiled with numba's error_model="numpy" (``JIT_OPTIONS``): a float
+division by zero is inf or nan.
 """
 # ruff: noqa: F821  (names resolved in the generated module)
 import numpy as np
@@ -26,45 +28,194 @@ I_WN, I_WIDTH, I_H_FIRST, I_H_LAST, I_HARMONICS = range(13, 18)
 N_IROW = 18
 
 
-def drag_rows(v, which, x, f, d, hw, force, slope):
-    """F_id and F_id' at v (N, n) into force and slope: ``DragCurve.value_and_slope``, row r
-    on table which[r] (f, d (C, K) the tables' forces and node slopes)."""
-    k = x.size
-    for r in range(v.shape[0]):
-        fr, dr = f[which[r]], d[which[r]]
-        j = min(max(np.searchsorted(x, v[r, 0]) - 1, 0), k - 2)
-        for i in range(v.shape[1]):
-            force[r, i], slope[r, i], j = table_drag_slope(v[r, i], x, fr, dr, hw, j)
+# ------------------------------------------------------------------------------------------
+# the real FFT of n = 2^k samples (numpy.fft's rfft and irfft, by an n/2-point complex FFT)
+
+def fft_twiddles(n, tw):
+    """The tables of the n-point real FFT (n = 2^k) into tw (3, n/2 + 1): rows 0, 1
+    e^(-2 pi i k/n), k = 0..n/2 (the real transform's); row 2 (as a float) the bit
+    reversal of 0..n/2 - 1 (the n/2-point complex transform's order)."""
+    m = n // 2
+    for k in range(m + 1):
+        tw[0, k] = np.cos(2.0 * np.pi * k / n)
+        tw[1, k] = -np.sin(2.0 * np.pi * k / n)
+    j = 0
+    tw[2, 0] = 0.0
+    for i in range(1, m):
+        bit = m >> 1
+        while j & bit:
+            j ^= bit
+            bit >>= 1
+        j |= bit
+        tw[2, i] = j
 
 
-def turn_ripple(omega, slope, row, qre, qim, cos_t, sin_t, w):
+def complex_fft(re, im, m, tw):
+    """In-place forward FFT (e^(-i)) of m = 2^j points re + i im, m half the real FFT's n
+    (``fft_twiddles``' tables tw: its twiddles e^(-2 pi i k/m) are tw[:2, 2 k])."""
+    for i in range(m):  # bit-reversed order
+        j = int(tw[2, i])
+        if i < j:
+            re[i], re[j] = re[j], re[i]
+            im[i], im[j] = im[j], im[i]
+    if m < 4:
+        if m == 2:
+            re[0], re[1], im[0], im[1] = re[0] + re[1], re[0] - re[1], im[0] + im[1], im[0] - im[1]
+        return
+    for a in range(0, m, 4):  # the first two stages (twiddles 1 and -i) as one radix-4 pass
+        r0, i0, r1, i1 = re[a], im[a], re[a + 1], im[a + 1]
+        r2, i2, r3, i3 = re[a + 2], im[a + 2], re[a + 3], im[a + 3]
+        s0r, s0i, d0r, d0i = r0 + r1, i0 + i1, r0 - r1, i0 - i1
+        s1r, s1i, d1r, d1i = r2 + r3, i2 + i3, r2 - r3, i2 - i3
+        re[a], im[a] = s0r + s1r, s0i + s1i
+        re[a + 2], im[a + 2] = s0r - s1r, s0i - s1i
+        re[a + 1], im[a + 1] = d0r + d1i, d0i - d1r
+        re[a + 3], im[a + 3] = d0r - d1i, d0i + d1r
+    half = 4
+    while half < m:
+        step = m // half  # e^(-i pi k/half) = tw[:2, step k] (n = 2 m)
+        if 4 * half <= m:
+            # two stages (blocks of half to 4 half) a pass: half the loads and stores
+            for start in range(0, m, 4 * half):
+                for k in range(half):
+                    ar, ai = tw[0, k * step], tw[1, k * step]  # the first stage's twiddle
+                    br, bi = tw[0, k * step // 2], tw[1, k * step // 2]  # the second's (and -i that)
+                    a0 = start + k
+                    a1, a2, a3 = a0 + half, a0 + 2 * half, a0 + 3 * half
+                    x1r, x1i, x3r, x3i = re[a1], im[a1], re[a3], im[a3]
+                    t1r, t1i = x1r * ar - x1i * ai, x1r * ai + x1i * ar
+                    t3r, t3i = x3r * ar - x3i * ai, x3r * ai + x3i * ar
+                    x0r, x0i, x2r, x2i = re[a0], im[a0], re[a2], im[a2]
+                    u0r, u0i, u1r, u1i = x0r + t1r, x0i + t1i, x0r - t1r, x0i - t1i
+                    u2r, u2i, u3r, u3i = x2r + t3r, x2i + t3i, x2r - t3r, x2i - t3i
+                    pr, pi = u2r * br - u2i * bi, u2r * bi + u2i * br
+                    qr, qi = u3r * bi + u3i * br, -(u3r * br - u3i * bi)  # -i b u3
+                    re[a0], im[a0] = u0r + pr, u0i + pi
+                    re[a2], im[a2] = u0r - pr, u0i - pi
+                    re[a1], im[a1] = u1r + qr, u1i + qi
+                    re[a3], im[a3] = u1r - qr, u1i - qi
+            half *= 4
+            continue
+        for start in range(0, m, 2 * half):
+            for k in range(half):
+                wr, wi = tw[0, k * step], tw[1, k * step]
+                a = start + k
+                b = a + half
+                br, bi, ar, ai = re[b], im[b], re[a], im[a]
+                xr = br * wr - bi * wi
+                xi = br * wi + bi * wr
+                re[b], im[b] = ar - xr, ai - xi
+                re[a], im[a] = ar + xr, ai + xi
+        half *= 2
+
+
+def rfft_row(x, tw, out_re, out_im, zr, zi):
+    """``np.fft.rfft`` of the n real samples x into out_re, out_im (n/2 + 1); zr, zi (n/2) work."""
+    n = x.size
+    m = n // 2
+    for j in range(m):
+        zr[j], zi[j] = x[2 * j], x[2 * j + 1]
+    complex_fft(zr, zi, m, tw)
+    for k in range(m + 1):
+        a, b = (k if k < m else 0), (m - k if k > 0 else 0)  # k mod m, (m - k) mod m
+        er, ei = 0.5 * (zr[a] + zr[b]), 0.5 * (zi[a] - zi[b])  # the even samples' transform
+        orr, oi = 0.5 * (zi[a] + zi[b]), -0.5 * (zr[a] - zr[b])  # the odd samples'
+        wr, wi = tw[0, k], tw[1, k]
+        out_re[k] = er + wr * orr - wi * oi
+        out_im[k] = ei + wr * oi + wi * orr
+
+
+def irfft_row(x_re, x_im, tw, out, zr, zi):
+    """``np.fft.irfft`` of the n/2 + 1 harmonics x_re + i x_im into the n samples out (the
+    imaginary parts of the mean and the Nyquist term ignored, as numpy does); zr, zi (n/2) work."""
+    n = out.size
+    m = n // 2
+    for k in range(m):
+        br, bi = x_re[m - k], -x_im[m - k]  # conj(X_(m-k))
+        ar, ai = x_re[k], x_im[k]
+        if k == 0:  # numpy ignores the imaginary parts of the mean and the Nyquist term
+            ai, bi = 0.0, 0.0
+        er, ei = 0.5 * (ar + br), 0.5 * (ai + bi)
+        dr, di = 0.5 * (ar - br), 0.5 * (ai - bi)
+        wr, wi = tw[0, k], -tw[1, k]  # e^(+2 pi i k/n)
+        orr, oi = dr * wr - di * wi, dr * wi + di * wr
+        # Z = E + i O, conjugated for the inverse by the forward transform
+        zr[k], zi[k] = er - oi, -(ei + orr)
+    complex_fft(zr, zi, m, tw)
+    scale = 1.0 / m
+    for j in range(m):
+        out[2 * j], out[2 * j + 1] = zr[j] * scale, -zi[j] * scale
+
+
+# ------------------------------------------------------------------------------------------
+# the transient
+
+def turn_ripple(omega, slope, row, qre, qim, tw, work, w):
     """The hull's speed ripple on the turn's n nodes into w: irfft(a(omega) omega q1_hat).
 
-    a is ``isolated._transfer``'s M_H-speed response to q at the drag slope ``slope``; the
-    mean and the Nyquist harmonic are zero.
+    a is the M_H-speed response to q at the drag slope ``slope`` (``isolated``'s docstring); the
+    mean and the Nyquist harmonic are zero. work: (4, n/2 + 1).
     """
     n = w.size
     mass, md, mh, mu, k, c = row[I_MASS], row[I_MD], row[I_MH], row[I_MU], row[I_K], row[I_C]
-    for j in range(n):
-        w[j] = 0.0
     if omega == 0.0:  # at rest: q = 0
+        for j in range(n):
+            w[j] = 0.0
         return
+    xr, xi = work[0], work[1]
+    for h in range(qre.size):
+        xr[h], xi[h] = 0.0, 0.0
+    # ``isolated_orbit_kernels.transfer_parts``' a in real arithmetic (complex division costs ~10x here)
+    dev, both = md * md / mass, md * mh / mass
     for h in range(1, min(qre.size - 1, int(row[I_HARMONICS]))):
         big_w = h * omega
-        iw = 1j * big_w
-        dd = k - mu * big_w * big_w + iw * c
-        den = mass * dd + slope * (dd / iw + iw * md * md / mass)
-        if den == 0.0:  # as numpy's division: the row's result is not finite ("nan")
+        inv_w = 1.0 / big_w
+        dr, di = k - mu * big_w * big_w, big_w * c  # D
+        # den = M D + s (D/(i W) + i W M_D^2/M), num = -D - W^2 M_D M_H/M
+        den_r = mass * dr + slope * di * inv_w
+        den_i = mass * di + slope * (big_w * dev - dr * inv_w)
+        if den_r == 0.0 and den_i == 0.0:  # as numpy's division: the row's result is not finite ("nan")
             for j in range(n):
                 w[j] = np.nan
             return
-        a = (-dd - big_w * big_w * md * mh / mass) / den * omega * (qre[h] + 1j * qim[h])
-        ar, ai = 2.0 * a.real / n, 2.0 * a.imag / n
-        for j in range(n):
-            w[j] += ar * cos_t[h, j] - ai * sin_t[h, j]
+        num_r, num_i = -dr - big_w * big_w * both, -di
+        inv = omega / (den_r * den_r + den_i * den_i)
+        tr, ti = (num_r * den_r + num_i * den_i) * inv, (num_i * den_r - num_r * den_i) * inv
+        qr, qi = qre[h], qim[h]
+        xr[h], xi[h] = tr * qr - ti * qi, tr * qi + ti * qr
+    irfft_row(xr, xi, tw, w, work[2], work[3])
 
 
-def isolated_mean_drag(p, omega, alpha, row, qre, qim, cos_t, sin_t, x, f, d, hw, idx, w, w0, memo, reslope):
+def drag_pass(v_mean, w, x, f, coef, idx):
+    """(sum of F_id, sum of F_id') over the nodes at y_H' = v_mean + w: ``DragCurve.value_and_slope``
+    with the table in power form (coef (K - 1, 4), ``transient_kernels.power_form``), written
+    out (numba: 2-4x slower through a helper returning (F, F', interval) a node)."""
+    k = x.size
+    x0, x1, f0, f1 = x[0], x[k - 1], f[0], f[k - 1]
+    total, slope = 0.0, 0.0
+    for i in range(w.size):
+        v = v_mean + w[i]
+        j = idx[i]
+        if v < x0:
+            fi, gi = f0 * (v / x0) ** 2, 2.0 * f0 * v / x0 ** 2
+        elif v > x1:
+            fi, gi = f1 * (v / x1) ** 2, 2.0 * f1 * v / x1 ** 2
+        else:
+            while j > 0 and v < x[j]:
+                j -= 1
+            while j < k - 2 and v >= x[j + 1]:
+                j += 1
+            t = v - x[j]
+            c1, c2, c3 = coef[j, 1], coef[j, 2], coef[j, 3]
+            fi = coef[j, 0] + t * (c1 + t * (c2 + t * c3))
+            gi = c1 + t * (2.0 * c2 + 3.0 * t * c3)
+        idx[i] = j
+        total += fi
+        slope += gi
+    return total, slope
+
+
+def isolated_mean_drag(p, omega, alpha, row, qre, qim, tw, work, x, f, coef, idx, w, w0, memo, reslope):
     """<F> [N] over a turn at total momentum p: the ripple at the orbit's drag slope, or at
     its own where that is more than ``reslope`` times larger (a resonance passed on a ramp).
     The drive's acceleration ``alpha`` is not used (the ripple is quasi-static).
@@ -76,24 +227,14 @@ def isolated_mean_drag(p, omega, alpha, row, qre, qim, cos_t, sin_t, x, f, d, hw
     v_mean = p / row[I_MASS]
     slope = row[I_SLOPE]
     if memo[0] != omega:
-        turn_ripple(omega, slope, row, qre, qim, cos_t, sin_t, w0)
+        turn_ripple(omega, slope, row, qre, qim, tw, work, w0)
         memo[0] = omega
-    for j in range(n):
-        w[j] = w0[j]
-    total = 0.0
-    local = 0.0
-    for j in range(n):
-        fj, g, idx[j] = table_drag_slope(v_mean + w[j], x, f, d, hw, idx[j])
-        total += fj
-        local += g
+    total, local = drag_pass(v_mean, w0, x, f, coef, idx)
     local /= n
     if not local > reslope * slope:
         return total / n
-    turn_ripple(omega, local, row, qre, qim, cos_t, sin_t, w)
-    total = 0.0
-    for j in range(n):
-        fj, _, idx[j] = table_drag_slope(v_mean + w[j], x, f, d, hw, idx[j])
-        total += fj
+    turn_ripple(omega, local, row, qre, qim, tw, work, w)
+    total, _ = drag_pass(v_mean, w, x, f, coef, idx)
     return total / n
 
 
@@ -161,21 +302,23 @@ def graded_rk4(row, marks_r, steps_r, bias, out, r, per_scale, args):
     out[2, r, marks_r.size - 1] = 0.0
 
 
-def isolated_transient_run(rows, marks, steps, qre, qim, cos_t, sin_t, x, f, d, hw, reslope, per_scale, out):
+def isolated_transient_run(rows, marks, steps, qre, qim, n, x, f, coef, reslope, per_scale, out):
     """RK4 on dP/dt = -(<F>(P, omega_m(t)) - b omega_m^2) and int P dt through the sorted marks.
 
     rows : (N, N_IROW) the drive, the bodies, the mount, the steady orbit's drag slope and
     speed, its resonances; marks : (N, M) sorted times [s]; steps : (N, M - 1) RK4 steps of
     each piece at its longest step (``graded_rk4``); reslope : see isolated_mean_drag;
     per_scale : steps a local scale of <F>(omega_m) near a resonance crossing;
-    qre, qim : (N, n/2 + 1) the rfft of q at unit drive speed on the turn's n time nodes;
-    cos_t, sin_t : (n/2 + 1, n) cos and sin of 2 pi h j/n; x, hw : the table's grid and
-    spacings; f, d : (C, K) forces and node slopes (C = 1 or N). The bias b makes <F>
+    qre, qim : (N, n/2 + 1) the rfft of q at unit drive speed on the turn's n time nodes
+    (n a power of 2); x : the table's grid; f : (C, K) its forces, coef : (C, K - 1, 4) its
+    pieces in power form (C = 1 or N). The bias b makes <F>
     vanish at the steady orbit. out : (3, N, M) P, int P dt at each mark and dP/dt at the
     start of the piece from each.
     """
     nd = rows.shape[0]
-    n = cos_t.shape[1]
+    tw = np.empty((3, n // 2 + 1))
+    fft_twiddles(n, tw)
+    work = np.empty((4, n // 2 + 1))
     per_curve = f.shape[0] > 1
     idx = np.empty(n, dtype=np.int64)
     w = np.empty(n)
@@ -188,11 +331,11 @@ def isolated_transient_run(rows, marks, steps, qre, qim, cos_t, sin_t, x, f, d, 
     for r in range(nd):
         cv = r if per_curve else 0
         row = rows[r]
-        fr, dr = f[cv], d[cv]
+        fr, cr = f[cv], coef[cv]
         qr, qi = qre[r], qim[r]
         omega_s = row[R_SPEED]
         idx[:] = start
         memo[0] = -1.0  # a new design: no ripple solved yet
-        args = (row, qr, qi, cos_t, sin_t, x, fr, dr, hw, idx, w, w0, memo, reslope)
+        args = (row, qr, qi, tw, work, x, fr, cr, idx, w, w0, memo, reslope)
         bias = isolated_mean_drag(row[I_ORBIT_SPEED] * row[I_MASS], omega_s, 0.0, *args) / (omega_s * omega_s)
         graded_rk4(row, marks[r], steps[r], bias, out, r, per_scale, args)

@@ -1,0 +1,460 @@
+"""Numba kernels of the isolated fast path's steady state: the periodic orbit of the two
+bodies, their motion on its nodes, the steady turn's peaks and the window's nodes.
+
+Plain Python for numba's nopython mode, compiled by ``isolated._orbit_module`` (through
+``compiled._generated_module``) with the real FFT of ``isolated_kernels`` (``rfft_row``,
+``irfft_row``), ``orbit_kernels``' Newton step, peaks and ranges and the physics functions
+of the motion as globals; the drag table in power form (``transient_kernels.power_form``).
+One design a loop pass, the operations of the numpy formulation (kept in
+tests/simulate/isolated_numpy.py as the yardstick), so that a row's result does not depend
+on its chunk. Compiled with numba's error_model="numpy" (``JIT_OPTIONS``).
+"""
+# ruff: noqa: F821  (names resolved in the generated module)
+import math
+
+import numpy as np
+
+JIT_OPTIONS = {"error_model": "numpy"}
+
+# columns of the bodies' array: M, M_D, M_H, mu [kg], k [N/m], c [N s/m]
+B_MASS, B_MD, B_MH, B_MU, B_K, B_C = range(6)
+N_BODY = 6
+
+
+def nan_max(a, b):
+    """``np.maximum`` of two floats (NaN wins)."""
+    if a != a or b != b:
+        return math.nan
+    return a if a >= b else b
+
+
+def nan_min(a, b):
+    """``np.minimum`` of two floats (NaN wins)."""
+    if a != a or b != b:
+        return math.nan
+    return a if a <= b else b
+
+
+def transfer_parts(body, omega, m, parts):
+    """The slope-free parts of the transfer of ``isolated``'s docstring for harmonics 0..m into
+    parts (8, m + 1): the real and imaginary parts of num_a, num_b, base, g, the M_H-speed
+    harmonics V = a Q + b R with a = num_a/(base + s g), b = num_b/(base + s g)."""
+    mass, md, mh, mu, k, c = body[B_MASS], body[B_MD], body[B_MH], body[B_MU], body[B_K], body[B_C]
+    for h in range(m + 1):
+        big_w = h * omega if h > 0 else 1.0  # iw = i at the mean (zeroed there)
+        dr, di = k - mu * big_w * big_w, big_w * c  # D = k + (iW)^2 mu + iW c
+        # -D + (iW)^2 M_D M_H/M;  -D/(iW) - iW M_D^2/M;  M D;  D/(iW) + iW M_D^2/M
+        parts[0, h], parts[1, h] = -dr - big_w * big_w * md * mh / mass, -di
+        parts[2, h], parts[3, h] = -di / big_w, dr / big_w - big_w * md * md / mass
+        parts[4, h], parts[5, h] = mass * dr, mass * di
+        parts[6, h], parts[7, h] = di / big_w, -dr / big_w + big_w * md * md / mass
+
+
+def drag_nodes(v, x, f, coef, idx, force, slope):
+    """F_id and F_id' at y_H' = v on the nodes into force, slope (``DragCurve.value_and_slope``
+    with the table in power form, ``isolated_kernels.drag_pass``); returns their sums."""
+    k = x.size
+    x0, x1, f0, f1 = x[0], x[k - 1], f[0], f[k - 1]
+    total, total_slope = 0.0, 0.0
+    for i in range(v.size):
+        vi = v[i]
+        j = idx[i]
+        if vi < x0:
+            fi, gi = f0 * (vi / x0) ** 2, 2.0 * f0 * vi / x0 ** 2
+        elif vi > x1:
+            fi, gi = f1 * (vi / x1) ** 2, 2.0 * f1 * vi / x1 ** 2
+        else:
+            while j > 0 and vi < x[j]:
+                j -= 1
+            while j < k - 2 and vi >= x[j + 1]:
+                j += 1
+            t = vi - x[j]
+            c1, c2, c3 = coef[j, 1], coef[j, 2], coef[j, 3]
+            fi = coef[j, 0] + t * (c1 + t * (c2 + t * c3))
+            gi = c1 + t * (2.0 * c2 + 3.0 * t * c3)
+        idx[i] = j
+        force[i], slope[i] = fi, gi
+        total += fi
+        total_slope += gi
+    return total, total_slope
+
+
+def ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, work, x, f, coef, idx):
+    """One ripple update of one row (``_ripple_speed`` of tests/simulate/isolated_numpy.py):
+    into w_new from y_H' = v on the nodes; returns (<F>, <F'>). work: (6, n/2 + 1)."""
+    n = v.size
+    m = n // 2
+    mean, slope = drag_nodes(v, x, f, coef, idx, force, slope_nodes)
+    mean /= n
+    slope /= n
+    for j in range(n):
+        slope_nodes[j] = force[j] - slope * v[j]  # the drag's remainder R
+    r_re, r_im = work[0], work[1]
+    rfft_row(slope_nodes, tw, r_re, r_im, work[4], work[5])
+    x_re, x_im = work[2], work[3]
+    x_re[0], x_im[0], x_re[m], x_im[m] = 0.0, 0.0, 0.0, 0.0  # the mean and the Nyquist harmonic
+    for h in range(1, m):
+        den_r = parts[4, h] + slope * parts[6, h]
+        den_i = parts[5, h] + slope * parts[7, h]
+        size = den_r * den_r + den_i * den_i
+        inv_r, inv_i = den_r / size, -den_i / size
+        a_r = parts[0, h] * inv_r - parts[1, h] * inv_i
+        a_i = parts[0, h] * inv_i + parts[1, h] * inv_r
+        b_r = parts[2, h] * inv_r - parts[3, h] * inv_i
+        b_i = parts[2, h] * inv_i + parts[3, h] * inv_r
+        x_re[h] = a_r * q_re[h] - a_i * q_im[h] + b_r * r_re[h] - b_i * r_im[h]
+        x_im[h] = a_r * q_im[h] + a_i * q_re[h] + b_r * r_im[h] + b_i * r_re[h]
+    irfft_row(x_re, x_im, tw, w_new, work[4], work[5])
+    return mean, slope
+
+
+def fixed_point(v_mean, w, q_re, q_im, parts, tw, work, x, f, coef, idx, v, w_new, slope_nodes, force,
+                fixed_speed, tol, max_iter, slow_check, max_iter_slow):
+    """``isolated._solve_orbit``'s iteration for one row from V = v_mean and the ripple w (in
+    place, its mean removed): (V, <F'>, converged, iterations)."""
+    n = w.size
+    total = 0.0
+    for j in range(n):
+        total += w[j]
+    total /= n
+    w_max, w_min = -math.inf, math.inf
+    for j in range(n):
+        w[j] -= total
+        w_max, w_min = nan_max(w_max, w[j]), nan_min(w_min, w[j])
+    lo, hi = -w_max, -w_min
+    if not fixed_speed:
+        v_mean = nan_min(nan_max(v_mean, lo), hi)
+    slope_out, done = math.nan, False
+    checkpoint = math.inf
+    it = 0
+    for it in range(1, max_iter_slow + 1):
+        for j in range(n):
+            v[j] = v_mean + w[j]
+        mean, slope = ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, work, x, f, coef, idx)
+        dw = 0.0
+        w_max, w_min = -math.inf, math.inf
+        for j in range(n):
+            dw = nan_max(dw, abs(w_new[j] - w[j]))
+            w_max, w_min = nan_max(w_max, w_new[j]), nan_min(w_min, w_new[j])
+        v_new = v_mean
+        if not fixed_speed:
+            v_new, l_new, h_new = bracketed_newton(v_mean, mean, slope, lo, hi)
+            lo = nan_max(l_new - dw, -w_max)
+            hi = nan_min(h_new + dw, -w_min)
+        scale = tol * (1.0 + abs(v_mean))
+        step = nan_max(abs(v_new - v_mean), dw)
+        done = step <= scale
+        for j in range(n):
+            w[j] = w_new[j]
+        v_mean, slope_out = v_new, slope
+        keep = not done
+        if it % slow_check == 0:
+            # past max_iter, a row goes on only while it still contracts
+            if it >= max_iter:
+                keep = keep and step < 0.5 * checkpoint
+            checkpoint = step
+        if not keep:
+            break
+    return v_mean, slope_out, done, it
+
+
+def orbit_rows(q1, omega, bodies, which, x, f, coef, stride, fixed_speed, tol, coarse_tol, max_iter, slow_check,
+               max_iter_slow, speed, ripple, slope, converged, iterations):
+    """``isolated._solve_orbit`` row by row: with ``stride`` > 0 a coarse solve on every
+    stride-th node (from V = 0 and w = -omega q/M, to ``coarse_tol``) resampled to all
+    nodes as the start, else the start is speed (N,) and ripple (N, n); the solve on all nodes.
+
+    q1 (N, n) q at unit drive speed on time-uniform nodes (n = 2^k); omega (N,); bodies
+    (N, N_BODY); which (N,) the drag table of each row in f (C, K) and coef (C, K - 1, 4),
+    its forces and its pieces in power form; x the tables' grid. Outputs: speed (N,), ripple
+    (N, n) the ripple w = y_H' - V, slope (N,) <F'>, converged (N,) bool, iterations (N,) int.
+    """
+    nd, n = q1.shape
+    m = n // 2
+    mc = n // stride if stride > 0 else 2
+    tw, tw_c = np.empty((3, m + 1)), np.empty((3, mc // 2 + 1))
+    fft_twiddles(n, tw)
+    fft_twiddles(mc, tw_c)
+    parts, parts_c = np.empty((8, m + 1)), np.empty((8, mc // 2 + 1))
+    work, work_c = np.empty((6, m + 1)), np.empty((6, mc // 2 + 1))
+    q_re, q_im, qc_re, qc_im = np.empty(m + 1), np.empty(m + 1), np.empty(mc // 2 + 1), np.empty(mc // 2 + 1)
+    v, w_new, slope_nodes, force = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    wc, qc = np.empty(mc), np.empty(mc)
+    idx = np.empty(n, dtype=np.int64)
+    k0 = x.size
+    start = 0
+    while start < k0 - 2 and x[start + 1] <= 0.0:
+        start += 1
+    for r in range(nd):
+        fr, cr = f[which[r]], coef[which[r]]
+        body = bodies[r]
+        om = omega[r]
+        w = ripple[r]
+        v0 = speed[r]
+        if stride > 0:
+            for j in range(mc):
+                qc[j] = om * q1[r, j * stride]
+                wc[j] = -qc[j] / body[B_MASS]
+            rfft_row(qc, tw_c, qc_re, qc_im, work_c[4], work_c[5])
+            transfer_parts(body, om, mc // 2, parts_c)
+            idx[:mc] = start
+            vc, _, _, _ = fixed_point(0.0, wc, qc_re, qc_im, parts_c, tw_c, work_c, x, fr, cr, idx[:mc], v[:mc],
+                                      w_new[:mc], slope_nodes[:mc], force[:mc], False, coarse_tol, max_iter,
+                                      slow_check, max_iter_slow)
+            v0 = vc if math.isfinite(vc) else 0.0
+            # quad.resample_periodic of the coarse ripple (NaN as 0, as np.nan_to_num)
+            for j in range(mc):
+                if wc[j] != wc[j]:
+                    wc[j] = 0.0
+                elif wc[j] == math.inf:
+                    wc[j] = 1.7976931348623157e308
+                elif wc[j] == -math.inf:
+                    wc[j] = -1.7976931348623157e308
+            rfft_row(wc, tw_c, qc_re, qc_im, work_c[4], work_c[5])
+            qc_re[mc // 2] *= 0.5
+            qc_im[mc // 2] *= 0.5
+            scale = n / mc
+            for h in range(m + 1):
+                if h <= mc // 2:
+                    work[0, h], work[1, h] = qc_re[h] * scale, qc_im[h] * scale
+                else:
+                    work[0, h], work[1, h] = 0.0, 0.0
+            irfft_row(work[0], work[1], tw, w, work[4], work[5])
+        for j in range(n):
+            v[j] = om * q1[r, j]
+        rfft_row(v, tw, q_re, q_im, work[4], work[5])
+        transfer_parts(body, om, m, parts)
+        idx[:] = start
+        vm, s, done, it = fixed_point(v0, w, q_re, q_im, parts, tw, work, x, fr, cr, idx, v, w_new, slope_nodes,
+                                      force, fixed_speed, tol, max_iter, slow_check, max_iter_slow)
+        speed[r], slope[r], converged[r], iterations[r] = vm, s, done, it
+
+
+# ------------------------------------------------------------------------------------------
+# the motion of both bodies on the nodes
+
+# rows of ``motion_rows``' output
+(M_FORCE, M_X, M_X_DOT, M_MOUNT, M_ACC_H, M_ACC_D, M_THETA_DOT, M_THETA_DDOT, M_TORQUE, M_POWER_IN,
+ M_BEARING_1, M_BEARING_2) = range(12)
+N_MOTION = 12
+
+
+def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius, delta, part_mass, x, f, coef,
+                v, level, out):
+    """``isolated._bodies_motion`` row by row: from y_H' = v (N, n) on time-uniform nodes at
+    constant omega (N,), the drag, the stroke X = (i W M_H V + F)/(k + i W c) and its rate (the
+    mean of V and the Nyquist harmonic of X left out), the mount force and both accelerations
+    into out (N_MOTION, N, n); from ``level`` 1 on also theta', theta'', the crank torque and
+    the input power, at 2 the two cranks' bearing loads on the device (at theta and theta + Delta).
+    """
+    nd, n = v.shape
+    m = n // 2
+    tw = np.empty((3, m + 1))
+    fft_twiddles(n, tw)
+    work = np.empty((10, m + 1))
+    idx, slope = np.empty(n, dtype=np.int64), np.empty(n)
+    k0 = x.size
+    for r in range(nd):
+        fr, cr = f[which[r]], coef[which[r]]
+        body = bodies[r]
+        om = omega[r]
+        mh, md, k, c = body[B_MH], body[B_MD], body[B_K], body[B_C]
+        force, xs, x_dot = out[M_FORCE, r], out[M_X, r], out[M_X_DOT, r]
+        vr = v[r]
+        idx[:] = min(max(np.searchsorted(x, vr[0]) - 1, 0), k0 - 2)
+        drag_nodes(vr, x, fr, cr, idx, force, slope)
+        rfft_row(vr, tw, work[0], work[1], work[8], work[9])
+        rfft_row(force, tw, work[2], work[3], work[8], work[9])
+        work[0, 0], work[1, 0] = 0.0, 0.0  # the mean speed moves no stroke
+        for h in range(m + 1):
+            big_w = h * om
+            # X = (i W M_H V + F)/(k + i W c)
+            nr = -big_w * mh * work[1, h] + work[2, h]
+            ni = big_w * mh * work[0, h] + work[3, h]
+            size = k * k + big_w * big_w * c * c
+            xr, xi = (nr * k + ni * big_w * c) / size, (ni * k - nr * big_w * c) / size
+            if h == m:
+                xr, xi = 0.0, 0.0
+            work[4, h], work[5, h] = xr, xi
+            work[6, h], work[7, h] = -big_w * xi, big_w * xr  # i W X
+        irfft_row(work[4], work[5], tw, xs, work[8], work[9])
+        irfft_row(work[6], work[7], tw, x_dot, work[8], work[9])
+        for i in range(n):
+            mount = mount_force(k, c, xs[i], x_dot[i])
+            acc_d = device_acceleration(mount, om * om * dq2[r, i], md)
+            out[M_MOUNT, r, i] = mount
+            out[M_ACC_H, r, i] = isolated_hull_acceleration(mount, force[i], mh)
+            out[M_ACC_D, r, i] = acc_d
+            if level < 1:
+                continue
+            theta_dot = rho[r, i] * om
+            theta_ddot = drho[r, i] * om * om
+            torque = crank_torque(theta[r, i], theta_ddot, acc_d, rotor_mass[r], radius[r], delta[r], XP)
+            out[M_THETA_DOT, r, i], out[M_THETA_DDOT, r, i] = theta_dot, theta_ddot
+            out[M_TORQUE, r, i] = torque
+            out[M_POWER_IN, r, i] = input_power(torque, theta_dot)
+            if level > 1:
+                out[M_BEARING_1, r, i] = bearing_load_on_device(theta[r, i], theta_dot, theta_ddot, acc_d,
+                                                                part_mass[r], radius[r], XP)
+                out[M_BEARING_2, r, i] = bearing_load_on_device(theta[r, i] + delta[r], theta_dot, theta_ddot,
+                                                                acc_d, part_mass[r], radius[r], XP)
+
+
+# ------------------------------------------------------------------------------------------
+# the window's nodes
+
+# rows of ``window_rows``' ends (the motions at t_a and t_b) and of its output
+E_RIPPLE, E_X_DOT, E_ACC_H, E_ACC_D = range(4)
+N_END = 4
+(W_V, W_FORCE, W_ACC_H, W_V_D, W_POWER_IN, W_T) = range(6)
+N_WINDOW = 6
+
+
+def window_rows(cells, n, t_a, span, omega, ends_a, ends_b, p_ab, r_ab, mass, theta, rho, drho, rotor_mass, radius,
+                delta, which, x, f, coef, out, speed_mean):
+    """``isolated._window_metrics``' nodes row by row: time-uniform nodes i = 0..cells from t_a
+    over span (n a turn, node i on the turn's node i mod n; the row's last node repeated to
+    the width of out), y_H' = V(t) + ripple with V the cubic Hermite through P and dP/dt at
+    both ends (p_ab, r_ab (N, 2)) over the mass, the ends' ripple, x', y_H'' and y_D''
+    (ends_a, ends_b (N_END, N, n)) blended linearly in time, the drag, the torque and the input
+    power at the nodes into out (N_WINDOW, N, width); speed_mean (N,) the trapezoid mean of y_H'.
+    """
+    nd = cells.size
+    width = out.shape[2]
+    idx = np.empty(width, dtype=np.int64)
+    slope = np.empty(width)
+    k0 = x.size
+    for r in range(nd):
+        cr = cells[r]
+        om, sp, ms = omega[r], span[r], mass[r]
+        p_a, p_b, d_a, d_b = p_ab[r, 0], p_ab[r, 1], r_ab[r, 0] * sp, r_ab[r, 1] * sp
+        v = out[W_V, r]
+        for i in range(width):
+            ic = min(i, cr)
+            s = ic / cr
+            j = ic % n
+            a_w, b_w = 1.0 - s, s
+            accel_mean = hermite_slope(s, p_a, p_b, d_a, d_b) / (sp * ms)  # both bodies: dV/dt
+            vi = hermite_value(s, p_a, p_b, d_a, d_b) / ms + (a_w * ends_a[E_RIPPLE, r, j]
+                                                             + b_w * ends_b[E_RIPPLE, r, j])
+            acc_d = a_w * ends_a[E_ACC_D, r, j] + b_w * ends_b[E_ACC_D, r, j] + accel_mean
+            theta_ddot = drho[r, j] * om * om
+            torque = crank_torque(theta[r, j], theta_ddot, acc_d, rotor_mass[r], radius[r], delta[r], XP)
+            v[i] = vi
+            out[W_ACC_H, r, i] = a_w * ends_a[E_ACC_H, r, j] + b_w * ends_b[E_ACC_H, r, j] + accel_mean
+            out[W_V_D, r, i] = vi + a_w * ends_a[E_X_DOT, r, j] + b_w * ends_b[E_X_DOT, r, j]
+            out[W_POWER_IN, r, i] = input_power(torque, rho[r, j] * om)
+            out[W_T, r, i] = t_a[r] + s * sp
+        idx[:] = min(max(np.searchsorted(x, v[0]) - 1, 0), k0 - 2)
+        drag_nodes(v, x, f[which[r]], coef[which[r]], idx, out[W_FORCE, r], slope)
+        total = 0.0
+        for i in range(cr):
+            total += 0.5 * (v[i + 1] + v[i])
+        speed_mean[r] = total / cr
+
+
+# ------------------------------------------------------------------------------------------
+# the steady turn's peaks, ranges and means
+
+# columns of ``steady_rows``' output
+(S_ACCEL_PEAK, S_SPEED_MIN, S_SPEED_MAX, S_OUTSIDE, S_TORQUE_PEAK, S_BEARING_PEAK, S_BEARING_MEAN, S_MOUNT_PEAK,
+ S_STROKE, S_DISSIPATION) = range(10)
+N_STEADY = 10
+
+
+def steady_rows(motion, theta_m, rho, omega, damping, lo_v, hi_v, v, out):
+    """``isolated._steady_metrics``' peaks and means row by row from the motion on the turn's
+    n time-uniform nodes (``motion_rows``' out with the bearings; theta_m (N, n) the nodes'
+    drive angle, rho (N, n) the gear ratio, v (N, n) y_H'): ``orbit_kernels.turn_peak`` (``quad.periodic_peak``),
+    ``turn_peak_hermite`` and ``positive_share`` (``quad.positive_fraction``, on the closed
+    turn) of the quantities, into out (N, N_STEADY); lo_v, hi_v the drag table's range [m/s]."""
+    nd, n = v.shape
+    h = np.full(n, 2.0 * math.pi / n)
+    f, g = np.empty(n), np.empty(n)
+    vc, dvc, t, dt_du = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
+    for r in range(nd):
+        om = omega[r]
+        acc, torque = motion[M_ACC_H, r], motion[M_TORQUE, r]
+        for i in range(n):
+            f[i] = abs(acc[i])
+        out[r, S_ACCEL_PEAK] = turn_peak(f, n)
+        for i in range(n):
+            f[i], g[i] = -v[r, i], -acc[i] / om
+        out[r, S_SPEED_MIN] = -turn_peak_hermite(f, g, n, h[0])
+        for i in range(n):
+            g[i] = acc[i] / om
+        out[r, S_SPEED_MAX] = turn_peak_hermite(v[r], g, n, h[0])
+        for i in range(n):
+            vc[i], dvc[i], t[i], dt_du[i] = v[r, i], acc[i] / om, theta_m[r, i] / om, 1.0 / om
+        vc[n], dvc[n], t[n], dt_du[n] = vc[0], dvc[0], t[0] + 2.0 * math.pi / om, dt_du[0]
+        out[r, S_OUTSIDE] = (positive_share(vc, dvc, t, dt_du, h, n, 1.0, hi_v)
+                             + positive_share(vc, dvc, t, dt_du, h, n, -1.0, lo_v))
+        for i in range(n):
+            f[i] = abs(motor_torque(torque[i], rho[r, i]))
+        out[r, S_TORQUE_PEAK] = turn_peak(f, n)
+        out[r, S_BEARING_PEAK] = np_max(turn_peak(motion[M_BEARING_1, r], n), turn_peak(motion[M_BEARING_2, r], n))
+        mean_1, mean_2, dissipation = 0.0, 0.0, 0.0
+        for i in range(n):
+            mean_1 += motion[M_BEARING_1, r, i]
+            mean_2 += motion[M_BEARING_2, r, i]
+            dissipation += mount_dissipation(damping[r], motion[M_X_DOT, r, i])
+        out[r, S_BEARING_MEAN] = np_max(mean_1 / n, mean_2 / n)
+        out[r, S_DISSIPATION] = dissipation / n
+        for i in range(n):
+            f[i] = abs(motion[M_MOUNT, r, i])
+        out[r, S_MOUNT_PEAK] = turn_peak(f, n)
+        for i in range(n):
+            g[i] = -motion[M_X, r, i]
+        out[r, S_STROKE] = 0.5 * (turn_peak(motion[M_X, r], n) + turn_peak(g, n))
+
+
+# ------------------------------------------------------------------------------------------
+# the kink-corrected Newton step of the orbit
+
+def kink_rows(v, acc_h, weight, omega, levels, j1, j2, err):
+    """``quad.Crossings(...).kink_error`` of <F> over each row's closed turn (``isolated._kink_step``):
+    the node rule's error [N] from F's kinks at the table's nodes ``levels`` (the jumps j1, j2
+    of F', F'' there, (C, K), C = 1 or N) where y_H' = v (N, n) crosses them, its slope
+    y_H'' dt/du = acc_h/omega; weight (N, n) the time weights. Into err (N,); as
+    ``transient_kernels.turn_kink_error`` without the third-order term.
+    """
+    nd, n = v.shape
+    n_lev = levels.size
+    h = 2.0 * math.pi / n
+    below = np.empty(n, dtype=np.int64)
+    for r in range(nd):
+        c = r if j1.shape[0] > 1 else 0
+        y = v[r]
+        k = 0
+        for i in range(n):
+            while k > 0 and levels[k - 1] > y[i]:
+                k -= 1
+            while k < n_lev and levels[k] <= y[i]:
+                k += 1
+            below[i] = k
+        total = 0.0
+        for i in range(n):
+            i1 = i + 1 if i + 1 < n else 0
+            y0, y1 = y[i], y[i1]
+            # the levels in [min, max) of the interval's ends (np.searchsorted right and left)
+            if y0 <= y1:
+                lo, hi, top = below[i], below[i1], y1
+            else:
+                lo, hi, top = below[i1], below[i], y0
+            if hi > 0 and levels[hi - 1] == top:
+                hi -= 1
+            if hi <= lo:
+                continue
+            d0, d1 = acc_h[r, i] / omega[r] * h, acc_h[r, i1] / omega[r] * h
+            a0, a1 = weight[r, i] / h, weight[r, i1] / h
+            for lev in range(lo, hi):
+                x = levels[lev]
+                s = scalar_hermite_root(y0 - x, y1 - x, d0, d1)
+                g = hermite_slope(s, y0, y1, d0, d1) / h
+                g2 = hermite_curvature(s, y0, y1, d0, d1) / (h * h)
+                sign = 1.0 if g > 0 else (-1.0 if g < 0 else 0.0)
+                k1 = j1[c, lev] * abs(g)
+                k2 = j2[c, lev] * g * abs(g) + sign * j1[c, lev] * g2
+                e = h ** 3 / 6.0 * _bernoulli3(s) * k2 - h ** 2 / 2.0 * _bernoulli2(s) * k1
+                total += e * (a0 + s * (a1 - a0))
+        err[r] = total
