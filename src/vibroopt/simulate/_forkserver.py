@@ -9,6 +9,6 @@ signal.signal(signal.SIGINT, signal.SIG_IGN)
 try:
     from .compiled import warm_up
 
-    warm_up()
+    warm_up(isolated=False)  # the mounts' kernels load in the workers that need them
 except Exception:  # noqa: BLE001 - the workers then load (or fail on) the kernels themselves
     pass

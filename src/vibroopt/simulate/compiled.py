@@ -290,12 +290,13 @@ class CompiledEngine:
         return _DenseSolution(self.module, t_old, h, y_old, F, count)
 
 
-def warm_up():
+def warm_up(isolated: bool = True):
     """Compile (once per machine: minutes of CPU, cached) and load every kernel into this process.
 
     numba compiles a kernel at its first call: a short reference run (the rhs, DOP853 and
-    dense output, with and without the work states) and the fast path's transient on one
-    design make those calls with the argument types of the real ones.
+    dense output, with and without the work states), the fast path on one design with its
+    run and (``isolated``) the same design on a mount make those calls with the argument
+    types of the real ones.
     """
     from ..data import data_path
     from ..physics.drag import DragCurve
@@ -308,3 +309,8 @@ def warm_up():
                     ramp_up=0.1, steady=0.1, ramp_down=0.1, window_start=0.1, window_end=0.1 + 2 * np.pi / omega)
     _reference.simulate_reference(design, engine="compiled")
     steady.evaluate(design, transient=True)
+    if isolated:  # a stiff mount on which this design runs "ok": its transient kernel too
+        from . import isolated as _isolated
+        from .isolated_design import Isolator
+
+        _isolated.evaluate(design, Isolator(1e10, 1e5, 500.0), transient=True)
