@@ -90,14 +90,14 @@ def test_kink_corrected_mean_drag_equals_numpy(which):
         ff = c(yy)
         want = np.sum(turn.weight * ff, axis=1) - steady_numpy._mean_drag_error(yy, ff, alpha, W, turn, par.inertia, kn)
         for r in range(n_rows):
-            got = k.turn_mean_drag(momentum[r], W, alpha, turn.q1[r], turn.weight[r], turn.dthm[r], turn.dq2[r],
+            got = k.turn_mean_drag(momentum[r], W, alpha, (turn.q1[r], turn.weight[r], turn.dthm[r], turn.dq2[r],
                                    par.inertia[r, 0], c.velocity, c.force[0], coef, idx, y, force,
-                                   True, kn.knots, kn.force1[0], kn.force2[0], kn.force3[0], below, memo)
+                                   True, kn.knots, kn.force1[0], kn.force2[0], kn.force3[0], below, memo))
             memo[0] = 0.0
             assert got == pytest.approx(want[r], rel=1e-10, abs=1e-9 * np.abs(ff[r]).max())
-            plain = k.turn_mean_drag(momentum[r], W, alpha, turn.q1[r], turn.weight[r], turn.dthm[r], turn.dq2[r],
+            plain = k.turn_mean_drag(momentum[r], W, alpha, (turn.q1[r], turn.weight[r], turn.dthm[r], turn.dq2[r],
                                      par.inertia[r, 0], c.velocity, c.force[0], coef, idx, y, force,
-                                     False, kn.knots, kn.force1[0], kn.force2[0], kn.force3[0], below, memo)
+                                     False, kn.knots, kn.force1[0], kn.force2[0], kn.force3[0], below, memo))
             assert plain == pytest.approx(np.sum(turn.weight[r] * ff[r]), rel=1e-10, abs=1e-9 * np.abs(ff[r]).max())
         crossed += np.sum(np.any((yy.min(axis=1)[:, None] < kn.knots) & (yy.max(axis=1)[:, None] > kn.knots), axis=1))
     assert crossed > 100

@@ -44,8 +44,7 @@ _ENTRY = ("rate_call", "dop853", "dense_eval")
 #: the same for the fast path's transient
 _TRANSIENT_PHYSICS = (drive_motion, _drag._hermite, _quad.hermite_value, _quad.hermite_slope,
                       _quad.hermite_curvature, _quad._bernoulli2, _quad._bernoulli3, _quad._bernoulli4)
-_TRANSIENT_ENTRY = ("bisect", "scalar_hermite_root", "drive_rate", "turn_kink_error", "turn_mean_drag",
-                    "transient_run")
+_TRANSIENT_ENTRY = ("bisect", "scalar_hermite_root", "drive_rate", "turn_kink_error", "transient_run")
 #: kernels any kernel module may call (copied in where it does not define them), inlined
 _SHARED = (transient_kernels.rk4_pieces,)
 
@@ -189,7 +188,7 @@ def _kernel_module():
 
 def transient_module():
     """The fast path's transient kernel (``transient_kernels``): a few seconds to compile, once."""
-    return _generated_module("transient", _TRANSIENT_PHYSICS, transient_kernels, ("table_drag",),
+    return _generated_module("transient", _TRANSIENT_PHYSICS, transient_kernels, ("table_drag", "turn_mean_drag"),
                              _TRANSIENT_ENTRY, inline_roots=False)
 
 

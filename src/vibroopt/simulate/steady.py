@@ -950,14 +950,13 @@ def _window_motion(curve, par, design, drive, n, p_ab, y_ab, r_ab, layout=None):
     }
     for col, val in columns.items():
         rows[:, col] = val
-    node = np.empty((wk.N_NODE, nd, width))
-    v, om, al, t, dt_du = (np.empty((nd, width)) for _ in range(5))
+    v, t, dt_du = (np.empty((nd, width)) for _ in range(3))
     h = np.empty((nd, width - 1))
     speed_mean = np.empty(nd)
     motion = np.empty((wk.N_MOTION, nd, width))
     table = lambda a: np.ascontiguousarray(a, dtype=float)
     wk.window_module().window_nodes(rows, n, _antiderivative_kernel(n), table(curve.velocity), table(curve.force),
-                                    table(curve._slope), table(curve._h), node, v, om, al, t, dt_du, h,
+                                    table(curve._slope), table(curve._h), v, t, dt_du, h,
                                     speed_mean, motion)
     mot = _Motion(v, motion[wk.M_ACCEL], motion[wk.M_FORCE], motion[wk.M_POWER_IN], motion[wk.M_Q], t, dt_du, h,
                   cells, lay["aligned"])

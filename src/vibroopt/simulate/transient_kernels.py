@@ -151,17 +151,22 @@ def turn_kink_error(y, force, alpha, omega, q1, weight, dthm, dq2, inertia, leve
     return err
 
 
-def turn_mean_drag(p, omega, alpha, q1, weight, dthm, dq2, inertia, x, f, coef, idx, y, force, kinks,
-                   levels, j1, j2, j3, below, memo):
+def turn_mean_drag(p, omega, alpha, args):
     """The node rule's <F> [N] at momentum P without p~, kink-corrected when ``kinks``.
 
-    memo : (2,) the calls since the count was reset and the last kink error evaluated.
+    args : (q1, weight, dthm, dq2, inertia, x, f, coef, idx, y, force, kinks, levels, j1, j2, j3,
+    below, memo), one tuple (the RK4 stages inline this function: a call with eighteen
+    arguments cost about a fifth of the transient); memo : (2,) the calls since the count
+    was reset and the last kink error evaluated.
     """
+    q1, weight, dthm, dq2, inertia, x, f, coef, idx, y, force, kinks, levels, j1, j2, j3, below, memo = args
     total = 0.0
     k = x.size
     x0, x1, f0, f1 = x[0], x[k - 1], f[0], f[k - 1]
+    # y' = (P - omega q1)/M_h with the division hoisted out of the node loop
+    p_h, omega_h = p / inertia, omega / inertia
     for i in range(q1.size):
-        v = (p - omega * q1[i]) / inertia
+        v = p_h - omega_h * q1[i]
         # ``table_drag`` with the table in power form (coef, ``power_form``), written out: the
         # hot loop, 2-4x slower through a helper returning (F, interval) (numba)
         j = idx[i]
@@ -199,7 +204,7 @@ def drive_rate(t, row):
 
 
 def rk4_pieces(rate, args, row, marks_r, steps_r, bias, out, r):
-    """RK4 on dP/dt = -(rate(P, omega_m, alpha_m, *args) - bias omega_m^2) and int P dt through one row's marks.
+    """RK4 on dP/dt = -(rate(P, omega_m, alpha_m, args) - bias omega_m^2) and int P dt through one row's marks.
 
     rate : a jitted <F> [N] of the momentum P [kg m/s] at the drive's (omega_m, alpha_m) of
     ``drive_rate``; row : the design's row (its drive columns first); marks_r : (M,) sorted
@@ -220,12 +225,12 @@ def rk4_pieces(rate, args, row, marks_r, steps_r, bias, out, r):
         for step in range(n_steps):
             om1, al1 = drive_rate(t0 + half * (2 * step + 1), row)
             om2, al2 = drive_rate(t0 + half * (2 * step + 2), row)
-            k1 = -(rate(p, om0, al0, *args) - bias * om0 * om0)
+            k1 = -(rate(p, om0, al0, args) - bias * om0 * om0)
             if step == 0:
                 out[2, r, seg] = k1
-            k2 = -(rate(p + half * k1, om1, al1, *args) - bias * om1 * om1)
-            k3 = -(rate(p + half * k2, om1, al1, *args) - bias * om1 * om1)
-            k4 = -(rate(p + h * k3, om2, al2, *args) - bias * om2 * om2)
+            k2 = -(rate(p + half * k1, om1, al1, args) - bias * om1 * om1)
+            k3 = -(rate(p + half * k2, om1, al1, args) - bias * om1 * om1)
+            k4 = -(rate(p + h * k3, om2, al2, args) - bias * om2 * om2)
             y_int = y_int + h * (p + h * (k1 + k2 + k3) / 6.0)
             p = p + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
             om0, al0 = om2, al2
@@ -265,6 +270,6 @@ def transient_run(rows, marks, steps, q1, weight, dthm, dq2, x, f, coef, levels,
         idx[:] = start
         args = (qr, wr, tr, sr, inertia, x, fr, cr, idx, y, force, kinks, levels, k1r, k2r, k3r, below, memo)
         memo[0] = 0.0
-        bias = turn_mean_drag(row[R_ORBIT_SPEED] * inertia, omega_s, 0.0, *args) / (omega_s * omega_s)
+        bias = turn_mean_drag(row[R_ORBIT_SPEED] * inertia, omega_s, 0.0, args) / (omega_s * omega_s)
         memo[0] = 0.0  # the RK4 steps' first stages are the calls 0, 4, 8, ...
         rk4_pieces(turn_mean_drag, args, row, marks[r], steps[r], bias, out, r)

@@ -20,8 +20,9 @@ import numpy as np
  W_T_A, W_T_B, W_U_A, W_HW, W_CELLS, W_ALIGNED, W_TILED, W_TH_A, W_OM_A, W_P_A, W_P_B, W_Y_A, W_Y_B,
  W_R_A, W_R_B, W_CURVE) = range(28)
 N_WINDOW = 28
-#: node fields of the output ``node`` array (``steady._NodeData.FIELDS``)
-N_NODE = 5
+#: node fields of the kernel's node scratch: theta, rho, drho, q1, dq2 (``steady._NodeData.FIELDS``)
+#: and the crank torque per unit hull acceleration (``node_kinematics``)
+N_NODE = 6
 #: fields of the output ``motion`` array
 M_FORCE, M_ACCEL, M_POWER_IN, M_Q = range(4)
 N_MOTION = 4
@@ -35,7 +36,9 @@ def drive_state(t, row):
 
 
 def node_kinematics(u, row, out, r, i):
-    """theta_m, d theta_m/du and theta, rho, drho, q1, dq2 (``steady._turn``) at phase u into out[:, r, i]."""
+    """theta_m, d theta_m/du and theta, rho, drho, q1, dq2 (``steady._turn``) at phase u into out[:, r, i],
+    and the crank torque per unit hull acceleration at theta [kg m] (``crank_torque`` is linear in
+    y'' and theta'': its y'' term once a turn node, not once a window node)."""
     e_node = row[W_ECC_NODE]
     theta_m = crank_angle(u, -e_node, XP)  # quad.drive_angle
     dthm = gear_ratio(u, -e_node, XP)  # quad.drive_angle_rate
@@ -48,6 +51,7 @@ def node_kinematics(u, row, out, r, i):
     out[4, r, i] = drho
     out[5, r, i] = relative_momentum(theta, rho, m, rad, delta, XP)
     out[6, r, i] = relative_momentum_rate(theta, rho, drho, m, rad, delta, XP)
+    out[7, r, i] = crank_torque(theta, 0.0, 1.0, m, rad, delta, XP)
 
 
 def turn_ripple(p_end, om_end, q1, dthm, weight, inertia, anti, x, f, d, hw, pt, g, acc, idx):
@@ -88,21 +92,25 @@ def turn_ripple(p_end, om_end, q1, dthm, weight, inertia, anti, x, f, d, hw, pt,
             pt[i] -= shift
 
 
-def window_nodes(rows, n, anti, x, f, d, hw, node, speed, omega, alpha, t, dt_du, h, speed_mean, motion):
+def window_nodes(rows, n, anti, x, f, d, hw, speed, t, dt_du, h, speed_mean, motion):
     """The window's motion on nodes (``steady._window_metrics`` before its metrics), row by row.
 
     rows : (N, N_WINDOW) the design, its window layout (``steady._window_layout``) and the
     transient's P, int P dt and dP/dt at t_a and t_b; n : nodes a turn; anti : (2 n,)
     ``turn_ripple``'s circulant; x, hw : the drag table's grid and spacings; f, d : (C, K)
     forces and node slopes (row W_CURVE of them). Writes, on the W = cells + 1 nodes (rows
-    with fewer cells padded with their last node): node (5, N, W) theta, rho, drho, q1, dq2;
-    the hull speed, omega_m, alpha_m, the node times t and dt/du (N, W); h (N, W - 1); the
+    with fewer cells padded with their last node): the hull speed, the node times t and
+    dt/du (N, W); h (N, W - 1); the
     mean speed from the distance identity (N,); motion (N_MOTION, N, W): the drag, hull
     acceleration, exact input power and q at the nodes (``steady._Motion``).
     """
     nd, width = t.shape
-    turn = np.empty((7, 1, n))  # theta_m, dthm, theta, rho, drho, q1, dq2 of the turn at u_a
-    here = np.empty((7, 1, 1))
+    turn = np.empty((2 + N_NODE, 1, n))  # theta_m, dthm and the node fields of the turn at u_a
+    here = np.empty((2 + N_NODE, 1, 1))
+    # one row's node fields, omega_m and alpha_m at the window's nodes (nobody reads them after)
+    node = np.empty((N_NODE, 1, width))
+    omega = np.empty((1, width))
+    alpha = np.empty((1, width))
     weight = np.empty(n)
     pt_a = np.empty(n)
     pt_b = np.empty(n)
@@ -123,6 +131,8 @@ def window_nodes(rows, n, anti, x, f, d, hw, node, speed, omega, alpha, t, dt_du
         t_a, t_b, u_a, hw_u = row[W_T_A], row[W_T_B], row[W_U_A], row[W_HW]
         cells = int(row[W_CELLS])
         aligned, tiled = row[W_ALIGNED] > 0.5, row[W_TILED] > 0.5
+        # crank_torque's theta'' term [kg m^2] (node_kinematics holds the y'' term)
+        torque_rate = crank_torque(0.0, 1.0, 0.0, row[W_MASS], row[W_RADIUS], row[W_DELTA], XP)
         total = 0.0
         for j in range(n):
             node_kinematics(u_a + two_pi * j / n, row, turn, 0, j)
@@ -138,13 +148,13 @@ def window_nodes(rows, n, anti, x, f, d, hw, node, speed, omega, alpha, t, dt_du
                 theta_m[i] = turn[0, 0, j] + two_pi * (ii // n)
                 dthm[i] = turn[1, 0, j]
                 for k in range(N_NODE):
-                    node[k, r, i] = turn[2 + k, 0, j]
+                    node[k, 0, i] = turn[2 + k, 0, j]
             else:
                 node_kinematics(u[i], row, here, 0, 0)
                 theta_m[i] = here[0, 0, 0]
                 dthm[i] = here[1, 0, 0]
                 for k in range(N_NODE):
-                    node[k, r, i] = here[2 + k, 0, 0]
+                    node[k, 0, i] = here[2 + k, 0, 0]
             if tiled:  # whole turns in the hold: constant speed
                 om = row[W_SPEED]
                 ti = t_a + (theta_m[i] - row[W_TH_A]) / om
@@ -152,8 +162,8 @@ def window_nodes(rows, n, anti, x, f, d, hw, node, speed, omega, alpha, t, dt_du
                     ti = t_a
                 elif i == width - 1:
                     ti = t_b
-                omega[r, i] = om
-                alpha[r, i] = 0.0
+                omega[0, i] = om
+                alpha[0, i] = 0.0
             else:  # theta_m(t) inverted by Newton steps from the window's start
                 ti = t_a + (theta_m[i] - row[W_TH_A]) / row[W_OM_A]
                 for _ in range(8):
@@ -163,8 +173,8 @@ def window_nodes(rows, n, anti, x, f, d, hw, node, speed, omega, alpha, t, dt_du
                     if i >= cells:
                         ti = t_b
                     th, om, al = drive_state(ti, row)
-                    omega[r, i] = om
-                    alpha[r, i] = al
+                    omega[0, i] = om
+                    alpha[0, i] = al
                     if not abs(th - theta_m[i]) > 1e-12 * (1.0 + abs(theta_m[i])):
                         break
                     if om > 0:
@@ -182,7 +192,7 @@ def window_nodes(rows, n, anti, x, f, d, hw, node, speed, omega, alpha, t, dt_du
         jd = start
         for i in range(width):
             frac = (t[r, i] - t_a) / span
-            om = omega[r, i]
+            om = omega[0, i]
             if tiled:
                 va, vb = pt_a[i % n], pt_b[i % n]
             else:
@@ -195,26 +205,26 @@ def window_nodes(rows, n, anti, x, f, d, hw, node, speed, omega, alpha, t, dt_du
                 vb *= om / om_ends[1] if om_ends[1] > 0 else 0.0
             pt_nodes[i] = (1.0 - frac) * va + frac * vb
             p_t = hermite_value(frac, row[W_P_A], row[W_P_B], row[W_R_A] * span, row[W_R_B] * span)
-            speed[r, i] = hull_velocity(p_t + pt_nodes[i], om * node[3, r, i], inertia)
+            speed[r, i] = hull_velocity(p_t + pt_nodes[i], om * node[3, 0, i], inertia)
             dt_du[r, i] = dthm[i] / om if om > 0 else 0.0
             # drag, acceleration, torque and input power at the node
-            al = alpha[r, i]
+            al = alpha[0, i]
             fi, jd = table_drag(speed[r, i], x, fr, dr, hw, jd)
-            accel = hull_acceleration(fi, al * node[3, r, i] + om * om * node[4, r, i], inertia)
-            theta_ddot = node[1, r, i] * al + node[2, r, i] * om * om
-            torque = crank_torque(node[0, r, i], theta_ddot, accel, row[W_MASS], row[W_RADIUS], row[W_DELTA], XP)
+            accel = hull_acceleration(fi, al * node[3, 0, i] + om * om * node[4, 0, i], inertia)
+            theta_ddot = node[1, 0, i] * al + node[2, 0, i] * om * om
+            torque = node[5, 0, i] * accel + torque_rate * theta_ddot
             motion[M_FORCE, r, i] = fi
             motion[M_ACCEL, r, i] = accel
-            motion[M_POWER_IN, r, i] = input_power(torque, node[1, r, i] * om)
-            motion[M_Q, r, i] = om * node[3, r, i]
+            motion[M_POWER_IN, r, i] = input_power(torque, node[1, 0, i] * om)
+            motion[M_Q, r, i] = om * node[3, 0, i]
         # mean speed from the distance identity y = [int p dt - (s - s_0)]/M_h
         int_pt = 0.0
         for i in range(width - 1):
             h[r, i] = u[i + 1] - u[i]
             int_pt += 0.5 * (pt_nodes[i] * dt_du[r, i] + pt_nodes[i + 1] * dt_du[r, i + 1]) * h[r, i]
         m, rad, delta = row[W_MASS], row[W_RADIUS], row[W_DELTA]
-        s_a = slider_offset(node[0, r, 0], m, rad, delta, XP)
-        s_b = slider_offset(node[0, r, cells], m, rad, delta, XP)
+        s_a = slider_offset(node[0, 0, 0], m, rad, delta, XP)
+        s_b = slider_offset(node[0, 0, cells], m, rad, delta, XP)
         speed_mean[r] = (row[W_Y_B] - row[W_Y_A] + int_pt - (s_b - s_a)) / (inertia * span)
 
 
