@@ -9,6 +9,7 @@ from vibroopt.physics.gears import crank_kinematics
 from vibroopt.physics.motion import hull_velocity, relative_momentum, relative_momentum_rate, slider_offset
 from vibroopt.simulate import _quadrature as quad
 from vibroopt.simulate import steady
+from vibroopt.simulate import window_kernels as wk
 from vibroopt.simulate.design import Design
 from vibroopt.simulate.steady import _NodeData, _ripple, _rows_of, _turn, _window_layout
 
@@ -73,12 +74,14 @@ def numpy_window_motion(curve, par, design, drive, n, p_ab, y_ab, r_ab):
     # interpolated linearly in time
     span = t_b - t_a
     frac = (t - t_a[:, None]) / span[:, None]
+    # (window_kernels.RIPPLE_PASSES from p~ = 0 at t_a, RIPPLE_PASSES_B from t_a's at t_b)
     pt_nodes = 0.0
-    for p_end, t_end, weight in ((p_a, t_a, 1.0 - frac), (p_b, t_b, frac)):
+    pt = np.zeros_like(turn.q1)
+    for p_end, t_end, weight, passes in ((p_a, t_a, 1.0 - frac, wk.RIPPLE_PASSES),
+                                         (p_b, t_b, frac, wk.RIPPLE_PASSES_B)):
         om_end = drive(t_end)[1][:, None]
         q_turn = om_end * turn.q1
-        pt = np.zeros_like(turn.q1)
-        for _ in range(3):
+        for _ in range(passes):
             y = (p_end[:, None] + pt - q_turn) / par.inertia
             force = curve(y)
             pt = _ripple(force, np.sum(turn.weight * force, axis=1), turn, om_end)

@@ -23,6 +23,12 @@ N_WINDOW = 28
 #: node fields of the kernel's node scratch: theta, rho, drho, q1, dq2 (``steady._NodeData.FIELDS``)
 #: and the crank torque per unit hull acceleration (``node_kinematics``)
 N_NODE = 6
+#: fixed-point passes of the ripple at t_a from p~ = 0, and at t_b from the ripple at t_a (a
+#: pass shrinks p~'s error by about lambda T/(2 pi), < 1e-2 in the validated range; p~ moves
+#: y' by ~1e-3 of itself): against three passes at both ends the window metrics move by
+#: <= 2.5e-7 (designs-10k, the accuracy benchmark's designs)
+RIPPLE_PASSES = 2
+RIPPLE_PASSES_B = 1
 #: fields of the output ``motion`` array
 M_FORCE, M_ACCEL, M_POWER_IN, M_Q = range(4)
 N_MOTION = 4
@@ -54,17 +60,16 @@ def node_kinematics(u, row, out, r, i):
     out[7, r, i] = crank_torque(theta, 0.0, 1.0, m, rad, delta, XP)
 
 
-def turn_ripple(p_end, om_end, q1, dthm, weight, inertia, anti, x, f, d, hw, pt, g, acc, idx):
-    """p~ on the turn's nodes at momentum P and drive speed omega (``steady._ripple``, 3 fixed-point passes).
+def turn_ripple(p_end, om_end, q1, dthm, weight, inertia, anti, x, f, d, hw, pt, passes, g, acc, idx):
+    """p~ on the turn's nodes at momentum P and drive speed omega: ``passes`` fixed-point passes of
+    ``steady._ripple`` from the p~ in pt.
 
     anti : (2 n,) twice over, the zero-mean periodic antiderivative of the unit sample at
     node 0 (``quad.antiderivative`` is linear and shift-invariant: a circulant).
-    pt : (n,) the result; g, acc : work (n,).
+    pt : (n,) the start and the result; g, acc : work (n,).
     """
     n = q1.size
-    for j in range(n):
-        pt[j] = 0.0
-    for _ in range(3):
+    for _ in range(passes):
         mean = 0.0
         for j in range(n):
             y = (p_end + pt[j] - om_end * q1[j]) / inertia
@@ -183,11 +188,13 @@ def window_nodes(rows, n, anti, x, f, d, hw, speed, t, dt_du, h, speed_mean, mot
         # the ripples at t_a and t_b, linear in time between them (scaled with omega_m)
         span = t_b - t_a
         om_ends = (drive_state(t_a, row)[1], drive_state(t_b, row)[1])
-        for end in range(2):
-            pt = pt_a if end == 0 else pt_b
-            idx[:] = start
-            turn_ripple(row[W_P_A] if end == 0 else row[W_P_B], om_ends[end], turn[5, 0], turn[1, 0], weight,
-                        inertia, anti, x, fr, dr, hw, pt, g, acc, idx)
+        idx[:] = start
+        pt_a[:] = 0.0
+        turn_ripple(row[W_P_A], om_ends[0], turn[5, 0], turn[1, 0], weight, inertia, anti, x, fr, dr, hw, pt_a,
+                    RIPPLE_PASSES, g, acc, idx)
+        pt_b[:] = pt_a
+        turn_ripple(row[W_P_B], om_ends[1], turn[5, 0], turn[1, 0], weight, inertia, anti, x, fr, dr, hw, pt_b,
+                    RIPPLE_PASSES_B, g, acc, idx)
         step = two_pi / n
         jd = start
         for i in range(width):
