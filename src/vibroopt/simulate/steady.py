@@ -86,6 +86,12 @@ N_STEADY = 64
 N_COARSE = 16
 #: phase nodes per turn in the transient (every k-th of N_STEADY)
 N_TRANSIENT = 64
+#: phase nodes per turn in the window's reconstruction and its metrics where the aliasing
+#: rule with WINDOW_ALIAS_TOL asks no more (e_n < 0.75), else the orbit's: against 64 the
+#: window metrics move by <= 1.6e-4 (eta_paper, whose forward power aliases ~10x more than
+#: <F>; the accuracy benchmark's worst error 4.6e-4 -> 4.8e-4), at about 3/4 of the window's cost
+N_WINDOW = 48
+WINDOW_ALIAS_TOL = 1e-6
 #: the node rule's aliasing error at eccentricity e is about 3 e^n with n nodes a turn (the
 #: time weight is a Poisson kernel in the crank angle): designs with e^N_STEADY above
 #: ALIAS_TOL get n = ln(ALIAS_TOL)/ln(e) nodes, in multiples of N_COARSE (``node_count``)
@@ -357,12 +363,12 @@ def _sanitised(design, bad):
     return design.replace(**kw)
 
 
-def node_count(eccentricity):
-    """Phase nodes a turn per design: N_STEADY, or ln(ALIAS_TOL)/ln(e_n) where that is more."""
+def node_count(eccentricity, least=N_STEADY, tol=ALIAS_TOL):
+    """Phase nodes a turn per design: ``least``, or ln(tol)/ln(e_n) where that is more."""
     e_n = quad.node_eccentricity(np.clip(np.nan_to_num(np.asarray(eccentricity, dtype=float)), 0.0, E_VALIDATED))
     with np.errstate(divide="ignore"):
-        need = np.log(ALIAS_TOL) / np.log(e_n)
-    return np.maximum(N_STEADY, N_COARSE * np.ceil(need / N_COARSE - 1e-9)).astype(int)
+        need = np.log(tol) / np.log(e_n)
+    return np.maximum(least, N_COARSE * np.ceil(need / N_COARSE - 1e-9)).astype(int)
 
 
 def _evaluate_chunk(design, transient):
@@ -835,20 +841,25 @@ def _transient_metrics(curve, turn, par, kinks, orbit, design):
     # the window: rows of whole turns in the hold (the usual window) apart from the others
     # and by their number of nodes (so that no row is padded and a row's result does not
     # depend on its chunk), in blocks that bound the memory (~5 turns of nodes a row)
-    layout = _window_layout(par, design, drive, turn.n)
-    key = 2 * layout["cells"] + layout["tiled"]
+    n_window = np.minimum(node_count(design.eccentricity, N_WINDOW, WINDOW_ALIAS_TOL), turn.n)
     window = {}
-    for k in np.unique(key):
-        group = np.flatnonzero(key == k)
-        for start in range(0, group.size, WINDOW_BLOCK):
-            rows = group[start:start + WINDOW_BLOCK]
-            sub = _rows_of(par, rows, nd), design.take(rows), _rows_of(drive, rows, nd)
-            res = _window_metrics(curve if curve.n_curves == 1 else curve.take(rows), sub[0],
-                                  _kinks_rows(kinks, rows, nd), sub[1], sub[2], turn.n,
-                                  p_at[rows, 4:6], y_at[rows, 4:6], r_at[rows, 4:6],
-                                  {k: a[rows] for k, a in layout.items()})
-            for name, val in res.items():
-                window.setdefault(name, np.full(nd, np.nan))[rows] = val
+    for n_w in np.unique(n_window):
+        these = np.flatnonzero(n_window == n_w)
+        layout = _window_layout(_rows_of(par, these, nd), design if these.size == nd else design.take(these),
+                                _rows_of(drive, these, nd), int(n_w))
+        key = 2 * layout["cells"] + layout["tiled"]
+        for k in np.unique(key):
+            group = np.flatnonzero(key == k)
+            for start in range(0, group.size, WINDOW_BLOCK):
+                sel = group[start:start + WINDOW_BLOCK]
+                rows = these[sel]
+                sub = _rows_of(par, rows, nd), design.take(rows), _rows_of(drive, rows, nd)
+                res = _window_metrics(curve if curve.n_curves == 1 else curve.take(rows), sub[0],
+                                      _kinks_rows(kinks, rows, nd), sub[1], sub[2], int(n_w),
+                                      p_at[rows, 4:6], y_at[rows, 4:6], r_at[rows, 4:6],
+                                      {k: a[sel] for k, a in layout.items()})
+                for name, val in res.items():
+                    window.setdefault(name, np.full(nd, np.nan))[rows] = val
     out.update(window)
     return out
 
