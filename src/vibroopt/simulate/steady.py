@@ -841,25 +841,25 @@ def _transient_metrics(curve, turn, par, kinks, orbit, design):
     # the window: rows of whole turns in the hold (the usual window) apart from the others
     # and by their number of nodes (so that no row is padded and a row's result does not
     # depend on its chunk), in blocks that bound the memory (~5 turns of nodes a row)
+    # (the rows' window times stand in for the design: a Design.take costs ~1 ms)
     n_window = np.minimum(node_count(design.eccentricity, N_WINDOW, WINDOW_ALIAS_TOL), turn.n)
+    span = _Span(design.window_start, design.window_end)
+    layout = _window_layout(par, span, drive, n_window)
+    _, key = np.unique(np.stack([layout["cells"], layout["tiled"], n_window], axis=1), axis=0, return_inverse=True)
+    key = key.reshape(-1)
     window = {}
-    for n_w in np.unique(n_window):
-        these = np.flatnonzero(n_window == n_w)
-        layout = _window_layout(_rows_of(par, these, nd), design if these.size == nd else design.take(these),
-                                _rows_of(drive, these, nd), int(n_w))
-        key = 2 * layout["cells"] + layout["tiled"]
-        for k in np.unique(key):
-            group = np.flatnonzero(key == k)
-            for start in range(0, group.size, WINDOW_BLOCK):
-                sel = group[start:start + WINDOW_BLOCK]
-                rows = these[sel]
-                sub = _rows_of(par, rows, nd), design.take(rows), _rows_of(drive, rows, nd)
-                res = _window_metrics(curve if curve.n_curves == 1 else curve.take(rows), sub[0],
-                                      _kinks_rows(kinks, rows, nd), sub[1], sub[2], int(n_w),
-                                      p_at[rows, 4:6], y_at[rows, 4:6], r_at[rows, 4:6],
-                                      {k: a[sel] for k, a in layout.items()})
-                for name, val in res.items():
-                    window.setdefault(name, np.full(nd, np.nan))[rows] = val
+    for k in np.unique(key):
+        group = np.flatnonzero(key == k)
+        n_w = int(n_window[group[0]])
+        for start in range(0, group.size, WINDOW_BLOCK):
+            rows = group[start:start + WINDOW_BLOCK]
+            sub = _rows_of(par, rows, nd), _rows_of(span, rows, nd), _rows_of(drive, rows, nd)
+            res = _window_metrics(curve if curve.n_curves == 1 or rows.size == nd else curve.take(rows), sub[0],
+                                  _kinks_rows(kinks, rows, nd), sub[1], sub[2], n_w,
+                                  p_at[rows, 4:6], y_at[rows, 4:6], r_at[rows, 4:6],
+                                  {k: a[rows] for k, a in layout.items()})
+            for name, val in res.items():
+                window.setdefault(name, np.full(nd, np.nan))[rows] = val
     out.update(window)
     return out
 
@@ -910,6 +910,18 @@ def _run(curve, turn, kinks, orbit, drive, marks, steps, kinked, which, inertia)
         table(kn.force3), out)
     inv = np.argsort(order, axis=1)
     return np.stack([np.take_along_axis(a, inv, axis=1) for a in out])
+
+
+@dataclass
+class _Span:
+    """Each design's window [t_a, t_b] [s] (what the window's functions read of a Design)."""
+
+    window_start: np.ndarray
+    window_end: np.ndarray
+
+    @property
+    def n(self):
+        return self.window_start.shape[0]
 
 
 @dataclass
@@ -987,7 +999,8 @@ def _antiderivative_kernel(n):
 
 
 def _window_layout(par, design, drive, n):
-    """The window's phases and cells; which rows are whole turns, and in the hold as well."""
+    """The window's phases and cells at n phase nodes a turn (per design or one for all); which
+    rows are whole turns, and in the hold as well."""
     t_a, t_b = design.window_start, design.window_end
     th_a, om_a, _ = drive(t_a)
     th_b = drive(t_b)[0]
