@@ -29,7 +29,7 @@ def run(scale=1, **kw):
                      axis=1)
     lam = np.abs(orbit.slope) / par.inertia[:, 0]
     level = np.clip(np.ceil(np.log2(np.maximum(steady.MAX_STEP_S * lam / steady.STIFF_STEP, 1.0))), 0, 8)
-    steps = steady._rk_steps(marks, drive, steady.MAX_STEP_S / 2.0**level) * scale
+    steps = steady._rk_steps(marks, drive, steady.MAX_STEP_S / 2.0**level, d.window_end) * scale
     return steady._run(d.drag, turn, kinks, orbit, drive, marks, steps, orbit.outside, "ends", par.inertia[:, 0])
 
 
@@ -37,10 +37,14 @@ PROFILE = dict(ramp_up=8.0, steady=12.0, ramp_down=6.0, window_start=10.0, windo
 
 
 def test_shipped_steps_converged():
-    # P and int P dt at the profile's corners with the shipped RK4 steps against 64x as many
-    # (<F>(P) is only piecewise smooth where nodes cross the table's, so no clean order)
-    exact = run(64, **PROFILE)[:2, 0, 1:4]
-    assert np.all(np.abs(run(1, **PROFILE)[:2, 0, 1:4] - exact) <= 1e-4 * np.abs(exact))
+    # P and int P dt at the ramp's end and the window's ends, and int P dt (the distance) at
+    # the run's end, with the shipped RK4 steps against 64x as many (<F>(P) is only piecewise
+    # smooth where nodes cross the table's, so no clean order; after the window the steps are
+    # longer: only the distance reads them)
+    exact, got = run(64, **PROFILE)[:2, 0], run(1, **PROFILE)[:2, 0]
+    read = [1, 4, 5]
+    assert np.all(np.abs(got[:, read] - exact[:, read]) <= 1e-4 * np.abs(exact[:, read]))
+    assert abs(got[1, 3] - exact[1, 3]) <= 1e-4 * abs(exact[1, 3])
     assert not np.array_equal(run(1, **PROFILE), run(2, **PROFILE))  # the steps are the ones given
 
 

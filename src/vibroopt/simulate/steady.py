@@ -114,6 +114,9 @@ MAX_STEP_S = 2.5
 STIFF_STEP = 0.5
 #: RK4 steps per ramp, at least
 RAMP_STEPS = 4
+#: the RK4 steps in the hold after the window's end (only the distance reads them) are this
+#: many times as long: the distance moves by <= 1.5e-5 (x4: 6e-4; the ramp's steps as well: 7e-4)
+AFTER_WINDOW_STRETCH = 2.0
 #: Newton/fixed-point tolerance on V and p~/M_h [m/s], relative to 1 + |V|
 TOL = 1e-6
 #: the same for the coarse start
@@ -829,7 +832,7 @@ def _transient_metrics(curve, turn, par, kinks, orbit, design):
     outside = orbit.outside if TRANSIENT_KINKS is False else np.ones(nd, dtype=bool)
     # with a fine table every node it crosses moves with the state, not only the ends
     outside_kinks = TRANSIENT_KINKS or ("all" if _table_spacing(curve) < FINE_TABLE else OUTSIDE_KINKS)
-    steps = _rk_steps(marks, drive, MAX_STEP_S / 2.0**level)
+    steps = _rk_steps(marks, drive, MAX_STEP_S / 2.0**level, design.window_end)
     at = _run(curve, turn, kinks, orbit, drive, marks, steps, outside, outside_kinks, par.inertia[:, 0])
     p_at, y_at, r_at = at
 
@@ -864,10 +867,12 @@ def _transient_metrics(curve, turn, par, kinks, orbit, design):
     return out
 
 
-def _rk_steps(marks, drive, max_step):
+def _rk_steps(marks, drive, max_step, after=None):
     """RK4 steps on each piece between the sorted marks, per row (N, n_marks - 1).
 
-    At most ``max_step`` [s] (per row), and at least RAMP_STEPS a ramp, where omega_m changes.
+    At most ``max_step`` [s] (per row), and at least RAMP_STEPS a ramp, where omega_m changes;
+    the hold's pieces from ``after`` on [s] (per row: the window's end, after which only the
+    distance reads the run) take steps AFTER_WINDOW_STRETCH times as long.
     """
     bp = np.sort(marks, axis=1)
     t0, t1 = bp[:, :-1], bp[:, 1:]
@@ -876,6 +881,8 @@ def _rk_steps(marks, drive, max_step):
     ramp = np.where(on_up, drive.up[:, None], drive.down[:, None])
     cap = np.broadcast_to(np.asarray(max_step, dtype=float).reshape(-1, 1), t0.shape)
     h = np.where(on_up | on_down, np.minimum(cap, ramp / RAMP_STEPS), cap)
+    if after is not None:
+        h = np.where((t0 >= after[:, None] - 1e-12) & ~(on_up | on_down), AFTER_WINDOW_STRETCH * h, h)
     return np.maximum(np.ceil((t1 - t0) / h - 1e-9), 1).astype(int)
 
 
