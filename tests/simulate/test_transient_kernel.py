@@ -86,7 +86,7 @@ def test_kink_corrected_mean_drag_equals_numpy(which):
     n = turn.n
     idx, y, force, below = np.zeros(n, dtype=np.int64), np.empty(n), np.empty(n), np.zeros(n, dtype=np.int64)
     memo = np.zeros(2)  # a call count of 0: the kink error evaluated
-    coef = tk.power_form(c.force[0], c._slope[0], c._h)
+    coef = tk.power_form(c.force[0], c._slope[0], c._h, np.empty((c._h.size, 4)))
     crossed = 0
     for momentum in rng.uniform(-4, 4, (6, n_rows)) * par.inertia[:, 0]:
         alpha = rng.uniform(-50, 50)

@@ -913,7 +913,7 @@ def _run(curve, turn, kinks, orbit, drive, marks, steps, kinked, which, inertia)
     transient_module().transient_run(
         rows, table(bp), np.ascontiguousarray(steps, dtype=np.int64), node(turn.q1), node(turn.weight),
         node(turn.dthm), node(turn.dq2), table(curve.velocity), table(curve.force),
-        tk.power_form(curve.force, curve._slope, curve._h), table(kn.knots), table(kn.force1), table(kn.force2),
+        table(curve._slope), table(curve._h), table(kn.knots), table(kn.force1), table(kn.force2),
         table(kn.force3), out)
     inv = np.argsort(order, axis=1)
     return np.stack([np.take_along_axis(a, inv, axis=1) for a in out])

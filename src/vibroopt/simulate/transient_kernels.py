@@ -44,16 +44,19 @@ def table_drag(v, x, f, d, hw, j):
     return _hermite((v - x[j]) / hw[j], hw[j], f[j], f[j + 1], d[j], d[j + 1]), j
 
 
-def power_form(f, d, h):
-    """The drag table's cubic Hermite pieces (``drag._hermite``) in powers of v - x_j: (..., K - 1, 4).
+def power_form(f, d, h, out):
+    """The drag table's cubic Hermite pieces (``drag._hermite``) in powers of v - x_j into out (K - 1, 4).
 
-    f, d : (..., K) forces [N] and node slopes [N s/m]; h : (K - 1,) spacings [m/s]. Piece j
-    is c0 + c1 t + c2 t^2 + c3 t^3, t = v - x_j in [0, h_j]: no division an evaluation.
+    f, d : (K,) one curve's forces [N] and node slopes [N s/m]; h : (K - 1,) spacings [m/s].
+    Piece j is c0 + c1 t + c2 t^2 + c3 t^3, t = v - x_j in [0, h_j]: no division an evaluation.
     """
-    y0, y1, d0, d1 = f[..., :-1], f[..., 1:], d[..., :-1], d[..., 1:]
-    c2 = (3.0 * (y1 - y0) / h - 2.0 * d0 - d1) / h
-    c3 = (2.0 * (y0 - y1) / h + d0 + d1) / (h * h)
-    return np.ascontiguousarray(np.stack([y0, d0, c2, c3], axis=-1))
+    for j in range(h.size):
+        y0, y1, d0, d1, hj = f[j], f[j + 1], d[j], d[j + 1], h[j]
+        out[j, 0] = y0
+        out[j, 1] = d0
+        out[j, 2] = (3.0 * (y1 - y0) / hj - 2.0 * d0 - d1) / hj
+        out[j, 3] = (2.0 * (y0 - y1) / hj + d0 + d1) / (hj * hj)
+    return out
 
 
 def table_drag_slope(v, x, f, d, hw, j):
@@ -109,6 +112,14 @@ def turn_kink_error(y, force, alpha, omega, q1, weight, dthm, dq2, inertia, leve
     n = y.size
     n_lev = levels.size
     h = 2.0 * math.pi / n
+    # no level within the turn's speeds (the usual case for the table's ends): no crossing
+    lo_v, hi_v = y[0], y[0]
+    for i in range(n):
+        lo_v = min(lo_v, y[i])
+        hi_v = max(hi_v, y[i])
+    first = bisect(levels, lo_v, False)
+    if first >= n_lev or levels[first] > hi_v:
+        return 0.0
     for i in range(n):
         k = below[i]
         v = y[i]
@@ -239,13 +250,13 @@ def rk4_pieces(rate, args, row, marks_r, steps_r, bias, out, r):
     out[2, r, marks_r.size - 1] = 0.0
 
 
-def transient_run(rows, marks, steps, q1, weight, dthm, dq2, x, f, coef, levels, j1, j2, j3, out):
+def transient_run(rows, marks, steps, q1, weight, dthm, dq2, x, f, d, hw, levels, j1, j2, j3, out):
     """RK4 on dP/dt = -(<F>(P, omega_m(t)) - b omega_m^2) and int P dt through the sorted marks.
 
     rows : (N, N_ROW) the designs' drive, M_h, steady-orbit speed V and kink flag;
     marks : (N, M) sorted times [s]; steps : (N, M - 1) RK4 steps of each piece;
     q1, weight, dthm, dq2 : (N, n) the turn's node data (``steady._Turn``);
-    x : the table's grid; f, coef : (C, K) forces and (C, K - 1, 4) pieces (``power_form``; C = 1 or N);
+    x, hw : the table's grid and spacings; f, d : (C, K) forces and node slopes (C = 1 or N);
     levels (L,), j1..j3 (C, L): the kinks corrected in the rows that ask for them.
     The bias b makes <F> vanish at the steady orbit (its rule without p~, scaled by omega_m^2).
     out : (3, N, M) P, int P dt at each mark and dP/dt at the start of the piece from each.
@@ -257,11 +268,14 @@ def transient_run(rows, marks, steps, q1, weight, dthm, dq2, x, f, coef, levels,
     force = np.empty(n)
     below = np.zeros(n, dtype=np.int64)
     memo = np.zeros(2)
+    cr = np.empty((hw.size, 4))
     start = min(max(bisect(x, 0.0, True) - 1, 0), x.size - 2)
     for r in range(nd):
         c = r if per_curve else 0
         row = rows[r]
-        fr, cr = f[c], coef[c]
+        fr = f[c]
+        if r == 0 or per_curve:
+            power_form(fr, d[c], hw, cr)
         k1r, k2r, k3r = j1[c], j2[c], j3[c]
         qr, wr, tr, sr = q1[r], weight[r], dthm[r], dq2[r]
         inertia = row[R_INERTIA]
