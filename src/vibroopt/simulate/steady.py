@@ -87,7 +87,8 @@ N_COARSE = 16
 #: phase nodes per turn in the transient (every k-th of N_STEADY)
 N_TRANSIENT = 64
 #: phase nodes per turn in the window's reconstruction and its metrics where the aliasing
-#: rule with WINDOW_ALIAS_TOL asks no more (e_n < 0.75), else the orbit's: against 64 the
+#: rule with WINDOW_ALIAS_TOL asks no more (e_n < 0.75) and the table is not finer than
+#: FINE_TABLE, else the orbit's: against 64 the
 #: window metrics move by <= 1.6e-4 (eta_paper, whose forward power aliases ~10x more than
 #: <F>; the accuracy benchmark's worst error 4.6e-4 -> 4.8e-4), at about 3/4 of the window's cost
 N_WINDOW = 48
@@ -845,7 +846,9 @@ def _transient_metrics(curve, turn, par, kinks, orbit, design):
     # and by their number of nodes (so that no row is padded and a row's result does not
     # depend on its chunk), in blocks that bound the memory (~5 turns of nodes a row)
     # (the rows' window times stand in for the design: a Design.take costs ~1 ms)
-    n_window = np.minimum(node_count(design.eccentricity, N_WINDOW, WINDOW_ALIAS_TOL), turn.n)
+    n_window = np.full(nd, turn.n)
+    if _table_spacing(curve) >= FINE_TABLE:  # a fine table's kinks want the orbit's nodes (up to 2e-3 on P_mean)
+        n_window = np.minimum(node_count(design.eccentricity, N_WINDOW, WINDOW_ALIAS_TOL), turn.n)
     span = _Span(design.window_start, design.window_end)
     layout = _window_layout(par, span, drive, n_window)
     _, key = np.unique(np.stack([layout["cells"], layout["tiled"], n_window], axis=1), axis=0, return_inverse=True)
