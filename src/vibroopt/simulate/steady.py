@@ -86,13 +86,6 @@ N_STEADY = 64
 N_COARSE = 16
 #: phase nodes per turn in the transient (every k-th of N_STEADY)
 N_TRANSIENT = 64
-#: phase nodes per turn in the window's reconstruction and its metrics where the aliasing
-#: rule with WINDOW_ALIAS_TOL asks no more (e_n < 0.75) and the table is not finer than
-#: FINE_TABLE, else the orbit's: against 64 the
-#: window metrics move by <= 1.6e-4 (eta_paper, whose forward power aliases ~10x more than
-#: <F>; the accuracy benchmark's worst error 4.6e-4 -> 4.8e-4), at about 3/4 of the window's cost
-N_WINDOW = 48
-WINDOW_ALIAS_TOL = 1e-6
 #: the node rule's aliasing error at eccentricity e is about 3 e^n with n nodes a turn (the
 #: time weight is a Poisson kernel in the crank angle): designs with e^N_STEADY above
 #: ALIAS_TOL get n = ln(ALIAS_TOL)/ln(e) nodes, in multiples of N_COARSE (``node_count``)
@@ -367,12 +360,12 @@ def _sanitised(design, bad):
     return design.replace(**kw)
 
 
-def node_count(eccentricity, least=N_STEADY, tol=ALIAS_TOL):
-    """Phase nodes a turn per design: ``least``, or ln(tol)/ln(e_n) where that is more."""
+def node_count(eccentricity):
+    """Phase nodes a turn per design: N_STEADY, or ln(ALIAS_TOL)/ln(e_n) where that is more."""
     e_n = quad.node_eccentricity(np.clip(np.nan_to_num(np.asarray(eccentricity, dtype=float)), 0.0, E_VALIDATED))
     with np.errstate(divide="ignore"):
-        need = np.log(tol) / np.log(e_n)
-    return np.maximum(least, N_COARSE * np.ceil(need / N_COARSE - 1e-9)).astype(int)
+        need = np.log(ALIAS_TOL) / np.log(e_n)
+    return np.maximum(N_STEADY, N_COARSE * np.ceil(need / N_COARSE - 1e-9)).astype(int)
 
 
 def _evaluate_chunk(design, transient):
@@ -846,22 +839,17 @@ def _transient_metrics(curve, turn, par, kinks, orbit, design):
     # and by their number of nodes (so that no row is padded and a row's result does not
     # depend on its chunk), in blocks that bound the memory (~5 turns of nodes a row)
     # (the rows' window times stand in for the design: a Design.take costs ~1 ms)
-    n_window = np.full(nd, turn.n)
-    if _table_spacing(curve) >= FINE_TABLE:  # a fine table's kinks want the orbit's nodes (up to 2e-3 on P_mean)
-        n_window = np.minimum(node_count(design.eccentricity, N_WINDOW, WINDOW_ALIAS_TOL), turn.n)
     span = _Span(design.window_start, design.window_end)
-    layout = _window_layout(par, span, drive, n_window)
-    _, key = np.unique(np.stack([layout["cells"], layout["tiled"], n_window], axis=1), axis=0, return_inverse=True)
-    key = key.reshape(-1)
+    layout = _window_layout(par, span, drive, turn.n)
+    key = 2 * layout["cells"] + layout["tiled"]
     window = {}
     for k in np.unique(key):
         group = np.flatnonzero(key == k)
-        n_w = int(n_window[group[0]])
         for start in range(0, group.size, WINDOW_BLOCK):
             rows = group[start:start + WINDOW_BLOCK]
             sub = _rows_of(par, rows, nd), _rows_of(span, rows, nd), _rows_of(drive, rows, nd)
             res = _window_metrics(curve if curve.n_curves == 1 or rows.size == nd else curve.take(rows), sub[0],
-                                  _kinks_rows(kinks, rows, nd), sub[1], sub[2], n_w,
+                                  _kinks_rows(kinks, rows, nd), sub[1], sub[2], turn.n,
                                   p_at[rows, 4:6], y_at[rows, 4:6], r_at[rows, 4:6],
                                   {k: a[rows] for k, a in layout.items()})
             for name, val in res.items():
@@ -1009,8 +997,7 @@ def _antiderivative_kernel(n):
 
 
 def _window_layout(par, design, drive, n):
-    """The window's phases and cells at n phase nodes a turn (per design or one for all); which
-    rows are whole turns, and in the hold as well."""
+    """The window's phases and cells; which rows are whole turns, and in the hold as well."""
     t_a, t_b = design.window_start, design.window_end
     th_a, om_a, _ = drive(t_a)
     th_b = drive(t_b)[0]
