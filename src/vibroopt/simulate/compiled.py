@@ -188,8 +188,8 @@ def _kernel_module():
 
 def transient_module():
     """The fast path's transient kernel (``transient_kernels``): a few seconds to compile, once."""
-    return _generated_module("transient", _TRANSIENT_PHYSICS, transient_kernels, ("table_drag", "turn_mean_drag", "power_form"),
-                             _TRANSIENT_ENTRY, inline_roots=False)
+    return _generated_module("transient", _TRANSIENT_PHYSICS, transient_kernels,
+                             ("table_drag", "turn_mean_drag", "power_form"), _TRANSIENT_ENTRY, inline_roots=False)
 
 
 # ------------------------------------------------------------------------------------------

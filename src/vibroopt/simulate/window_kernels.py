@@ -105,9 +105,9 @@ def window_nodes(rows, n, anti, x, f, d, hw, speed, t, dt_du, h, speed_mean, mot
     ``turn_ripple``'s circulant; x, hw : the drag table's grid and spacings; f, d : (C, K)
     forces and node slopes (row W_CURVE of them). Writes, on the W = cells + 1 nodes (rows
     with fewer cells padded with their last node): the hull speed, the node times t and
-    dt/du (N, W); h (N, W - 1); the
-    mean speed from the distance identity (N,); motion (N_MOTION, N, W): the drag, hull
-    acceleration, exact input power and q at the nodes (``steady._Motion``).
+    dt/du (N, W); h (N, W - 1); the mean speed from the distance identity (N,); motion
+    (N_MOTION, N, W): the drag, hull acceleration, exact input power and q at the nodes
+    (``steady._Motion``).
     """
     nd, width = t.shape
     turn = np.empty((2 + N_NODE, 1, n))  # theta_m, dthm and the node fields of the turn at u_a
