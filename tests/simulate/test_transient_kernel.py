@@ -29,7 +29,7 @@ def run(scale=1, **kw):
                      axis=1)
     lam = np.abs(orbit.slope) / par.inertia[:, 0]
     level = np.clip(np.ceil(np.log2(np.maximum(steady.MAX_STEP_S * lam / steady.STIFF_STEP, 1.0))), 0, 8)
-    steps = steady._rk_steps(marks, drive, steady.MAX_STEP_S / 2.0**level) * scale
+    steps = steady._rk_steps(marks, drive, steady.MAX_STEP_S / 2.0**level, d.window_end) * scale
     return steady._run(d.drag, turn, kinks, orbit, drive, marks, steps, orbit.outside, "ends", par.inertia[:, 0])
 
 
@@ -37,10 +37,14 @@ PROFILE = dict(ramp_up=8.0, steady=12.0, ramp_down=6.0, window_start=10.0, windo
 
 
 def test_shipped_steps_converged():
-    # P and int P dt at the profile's corners with the shipped RK4 steps against 64x as many
-    # (<F>(P) is only piecewise smooth where nodes cross the table's, so no clean order)
-    exact = run(64, **PROFILE)[:2, 0, 1:4]
-    assert np.all(np.abs(run(1, **PROFILE)[:2, 0, 1:4] - exact) <= 1e-4 * np.abs(exact))
+    # P and int P dt at the ramp's end and the window's ends, and int P dt (the distance) at
+    # the run's end, with the shipped RK4 steps against 64x as many (<F>(P) is only piecewise
+    # smooth where nodes cross the table's, so no clean order; after the window the steps are
+    # longer: only the distance reads them)
+    exact, got = run(64, **PROFILE)[:2, 0], run(1, **PROFILE)[:2, 0]
+    read = [1, 4, 5]
+    assert np.all(np.abs(got[:, read] - exact[:, read]) <= 1e-4 * np.abs(exact[:, read]))
+    assert abs(got[1, 3] - exact[1, 3]) <= 1e-4 * abs(exact[1, 3])
     assert not np.array_equal(run(1, **PROFILE), run(2, **PROFILE))  # the steps are the ones given
 
 
@@ -82,7 +86,7 @@ def test_kink_corrected_mean_drag_equals_numpy(which):
     n = turn.n
     idx, y, force, below = np.zeros(n, dtype=np.int64), np.empty(n), np.empty(n), np.zeros(n, dtype=np.int64)
     memo = np.zeros(2)  # a call count of 0: the kink error evaluated
-    coef = tk.power_form(c.force[0], c._slope[0], c._h)
+    coef = tk.power_form(c.force[0], c._slope[0], c._h, np.empty((c._h.size, 4)))
     crossed = 0
     for momentum in rng.uniform(-4, 4, (6, n_rows)) * par.inertia[:, 0]:
         alpha = rng.uniform(-50, 50)
@@ -90,14 +94,14 @@ def test_kink_corrected_mean_drag_equals_numpy(which):
         ff = c(yy)
         want = np.sum(turn.weight * ff, axis=1) - steady_numpy._mean_drag_error(yy, ff, alpha, W, turn, par.inertia, kn)
         for r in range(n_rows):
-            got = k.turn_mean_drag(momentum[r], W, alpha, turn.q1[r], turn.weight[r], turn.dthm[r], turn.dq2[r],
+            got = k.turn_mean_drag(momentum[r], W, alpha, (turn.q1[r], turn.weight[r], turn.dthm[r], turn.dq2[r],
                                    par.inertia[r, 0], c.velocity, c.force[0], coef, idx, y, force,
-                                   True, kn.knots, kn.force1[0], kn.force2[0], kn.force3[0], below, memo)
+                                   True, kn.knots, kn.force1[0], kn.force2[0], kn.force3[0], below, memo))
             memo[0] = 0.0
             assert got == pytest.approx(want[r], rel=1e-10, abs=1e-9 * np.abs(ff[r]).max())
-            plain = k.turn_mean_drag(momentum[r], W, alpha, turn.q1[r], turn.weight[r], turn.dthm[r], turn.dq2[r],
+            plain = k.turn_mean_drag(momentum[r], W, alpha, (turn.q1[r], turn.weight[r], turn.dthm[r], turn.dq2[r],
                                      par.inertia[r, 0], c.velocity, c.force[0], coef, idx, y, force,
-                                     False, kn.knots, kn.force1[0], kn.force2[0], kn.force3[0], below, memo)
+                                     False, kn.knots, kn.force1[0], kn.force2[0], kn.force3[0], below, memo))
             assert plain == pytest.approx(np.sum(turn.weight[r] * ff[r]), rel=1e-10, abs=1e-9 * np.abs(ff[r]).max())
         crossed += np.sum(np.any((yy.min(axis=1)[:, None] < kn.knots) & (yy.max(axis=1)[:, None] > kn.knots), axis=1))
     assert crossed > 100

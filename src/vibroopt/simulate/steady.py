@@ -106,6 +106,9 @@ MAX_STEP_S = 2.5
 STIFF_STEP = 0.5
 #: RK4 steps per ramp, at least
 RAMP_STEPS = 4
+#: the RK4 steps in the hold after the window's end (only the distance reads them) are this
+#: many times as long: the distance moves by <= 1.5e-5 (x4: 6e-4; the ramp's steps as well: 7e-4)
+AFTER_WINDOW_STRETCH = 2.0
 #: Newton/fixed-point tolerance on V and p~/M_h [m/s], relative to 1 + |V|
 TOL = 1e-6
 #: the same for the coarse start
@@ -765,7 +768,7 @@ def _transient_metrics(curve, turn, par, kinks, orbit, design):
     outside = orbit.outside if TRANSIENT_KINKS is False else np.ones(nd, dtype=bool)
     # with a fine table every node it crosses moves with the state, not only the ends
     outside_kinks = TRANSIENT_KINKS or ("all" if _table_spacing(curve) < FINE_TABLE else OUTSIDE_KINKS)
-    steps = _rk_steps(marks, drive, MAX_STEP_S / 2.0**level)
+    steps = _rk_steps(marks, drive, MAX_STEP_S / 2.0**level, design.window_end)
     at = _run(curve, turn, kinks, orbit, drive, marks, steps, outside, outside_kinks, par.inertia[:, 0])
     p_at, y_at, r_at = at
 
@@ -777,15 +780,17 @@ def _transient_metrics(curve, turn, par, kinks, orbit, design):
     # the window: rows of whole turns in the hold (the usual window) apart from the others
     # and by their number of nodes (so that no row is padded and a row's result does not
     # depend on its chunk), in blocks that bound the memory (~5 turns of nodes a row)
-    layout = _window_layout(par, design, drive, turn.n)
+    # (the rows' window times stand in for the design: a Design.take costs ~1 ms)
+    span = _Span(design.window_start, design.window_end)
+    layout = _window_layout(par, span, drive, turn.n)
     key = 2 * layout["cells"] + layout["tiled"]
     window = {}
     for k in np.unique(key):
         group = np.flatnonzero(key == k)
         for start in range(0, group.size, WINDOW_BLOCK):
             rows = group[start:start + WINDOW_BLOCK]
-            sub = _rows_of(par, rows, nd), design.take(rows), _rows_of(drive, rows, nd)
-            res = _window_metrics(curve if curve.n_curves == 1 else curve.take(rows), sub[0],
+            sub = _rows_of(par, rows, nd), _rows_of(span, rows, nd), _rows_of(drive, rows, nd)
+            res = _window_metrics(curve if curve.n_curves == 1 or rows.size == nd else curve.take(rows), sub[0],
                                   _kinks_rows(kinks, rows, nd), sub[1], sub[2], turn.n,
                                   p_at[rows, 4:6], y_at[rows, 4:6], r_at[rows, 4:6],
                                   {k: a[rows] for k, a in layout.items()})
@@ -795,10 +800,12 @@ def _transient_metrics(curve, turn, par, kinks, orbit, design):
     return out
 
 
-def _rk_steps(marks, drive, max_step):
+def _rk_steps(marks, drive, max_step, after=None):
     """RK4 steps on each piece between the sorted marks, per row (N, n_marks - 1).
 
-    At most ``max_step`` [s] (per row), and at least RAMP_STEPS a ramp, where omega_m changes.
+    At most ``max_step`` [s] (per row), and at least RAMP_STEPS a ramp, where omega_m changes;
+    the hold's pieces from ``after`` on [s] (per row: the window's end, after which only the
+    distance reads the run) take steps AFTER_WINDOW_STRETCH times as long.
     """
     bp = np.sort(marks, axis=1)
     t0, t1 = bp[:, :-1], bp[:, 1:]
@@ -807,6 +814,8 @@ def _rk_steps(marks, drive, max_step):
     ramp = np.where(on_up, drive.up[:, None], drive.down[:, None])
     cap = np.broadcast_to(np.asarray(max_step, dtype=float).reshape(-1, 1), t0.shape)
     h = np.where(on_up | on_down, np.minimum(cap, ramp / RAMP_STEPS), cap)
+    if after is not None:
+        h = np.where((t0 >= after[:, None] - 1e-12) & ~(on_up | on_down), AFTER_WINDOW_STRETCH * h, h)
     return np.maximum(np.ceil((t1 - t0) / h - 1e-9), 1).astype(int)
 
 
@@ -837,10 +846,22 @@ def _run(curve, turn, kinks, orbit, drive, marks, steps, kinked, which, inertia)
     transient_module().transient_run(
         rows, table(bp), np.ascontiguousarray(steps, dtype=np.int64), node(turn.q1), node(turn.weight),
         node(turn.dthm), node(turn.dq2), table(curve.velocity), table(curve.force),
-        tk.power_form(curve.force, curve._slope, curve._h), table(kn.knots), table(kn.force1), table(kn.force2),
+        table(curve._slope), table(curve._h), table(kn.knots), table(kn.force1), table(kn.force2),
         table(kn.force3), out)
     inv = np.argsort(order, axis=1)
     return np.stack([np.take_along_axis(a, inv, axis=1) for a in out])
+
+
+@dataclass
+class _Span:
+    """Each design's window [t_a, t_b] [s] (what the window's functions read of a Design)."""
+
+    window_start: np.ndarray
+    window_end: np.ndarray
+
+    @property
+    def n(self):
+        return self.window_start.shape[0]
 
 
 @dataclass
@@ -892,14 +913,13 @@ def _window_motion(curve, par, design, drive, n, p_ab, y_ab, r_ab, layout=None):
     }
     for col, val in columns.items():
         rows[:, col] = val
-    node = np.empty((wk.N_NODE, nd, width))
-    v, om, al, t, dt_du = (np.empty((nd, width)) for _ in range(5))
+    v, t, dt_du = (np.empty((nd, width)) for _ in range(3))
     h = np.empty((nd, width - 1))
     speed_mean = np.empty(nd)
     motion = np.empty((wk.N_MOTION, nd, width))
     table = lambda a: np.ascontiguousarray(a, dtype=float)
     wk.window_module().window_nodes(rows, n, _antiderivative_kernel(n), table(curve.velocity), table(curve.force),
-                                    table(curve._slope), table(curve._h), node, v, om, al, t, dt_du, h,
+                                    table(curve._slope), table(curve._h), v, t, dt_du, h,
                                     speed_mean, motion)
     mot = _Motion(v, motion[wk.M_ACCEL], motion[wk.M_FORCE], motion[wk.M_POWER_IN], motion[wk.M_Q], t, dt_du, h,
                   cells, lay["aligned"])
