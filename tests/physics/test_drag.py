@@ -159,3 +159,18 @@ def test_value_and_slope_is_the_call_and_the_derivative():
     np.testing.assert_array_equal(slope, batch.slope(x))
     step = 1e-6
     np.testing.assert_allclose(slope, (batch(x + step) - batch(x - step)) / (2 * step), rtol=1e-6)
+
+
+def test_a_batch_s_rows_keep_their_slopes():
+    """``take`` and ``row`` slice the node slopes: the same as a curve built from those rows."""
+    rng = np.random.default_rng(3)
+    v = np.linspace(-8.0, 8.0, 33)
+    forces = np.sign(v) * v ** 2 * rng.uniform(100.0, 400.0, (20, 1)) + rng.normal(0.0, 5.0, (20, 33))
+    batch = DragCurve(v, forces, validate=False)
+    index = np.array([3, 7, 7, 1, 19])
+    part, alone = batch.take(index), DragCurve(v, forces[index], validate=False)
+    np.testing.assert_array_equal(part._slope, alone._slope)
+    np.testing.assert_array_equal(part(np.full(5, 2.3)), alone(np.full(5, 2.3)))
+    one = batch.row(4)
+    np.testing.assert_array_equal(one._slope, DragCurve(v, forces[4], validate=False)._slope)
+    assert one.n_curves == 1

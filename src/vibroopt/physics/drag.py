@@ -178,11 +178,19 @@ class DragCurve:
 
     def row(self, i):
         """Curve i of a batch, as a single curve."""
-        return DragCurve(self.velocity, self.force[i], source=self.source, validate=False)
+        return self._rows_of(slice(i, i + 1) if isinstance(i, (int, np.integer)) else i)
 
     def take(self, index):
         """Rows ``index`` (an integer array) of the batch, as a batch."""
-        return DragCurve(self.velocity, self.force[np.asarray(index)], source=self.source, validate=False)
+        return self._rows_of(np.asarray(index))
+
+    def _rows_of(self, index):
+        # the node slopes sliced, not recomputed: each curve's own (``_pchip_slopes`` is row-wise)
+        out = DragCurve.__new__(DragCurve)
+        out.velocity, out.source, out._h = self.velocity, self.source, self._h
+        out.force = np.atleast_2d(self.force[index])
+        out._slope = np.atleast_2d(self._slope[index])
+        return out
 
     # evaluation ----------------------------------------------------------------------
     def _locate(self, v):

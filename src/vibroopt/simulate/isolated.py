@@ -610,12 +610,16 @@ _POWER_FORMS = {}  # id(curve) -> (curve, its power form): the curve held, its i
 def _power_form(curve):
     """The drag tables' pieces in powers of v - x_j, (C, K - 1, 4) (``transient_kernels.power_form``),
     kept for the last few curves (a block's kernels all use its curve)."""
-    from . import transient_kernels
+    from .compiled import transient_module
 
     if id(curve) not in _POWER_FORMS:
         if len(_POWER_FORMS) >= 4:
             _POWER_FORMS.clear()
-        coef = transient_kernels.power_form(np.atleast_2d(curve.force), np.atleast_2d(curve._slope), curve._h)
+        f, d = np.atleast_2d(curve.force), np.atleast_2d(curve._slope)
+        coef = np.empty((f.shape[0], f.shape[1] - 1, 4))
+        power_form = transient_module().power_form  # compiled, a curve a call
+        for c in range(f.shape[0]):
+            power_form(f[c], d[c], curve._h, coef[c])
         _POWER_FORMS[id(curve)] = (curve, coef)
     return _POWER_FORMS[id(curve)][1]
 
