@@ -80,9 +80,18 @@ def _start_quietly(n_workers):
         _STARTING.clear()
 
 
+#: the workers' niceness above the command's: while a search's verification runs on them,
+#: the figures the command draws meanwhile come first (the command waits for both)
+WORKER_NICENESS = 5
+
+
 def _worker_init():
     # Ctrl-C reaches the whole process group: the parent stops the pool, the workers stay quiet
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        os.nice(WORKER_NICENESS)
+    except OSError:
+        pass
     # a job's exception travels to the parent (the pool wraps it); what a worker would print
     # itself is the pool's own traceback when the parent has gone (a broken result pipe)
     sys.stderr = open(os.devnull, "w")  # noqa: SIM115 - for the worker's life
