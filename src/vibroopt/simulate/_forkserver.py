@@ -1,6 +1,6 @@
-"""Imported once by the worker pool's fork server (``simulate.pool``): every compiled kernel
-loaded there (compiled the first time on a machine), so that each worker forked from it
-starts with them instead of loading them itself (numba's start-up, ~1.3 s a process)."""
+"""Imported once by the worker pool's fork server (``simulate.pool``): the fast path's compiled
+kernels loaded there (compiled the first time on a machine), so that each worker forked from
+it starts with them instead of loading them itself (numba's start-up, ~1 s a process)."""
 import signal
 
 # Ctrl-C reaches the whole process group: the command stops the server (SIGTERM), which
@@ -9,6 +9,8 @@ signal.signal(signal.SIGINT, signal.SIG_IGN)
 try:
     from .compiled import warm_up
 
-    warm_up(isolated=False)  # the mounts' kernels load in the workers that need them
+    # the fast path's: a command's first batch waits for them; the reference's and the
+    # mounts' load in the workers that run those (after a search: beside its figures)
+    warm_up(reference=False, isolated=False)
 except Exception:  # noqa: BLE001 - the workers then load (or fail on) the kernels themselves
     pass

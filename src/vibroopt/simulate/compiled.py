@@ -289,13 +289,13 @@ class CompiledEngine:
         return _DenseSolution(self.module, t_old, h, y_old, F, count)
 
 
-def warm_up(isolated: bool = True):
+def warm_up(reference: bool = True, isolated: bool = True):
     """Compile (once per machine: minutes of CPU, cached) and load every kernel into this process.
 
-    numba compiles a kernel at its first call: a short reference run (the rhs, DOP853 and
-    dense output, with and without the work states), the fast path on one design with its
-    run and (``isolated``) the same design on a mount make those calls with the argument
-    types of the real ones.
+    numba compiles a kernel at its first call: the fast path on one design with its run,
+    (``reference``) a short reference run (the rhs, DOP853 and dense output, with and
+    without the work states) and (``isolated``) the same design on a mount make those
+    calls with the argument types of the real ones.
     """
     from ..data import data_path
     from ..physics.drag import DragCurve
@@ -306,8 +306,9 @@ def warm_up(isolated: bool = True):
     design = Design(vessel_mass=7000.0, rotor_mass=500.0, radius=0.1, eccentricity=0.3, gear_phase=np.pi,
                     phase_delta=0.0, speed=omega, drag=DragCurve.from_csv(data_path("fid4.csv")),
                     ramp_up=0.1, steady=0.1, ramp_down=0.1, window_start=0.1, window_end=0.1 + 2 * np.pi / omega)
-    _reference.simulate_reference(design, engine="compiled")
     steady.evaluate(design, transient=True)
+    if reference:
+        _reference.simulate_reference(design, engine="compiled")
     if isolated:  # a stiff mount on which this design runs "ok": its transient kernel too
         from . import isolated as _isolated
         from .isolated_design import Isolator

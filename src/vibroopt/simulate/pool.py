@@ -1,7 +1,7 @@
 """This process's worker processes for large batches: one pool, started once, kept, stopped at exit.
 
 A forkserver (else spawn) pool, safe to start with threads running; its server imports the
-fast simulator and loads every compiled kernel (``_forkserver``), so that a worker forked
+fast simulator and loads its compiled kernels (``_forkserver``), so that a worker forked
 from it starts in milliseconds with them. Light to import: a command starts the pool first,
 before its own imports.
 """
