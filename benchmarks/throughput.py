@@ -9,8 +9,9 @@ own ``src/`` on the path: ``--before`` (a git revision, checked out into a tempo
 ``--after``, another revision). Measured: ``vibroopt evaluate`` through the CLI on
 configs/designs-10k.csv itself and on N designs (the table repeated; the paper's
 fid4-mA7000 base), with the distance and ``--steady-only``; the same
-through the API (``steady.evaluate``); the per-design CPU cost of one vectorised block of 80
-designs (a search generation) and of 4096; the 40 s paper run by the reference integrator;
+through the API (``steady.evaluate``: the first call with the pool's start, then on the
+started pool); the per-design CPU cost of one vectorised block of 80 designs (a search
+generation) and of 4096 (best of three); the 40 s paper run by the reference integrator;
 with ``--optimise`` ``vibroopt optimise configs/nsga2-13m.yaml`` (and -engineering) end to end.
 Prints the whole markdown table: wall and CPU seconds (the process and its workers) and
 the ratios; a CLI row's rate is the whole command's (start-up, reading, writing included), with
@@ -115,10 +116,10 @@ def child(n, n_steady, tmp, optimise, cold, profile):
 
     # blocks: CPU per design of one vectorised chunk, in process
     steady._evaluate_chunk(design.take(slice(0, 80)), True)
-    for size in (80, 4096):
+    for size in (80, 4096):  # the best of three: one block of 80 is 30 ms, a page fault's worth
         sub = design.take(slice(0, size))
-        _, wall, cpu = _timed(lambda: steady._evaluate_chunk(sub, True))
-        out[f"block_{size}"] = {"wall": wall, "cpu": cpu, "n": size}
+        best = min((_timed(lambda: steady._evaluate_chunk(sub, True))[1:] for _ in range(3)), key=lambda x: x[1])
+        out[f"block_{size}"] = {"wall": best[0], "cpu": best[1], "n": size}
 
     # the API on all workers
     steady.evaluate(design.take(slice(0, 64)))
