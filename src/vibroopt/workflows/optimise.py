@@ -2,6 +2,7 @@
 (the files are named in ``results.SEARCH_FILES``; docs/optimisation.md describes them)."""
 from __future__ import annotations
 
+import importlib
 import math
 import time
 from dataclasses import dataclass, field
@@ -269,7 +270,7 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
         from ..search.batch import ChunkedEvaluator
 
         evaluate = ChunkedEvaluator(jobs, problem.chunk_size, n_parts=jobs.n_workers)
-    from .. import plots  # noqa: F401 - ~1 s of matplotlib while the pool's server loads the kernels
+    importlib.import_module("vibroopt.plots")  # ~1 s of matplotlib while the pool's server loads the kernels
     times["startup"] = time.perf_counter() - started
     bar, on_generation = _progress(f"optimise {Path(config_path).name}", algo.max_generations, progress,
                                    ckpt if progress else None)  # batch notes what it keeps itself
