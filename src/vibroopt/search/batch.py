@@ -35,8 +35,14 @@ def spawn_pool(n_workers: int):
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    return ProcessPoolExecutor(max_workers=max(1, n_workers), mp_context=multiprocessing.get_context("spawn"),
+    pool = ProcessPoolExecutor(max_workers=max(1, n_workers), mp_context=multiprocessing.get_context("spawn"),
                                initializer=_quiet_worker)
+    # every worker started now (a task each), from this thread with SIGINT ignored, so that
+    # each is born ignoring it: one spawned later for a search thread's task (no signal
+    # handling there) would take a Ctrl-C while still importing, and print a traceback
+    for _ in range(max(1, n_workers)):
+        submit(pool, int)
+    return pool
 
 
 def evaluate_chunk(design, transient: bool, chunk_size: int) -> pd.DataFrame:
