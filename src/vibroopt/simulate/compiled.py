@@ -21,6 +21,7 @@ import tempfile
 import textwrap
 import types
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -32,8 +33,9 @@ from ..physics.motion import (hull_acceleration, hull_velocity, relative_momentu
 from . import _quadrature as _quad
 from . import compiled_kernels as kernels
 from . import transient_kernels
-from . import reference as _reference
-from .reference import _Model
+
+if TYPE_CHECKING:
+    from .reference import _Model
 
 #: physics functions the right-hand side calls (their callees are copied too)
 _PHYSICS = (drive_motion, crank_kinematics, relative_momentum, relative_momentum_rate,
@@ -53,10 +55,7 @@ import math
 import types as _types
 import numpy as np
 from numba import njit
-from scipy.integrate._ivp import dop853_coefficients as _c
 
-A, B, C, D = _c.A, _c.B, _c.C, _c.D
-E3, E5 = _c.E3, _c.E5
 NUMPY = None  # the physics functions' default namespace, never used here
 
 
@@ -84,6 +83,15 @@ def _abs(a):
 XP = _types.ModuleType("XP")
 XP.sin, XP.cos, XP.arctan2, XP.sqrt, XP.pi = math.sin, math.cos, math.atan2, math.sqrt, math.pi
 XP.abs, XP.minimum, XP.maximum, XP.where = _abs, _minimum, _maximum, _where
+'''
+
+#: the reference engine's module only: scipy's DOP853 tableau (importing scipy.integrate
+#: takes half a second, which the fast path's kernels, loaded by every worker pool, skip)
+_DOP853_SOURCE = '''
+from scipy.integrate._ivp import dop853_coefficients as _c
+
+A, B, C, D = _c.A, _c.B, _c.C, _c.D
+E3, E5 = _c.E3, _c.E5
 '''
 
 _modules = {}  # tag -> the generated module loaded in this process
@@ -127,12 +135,13 @@ def _cache_dir():
     return Path(os.environ.get("VIBROOPT_CACHE_DIR") or Path.home() / ".cache" / "vibroopt")
 
 
-def _generated_module(tag, roots, kernel_source, inlined, entries, inline_roots=True):
+def _generated_module(tag, roots, kernel_source, inlined, entries, inline_roots=True, header=""):
     """A generated, jitted kernel module (built and imported once per process).
 
     The functions ``roots`` (and their physics callees), the ``_SHARED`` kernels it calls
     and the module ``kernel_source`` are copied into one file named by a hash of its text
-    (jitted with the options ``kernel_source.JIT_OPTIONS`` if it has them);
+    (jitted with the options ``kernel_source.JIT_OPTIONS`` if it has them), after ``_XP_SOURCE``
+    and ``header`` (source text: imports and constants the kernels need);
     ``inlined`` (with the shared kernels, and the roots if ``inline_roots``) are jitted for inlining in numba's IR, ``entries`` (and else the
     roots) as functions of their own (numba caches each on disk; LLVM may still inline
     them, at a fraction of the compile time).
@@ -153,7 +162,7 @@ def _generated_module(tag, roots, kernel_source, inlined, entries, inline_roots=
     inlined = (names if inline_roots else []) + list(inlined) + [fn.__name__ for fn in shared]
     entries = ([] if inline_roots else names) + list(entries)
     options = "".join(f", {key}={value!r}" for key, value in getattr(kernel_source, "JIT_OPTIONS", {}).items())
-    text = "\n\n".join([_XP_SOURCE, *sources, inspect.getsource(kernel_source),
+    text = "\n\n".join([_XP_SOURCE + header, *sources, inspect.getsource(kernel_source),
                         f"for _name in {inlined!r}:\n    globals()[_name] = njit(cache=True, inline='always'{options})(globals()[_name])\n"
                         f"for _name in {tuple(entries)!r}:\n    globals()[_name] = njit(cache=True{options})(globals()[_name])\n"])
     import scipy
@@ -183,7 +192,7 @@ def _generated_module(tag, roots, kernel_source, inlined, entries, inline_roots=
 
 def _kernel_module():
     """The reference engine's kernels: right-hand side, DOP853, dense output."""
-    return _generated_module("kernels", _PHYSICS, kernels, _INLINED, _ENTRY)
+    return _generated_module("kernels", _PHYSICS, kernels, _INLINED, _ENTRY, header=_DOP853_SOURCE)
 
 
 def transient_module():
@@ -202,6 +211,12 @@ def transient_module():
 #: tolerance; the window's and the periodic orbit's own integrations set the other metrics' error.
 RUN_STEP_CAP = 4.0
 RUN_TIGHTEN = 0.3
+
+
+def _rtol():
+    from .reference import RTOL  # imported by then: the engine runs for reference.py
+
+    return RTOL
 
 
 class _DenseSolution:
@@ -241,7 +256,7 @@ class CompiledEngine:
         m = self.model
         capacity = int((t_stops[-1] - t0) / m.max_step() * 1.5) + 64
         out = self.module.dop853(*self.args, steady, work, float(t0), np.asarray(s0, dtype=float),
-                                 np.asarray(t_stops, dtype=float), _reference.RTOL * tighten, m.atol() * tighten,
+                                 np.asarray(t_stops, dtype=float), _rtol() * tighten, m.atol() * tighten,
                                  m.max_step() * cap, h_abs, dense, capacity, sample)
         states, h_abs, nfev, status = out[:4]
         m.nfev += int(nfev)
@@ -308,7 +323,9 @@ def warm_up(reference: bool = True, isolated: bool = True):
                     ramp_up=0.1, steady=0.1, ramp_down=0.1, window_start=0.1, window_end=0.1 + 2 * np.pi / omega)
     steady.evaluate(design, transient=True)
     if reference:
-        _reference.simulate_reference(design, engine="compiled")
+        from .reference import simulate_reference
+
+        simulate_reference(design, engine="compiled")
     if isolated:  # a stiff mount on which this design runs "ok": its transient kernel too
         from . import isolated as _isolated
         from .isolated_design import Isolator
