@@ -57,16 +57,16 @@ def test_a_population_is_cut_into_the_problems_chunks(tiny):
 @pytest.mark.parametrize("transient", [False, True])
 def test_a_design_s_row_does_not_depend_on_its_block(tiny, transient):
     """optimise cuts a generation into one block per worker (``ChunkedEvaluator`` with
-    ``n_parts``, the first block here): each row must be the one the problem's own chunks
-    give, bit for bit, whatever its neighbours."""
+    ``n_parts``): each row must be the one the problem's own chunks give, bit for bit,
+    whatever its neighbours."""
     design, _ = tiny.space.decode(tiny.space.sample(12, __import__("numpy").random.default_rng(1)))
     ex = Inline()
-    table = batch.ChunkedEvaluator(ex, 128, n_parts=2, first_here=True)(design, transient)
-    assert ex.sizes == [6]  # and the first 6 in this process
+    table = batch.ChunkedEvaluator(ex, 128, n_parts=2)(design, transient)
+    assert ex.sizes == [6, 6]
     pd.testing.assert_frame_equal(table, tiny.problem.chunked_local(design, transient), check_exact=True)
     ex = Inline()
-    batch.ChunkedEvaluator(ex, CHUNK, n_parts=4, first_here=True)(design, transient)
-    assert ex.sizes == [3, 3, 3]
+    batch.ChunkedEvaluator(ex, CHUNK, n_parts=4)(design, transient)
+    assert ex.sizes == [3, 3, 3, 3]
 
 
 @pytest.mark.skipif(importlib.util.find_spec("distributed") is not None, reason="the cluster extra is installed")

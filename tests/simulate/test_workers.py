@@ -51,3 +51,29 @@ def test_a_worker_does_not_start_a_pool(monkeypatch):
     monkeypatch.delenv("VIBROOPT_WORKERS", raising=False)
     monkeypatch.setattr(multiprocessing, "parent_process", lambda: object())
     assert pool.workers() == 1
+
+
+def test_a_pool_stopped_while_it_starts_leaves_no_server(monkeypatch):
+    """A command that ends early (a bad input) stops a pool whose server is still loading the
+    kernels: the server is gone (it would fork the requested workers into a dead command's
+    terminal), and a later batch starts a new one."""
+    import os
+    from multiprocessing import forkserver
+
+    monkeypatch.setenv("VIBROOPT_WORKERS", "2")
+    pool.stop()
+    pool.start()
+    pool.start()  # asked twice (the CLI and the workflow): one start
+    server = forkserver._forkserver._forkserver_pid
+    assert server is not None
+    pool.stop()
+    try:
+        os.kill(server, 0)
+        alive = True
+    except ProcessLookupError:
+        alive = False
+    assert not alive and pool.size() is None
+    try:
+        assert pool.get(2).map(abs, [-1, -2]) == [1, 2]
+    finally:
+        pool.stop()

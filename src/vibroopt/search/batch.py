@@ -92,17 +92,15 @@ class ChunkedEvaluator:
     ``chunk_size`` designs per task.
 
     ``n_parts``: each population cut into that many equal blocks instead (still at most
-    ``chunk_size`` each); ``first_here``: the first block computed in this process (it would
-    only wait). A design's row does not depend on its block (the fast simulator's rows are
+    ``chunk_size`` each). A design's row does not depend on its block (the fast simulator's rows are
     independent: tests/search/test_batch.py), so the history is the in-process one bit for
     bit, on any number of workers.
     """
 
-    def __init__(self, executor, chunk_size: int = 128, n_parts: int | None = None, first_here: bool = False):
+    def __init__(self, executor, chunk_size: int = 128, n_parts: int | None = None):
         self.executor = executor
         self.chunk_size = max(int(chunk_size), 1)
         self.n_parts = None if n_parts is None else max(int(n_parts), 1)
-        self.first_here = first_here
 
     def __call__(self, design, transient):
         n = design.n
@@ -110,10 +108,8 @@ class ChunkedEvaluator:
         if self.n_parts is not None:
             block = min(block, -(-n // min(self.n_parts, max(n, 1))))
         parts = [design.take(slice(i, min(i + block, n))) for i in range(0, n, block)]
-        here = parts[:1] if self.first_here else []
-        futures = [submit(self.executor, evaluate_chunk, part, transient, block) for part in parts[len(here):]]
-        done = [evaluate_chunk(part, transient, block) for part in here]
-        return pd.concat(done + [f.result() for f in futures], ignore_index=True)
+        futures = [submit(self.executor, evaluate_chunk, part, transient, block) for part in parts]
+        return pd.concat([f.result() for f in futures], ignore_index=True)
 
 
 @contextmanager

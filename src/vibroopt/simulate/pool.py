@@ -2,8 +2,8 @@
 
 A forkserver (else spawn) pool, safe to start with threads running; its server imports the
 fast simulator and loads its compiled kernels (``_forkserver``), so that a worker forked
-from it starts in milliseconds with them. Light to import: a command starts the pool first,
-before its own imports.
+from it starts in milliseconds with them. Light to import (the standard library only): a
+command starts the pool before its heavy imports.
 """
 from __future__ import annotations
 
@@ -62,13 +62,15 @@ def start(n_designs: int | None = None) -> None:
     """Start the pool in a background thread if a batch of ``n_designs`` (None: any size)
     would use it: its server loads the kernels while this process goes on."""
     n_workers = workers()
-    if n_workers > 1 and (n_designs is None or n_designs >= PARALLEL_MIN) and size() != n_workers:
-        _STARTING.set()
-        if _context().get_start_method() == "forkserver":  # the server now (its pid known to ``stop``),
-            from multiprocessing import forkserver       # the workers when it has loaded the kernels
+    if n_workers < 2 or (n_designs is not None and n_designs < PARALLEL_MIN) or size() == n_workers \
+            or _STARTING.is_set():  # not needed, running, or on its way (the CLI and the workflow both ask)
+        return
+    _STARTING.set()
+    if _context().get_start_method() == "forkserver":  # the server now (its pid known to ``stop``),
+        from multiprocessing import forkserver       # the workers when it has loaded the kernels
 
-            forkserver.ensure_running()
-        threading.Thread(target=_start_quietly, args=(n_workers,), name="vibroopt-pool-start", daemon=True).start()
+        forkserver.ensure_running()
+    threading.Thread(target=_start_quietly, args=(n_workers,), name="vibroopt-pool-start", daemon=True).start()
 
 
 def _start_quietly(n_workers):
