@@ -1,8 +1,8 @@
 """The package's layering: every module imports only from its own layer or the ones below.
 
 physics -> propulsion -> simulate -> config -> search -> design_flow -> results -> plots ->
-explorer -> workflows -> cli; ``data`` (the shipped tables) and the package root are at the
-bottom. Imports inside functions count too.
+explorer -> workflows -> cli; ``errors`` (the one-line ConfigError), ``data`` (the shipped
+tables) and the package root are at the bottom. Imports inside functions count too.
 """
 import ast
 import sys
@@ -12,10 +12,11 @@ import pytest
 
 import vibroopt
 
-LAYERS = ["", "data", "iotools", "physics", "propulsion", "simulate", "config", "search", "design_flow", "results",
+LAYERS = ["", "errors", "data", "iotools", "physics", "propulsion", "simulate", "config", "search", "design_flow", "results",
           "plots", "explorer", "workflows", "cli"]
 RANK = {name: i for i, name in enumerate(LAYERS)}
-RANK["data"] = RANK["iotools"] = RANK["physics"] = 0  # leaves: tables, their readers, the formulas
+# leaves: the one-line error, tables, their readers, the formulas
+RANK["errors"] = RANK["data"] = RANK["iotools"] = RANK["physics"] = 0
 ROOT = Path(vibroopt.__file__).parent
 
 

@@ -223,12 +223,11 @@ def evaluate_designs(
     force: Force = False,
 ):
     """Evaluate a table of designs with the vectorised simulator; write inputs, metrics and status."""
-    from .results import stage
+    from .results import default_metrics_table, stage
 
     _use_workers(workers)
-    from .workflows.evaluate import default_out
-
-    out = _outputs(default_out(designs) if out is None else out, kind="file", force=force, inputs=[designs, config])
+    out = _outputs(default_metrics_table(designs) if out is None else out, kind="file", force=force,
+                   inputs=[designs, config])
     from .simulate import pool
 
     pool.start(_data_lines(designs))  # the workers load the kernels while the inputs are checked
@@ -587,10 +586,18 @@ def _exit_now(code: int) -> None:
     os._exit(code)
 
 
+def _usage_errors() -> tuple:
+    """The errors that are the user's (one line, exit 2): a bad input, a checkpoint that cannot
+    be resumed (searched only if the search was imported: nothing else raises it)."""
+    from .errors import ConfigError
+
+    run = sys.modules.get(f"{__package__}.search.run")
+    return (ConfigError,) + ((run.ResumeError,) if run is not None else ())
+
+
 def _main(argv: list[str] | None) -> int:
-    from .config import ConfigError
+    # light imports only: a command starts its worker pool before its heavy ones
     from .results import INTERRUPTED, Interrupted, abandon, note_kept
-    from .search.run import ResumeError
 
     args = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in args  # honoured anywhere on the line, not only before the subcommand
@@ -624,18 +631,16 @@ def _main(argv: list[str] | None) -> int:
         return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else EXIT_ERROR)
     except (Interrupted, KeyboardInterrupt):
         return stopped()
-    except (ConfigError, ResumeError) as exc:
-        if INTERRUPTED.is_set():  # an interrupt a simulation swallowed (e.g. in an import) and reported as its failure
-            return stopped()
-        if debug:
-            traceback.print_exc()
-        typer.echo(f"error: {' '.join(str(exc).split())}", err=True)
-        return EXIT_USAGE
     except Exception as exc:  # noqa: BLE001 - the one place errors become exit codes
-        if INTERRUPTED.is_set():  # raised while the interrupt unwound the command: its consequence
+        # raised while an interrupt unwound the command (or one a simulation swallowed and
+        # reported as its failure): its consequence
+        if INTERRUPTED.is_set():
             return stopped()
         if debug:
             traceback.print_exc()
+        if isinstance(exc, _usage_errors()):
+            typer.echo(f"error: {' '.join(str(exc).split())}", err=True)
+            return EXIT_USAGE
         text = " ".join(str(exc).split())
         typer.echo(f"error: internal error ({type(exc).__name__}{': ' + text if text else ''}); "
                    "please report it with the output of --debug", err=True)

@@ -25,13 +25,13 @@ from contextlib import contextmanager
 from datetime import datetime, timezone
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
-from typing import Iterator, Optional
-
-import numpy as np
-import pandas as pd
+from typing import TYPE_CHECKING, Iterator, Optional
 
 from . import __version__
-from .config import ConfigError
+from .errors import ConfigError
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 METRICS_FILE = "metrics.json"  # {"metrics": ..., "info": ..., "metadata": ...}
 RUN_FILE = "run.json"  # metadata of a search, calibration or reproduction run
@@ -156,6 +156,8 @@ def atomic_path(path: Path | str) -> Iterator[Path]:
 
 def _plain(obj):
     """JSON-ready copy: numpy scalars/arrays to Python, non-finite floats to null."""
+    import numpy as np
+
     if isinstance(obj, dict):
         return {str(k): _plain(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple, np.ndarray)):
@@ -211,6 +213,8 @@ def _write_csv(df: pd.DataFrame, path: Path) -> None:
 
 def read_table(path: Path | str) -> pd.DataFrame:
     """Read a table written by ``write_table``."""
+    import pandas as pd
+
     path = Path(path)
     return pd.read_parquet(path) if path.suffix.lower() == ".parquet" else pd.read_csv(path)
 
@@ -307,6 +311,12 @@ def _write_run_json(run_dir: Path, meta: dict, summary: dict, started: float) ->
 def default_run_folder(config_path, suffix: str = "") -> Path:
     """``results/<config stem><suffix>/``: a command's run folder when no ``--out`` is given."""
     return Path("results") / f"{Path(config_path).stem}{suffix}"
+
+
+def default_metrics_table(designs_csv) -> Path:
+    """``results/<designs stem>-metrics.csv``: ``vibroopt evaluate``'s table when no ``--out``
+    is given (never beside the input: a config folder)."""
+    return Path("results") / f"{Path(designs_csv).stem}-metrics.csv"
 
 
 def finish_run(run_dir: Path | str, meta: dict, summary: dict, started: float, figures) -> None:

@@ -8,10 +8,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from pydantic_core import PydanticCustomError
 
 from ..data import DATA_DIR
-
-
-class ConfigError(Exception):
-    """An invalid config; the message is one line: ``<file>: <key.path>: <problem>``."""
+from ..errors import ConfigError
 
 
 # numbers: strict so that a quoted "3000" or a YAML boolean is an error, not a silent cast

@@ -18,7 +18,7 @@ from ..config import ConfigError, check_design_column, load_config
 from ..config.parameters import PARAMETERS
 from ..physics.drag import scale_branches
 from ..physics.metrics import METRIC_NAMES, warning_counts
-from ..results import run_metadata, write_json, write_table
+from ..results import default_metrics_table, run_metadata, write_json, write_table
 from ..simulate.isolated_reference import ISOLATOR_METRICS
 from ..simulate.steady import evaluate
 
@@ -76,11 +76,6 @@ MOUNT_RINGING = "mount_ringing_at_window"
 STATUS_WORDS = {"nan": "not_finite"}
 
 
-def default_out(designs_csv) -> Path:
-    """``results/<designs stem>-metrics.csv``: never beside the input (a config folder)."""
-    return Path("results") / f"{Path(designs_csv).stem}-metrics.csv"
-
-
 def run_evaluate(designs_csv, config_path, out=None, transient=True, chunk_size=4096, progress=None, checked=None):
     """Evaluate every design of the table; write input columns, metrics and status.
 
@@ -94,7 +89,7 @@ def run_evaluate(designs_csv, config_path, out=None, transient=True, chunk_size=
         table = read_designs(designs_csv)
         checked = cfg, table, designs_from_table(cfg, table, source=str(designs_csv))
     cfg, table, design = checked
-    out = default_out(designs_csv) if out is None else Path(out)
+    out = default_metrics_table(designs_csv) if out is None else Path(out)
     if out.suffix.lower() != ".csv":
         raise ConfigError(f"--out {out}: the metrics table is written as .csv")
     start = time.perf_counter()
