@@ -61,3 +61,30 @@ def _rigid_designs(tmp_path):
     path = tmp_path / "r.csv"
     path.write_text("gear.eccentricity\n0.1\n0.2\n")
     return path
+
+
+def test_evaluate_takes_the_mounts_from_the_table_alone(write_config, config_dict, tmp_path, capsys):
+    """A rigid base config: all three mount columns make the isolated drive (the same numbers
+    as the base config's isolator: section); fewer are one line naming what is missing."""
+    names = ("isolator.stiffness_N_m", "isolator.damping_N_s_m", "isolator.device_mass_kg")
+    designs = tmp_path / "d.csv"
+    designs.write_text(",".join(names) + "\n" + ",".join(str(MOUNT[n.split(".")[1]]) for n in names) + "\n")
+    alone, with_section = tmp_path / "alone.csv", tmp_path / "section.csv"
+    assert main(["evaluate", str(designs), "--config", str(write_config(config_dict)), "--out", str(alone),
+                 "--steady-only"]) == 0
+    config_dict["isolator"] = MOUNT
+    assert main(["evaluate", str(designs), "--config", str(write_config(config_dict)), "--out", str(with_section),
+                 "--steady-only"]) == 0
+    a, b = pd.read_csv(alone), pd.read_csv(with_section)
+    assert (a["status"] == "ok").all() and a["mount_force_peak_N"].gt(0).all()
+    pd.testing.assert_frame_equal(a, b)
+
+    del config_dict["isolator"]
+    partial = tmp_path / "p.csv"
+    partial.write_text("isolator.stiffness_N_m,isolator.device_mass_kg\n1e8,500\n")
+    capsys.readouterr()
+    assert main(["evaluate", str(partial), "--config", str(write_config(config_dict)),
+                 "--out", str(tmp_path / "p-m.csv")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "isolator.damping_N_s_m" in err[0] and "isolator:" in err[0], err
+    assert not (tmp_path / "p-m.csv").exists()

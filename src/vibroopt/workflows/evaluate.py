@@ -19,6 +19,7 @@ from ..config.parameters import PARAMETERS
 from ..physics.drag import scale_branches
 from ..physics.metrics import METRIC_NAMES, warning_counts
 from ..results import default_metrics_table, run_metadata, write_json, write_table
+from ..simulate.isolated_design import CONFIG_NAMES, Isolator
 from ..simulate.isolated_reference import ISOLATOR_METRICS
 from ..simulate.steady import evaluate
 
@@ -57,6 +58,14 @@ def designs_from_table(cfg, table: pd.DataFrame, source="designs"):
         # factors multiply the config's curve (its own drag factors included)
         curve = scale_branches(base.drag, np.broadcast_to(forward, n), np.broadcast_to(backward, n))
         changes["drag"] = curve
+    mounts = [name for name in CONFIG_NAMES.values() if name in table.columns]
+    if mounts and base.isolator is None:
+        # the mounts from the table alone: all three, or the base config's isolator: section
+        missing = [name for name in CONFIG_NAMES.values() if name not in table.columns]
+        if missing:
+            raise ConfigError(f"{source}: {mounts[0]}: the base config has no isolator: section, so the table "
+                              f"must give all three mount columns (missing: {', '.join(missing)})")
+        changes["isolator"] = Isolator(*(changes.pop(f"isolator.{field}") for field in CONFIG_NAMES))
     design = base.replace(**changes)
     if cfg.window is None or cfg.window.start_s is None:
         design = design.replace(window_start=np.full(n, np.nan), window_end=np.full(n, np.nan))
