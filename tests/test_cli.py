@@ -179,3 +179,20 @@ def test_bad_command_line_exits_2(tmp_path):
     assert code == 2
     code, _, _ = run_cli("no-such-command", cwd=tmp_path)
     assert code == 2
+
+
+def test_the_pool_is_told_of_mounts_from_the_files_text(tmp_path):
+    """``_on_mounts``: the config's top-level isolator: key or a designs header with isolator.
+    columns (the fork server then preloads the mounts' kernels); anything else, or a file that
+    cannot be read, is a rigid run."""
+    from vibroopt.cli import _on_mounts
+
+    rigid, mounted = tmp_path / "rigid.yaml", tmp_path / "mounted.yaml"
+    rigid.write_text("vessel:\n  mass: 7000\n# isolator: commented out\n")
+    mounted.write_text("vessel:\n  mass: 7000\nisolator:\n  stiffness_N_m: 1.0e9\n")
+    table = tmp_path / "d.csv"
+    table.write_text("# isolator.stiffness_N_m in a comment only\nvessel.mass,isolator.stiffness_N_m\n7000,1e9\n")
+    plain = tmp_path / "p.csv"
+    plain.write_text("vessel.mass\n7000\n")
+    assert _on_mounts(mounted) and _on_mounts(rigid, table)
+    assert not _on_mounts(rigid) and not _on_mounts(rigid, plain) and not _on_mounts(tmp_path / "missing.yaml")

@@ -71,6 +71,7 @@ def _use_workers(workers):
     if workers is not None:
         os.environ["VIBROOPT_WORKERS"] = str(workers)
 
+
 def _data_lines(path: Path) -> int:
     """Rows of a CSV, roughly (lines that are not blank or # comments, less the header);
     0 if it cannot be read (the reader reports that)."""
@@ -79,6 +80,25 @@ def _data_lines(path: Path) -> int:
             return sum(1 for line in f if line.strip() and not line.startswith(b"#")) - 1
     except OSError:
         return 0
+
+def _on_mounts(config: Path, designs: Path | None = None) -> bool:
+    """Whether the command runs designs on isolators, from a look at the files' text (the
+    config's top-level ``isolator:`` key, the designs table's ``isolator.`` columns), for the
+    worker pool to preload the mounts' kernels: a guess before the files are read (a wrong
+    one costs time, nothing else)."""
+    import re
+
+    try:
+        if re.search(r"(?m)^isolator\s*:", Path(config).read_text(encoding="utf-8", errors="replace")):
+            return True
+        if designs is not None:
+            with open(designs, "rb") as f:
+                header = next((line for line in f if line.strip() and not line.startswith(b"#")), b"")
+            return b"isolator." in header
+    except OSError:
+        pass
+    return False
+
 
 #: every command that writes has --force: an existing output is refused without it
 Force = Annotated[bool, typer.Option("--force", help="Replace an existing output (an earlier run folder is kept "
@@ -230,7 +250,8 @@ def evaluate_designs(
                    inputs=[designs, config])
     from .simulate import pool
 
-    pool.start(_data_lines(designs))  # the workers load the kernels while the inputs are checked
+    # the workers load the kernels while the inputs are checked
+    pool.start(_data_lines(designs), isolated=_on_mounts(config, designs))
     from .config import load_config
     from .workflows.evaluate import designs_from_table, read_designs, run_evaluate
 
@@ -292,7 +313,7 @@ def optimise(
     out = _run_folder(out, config, force=force)
     from .simulate import pool
 
-    pool.start()  # before the imports: the workers load the kernels meanwhile
+    pool.start(isolated=_on_mounts(config))  # before the imports: the workers load the kernels meanwhile
     from .workflows.optimise import optimise as run_optimise
 
     result = run_optimise(config, out, resume=resume)

@@ -45,6 +45,29 @@ def test_same_numbers_on_one_and_two_workers_with_a_thread_running(monkeypatch):
     pd.testing.assert_frame_equal(one, two, check_exact=True)
 
 
+def test_designs_on_isolators_use_the_workers_with_the_same_numbers(monkeypatch):
+    from vibroopt.simulate.isolated_design import Isolator
+
+    d = designs(24)
+    rng = np.random.default_rng(3)
+    d = d.replace(isolator=Isolator(np.exp(rng.uniform(np.log(1e8), np.log(1e10), d.n)), 2e4, 500.0))
+    monkeypatch.setenv("VIBROOPT_WORKERS", "1")
+    one = steady.evaluate(d)
+    monkeypatch.setattr(steady, "PARALLEL_MIN", 1)
+    monkeypatch.setenv("VIBROOPT_WORKERS", "2")
+    seen = []
+    try:
+        two = steady.evaluate(d, chunk_size=6, progress=seen.append)
+        assert pool.size() == 2
+    finally:
+        pool.stop()
+    assert sum(seen) == d.n and len(seen) == 4
+    # the short ramps pass the mounts' resonances fast (status mount_fast_passage: the run
+    # refused); the steady state holds for every row
+    assert one["steady_speed_mean_m_s"].notna().all() and one["mount_force_peak_N"].gt(0).all()
+    pd.testing.assert_frame_equal(one, two, check_exact=True)
+
+
 def test_a_worker_does_not_start_a_pool(monkeypatch):
     import multiprocessing
 

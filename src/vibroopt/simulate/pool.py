@@ -50,22 +50,31 @@ def get(n_workers: int):
         return _POOL["pool"]
 
 
+#: what the fork server imports: the fast path's kernels, and the mounts' when a command
+#: asked for them (``start(isolated=True)``; kept for later servers of this process)
+_PRELOAD = [f"{__package__}._forkserver"]
+
+
 def _context():
     if "forkserver" not in mp.get_all_start_methods():
         return mp.get_context("spawn")
     ctx = mp.get_context("forkserver")
-    ctx.set_forkserver_preload([f"{__package__}._forkserver"])
+    ctx.set_forkserver_preload(list(_PRELOAD))
     return ctx
 
 
-def start(n_designs: int | None = None) -> None:
+def start(n_designs: int | None = None, isolated: bool = False) -> None:
     """Start the pool in a background thread if a batch of ``n_designs`` (None: any size)
-    would use it: its server loads the kernels while this process goes on."""
+    would use it: its server loads the kernels while this process goes on, with
+    ``isolated`` also the kernels of the drive on mounts (~0.3 s more; else each worker
+    loads them at its first such batch)."""
     n_workers = workers()
     if n_workers < 2 or (n_designs is not None and n_designs < PARALLEL_MIN) or size() == n_workers \
             or _STARTING.is_set():  # not needed, running, or on its way (the CLI and the workflow both ask)
         return
     _STARTING.set()
+    if isolated and f"{__package__}._forkserver_isolated" not in _PRELOAD:
+        _PRELOAD.append(f"{__package__}._forkserver_isolated")
     if _context().get_start_method() == "forkserver":  # the server now (its pid known to ``stop``),
         from multiprocessing import forkserver       # the workers when it has loaded the kernels
 

@@ -161,22 +161,27 @@ def evaluate(design: Design, *, transient: bool = True, chunk_size: int = 4096,
 
     Batches of at least ``PARALLEL_MIN`` designs run on ``workers()`` processes of a
     pool started once per process (forkserver: safe with threads running), unless the
-    caller is itself a worker process (then in process).
+    caller is itself a worker process (then in process); designs on isolators too (their
+    frame is ``isolated.evaluate``'s).
     """
-    if design.isolator is not None:  # the drive on vibration isolators (docs/isolator.md)
-        from . import isolated
-        return isolated.evaluate(design, design.isolator, transient=transient, chunk_size=chunk_size,
-                                 progress=progress)
     n = design.n
+    n_workers = workers() if n >= PARALLEL_MIN else 1
+    bounds = _bounds(n, chunk_size, n_workers)
+    if design.isolator is not None:  # the drive on vibration isolators (docs/isolator.md)
+        if n_workers == 1:
+            from . import isolated
+
+            return isolated.evaluate(design, design.isolator, transient=transient, chunk_size=chunk_size,
+                                     progress=progress)
+        frames = []
+        for frame, (start, stop) in zip(_chunks(design, bounds, transient, n_workers, _isolated_chunk_job), bounds):
+            frames.append(frame)
+            if progress is not None:
+                progress(stop - start)
+        return pd.concat(frames, ignore_index=True)
     out = {name: np.full(n, np.nan) for name in metrics.METRIC_NAMES}
     out[WARNINGS] = np.full(n, "", dtype=object)
     status = np.empty(n, dtype=object)
-    chunk_size = max(int(chunk_size), 1)
-    n_workers = workers() if n >= PARALLEL_MIN else 1
-    if n_workers > 1:  # a whole number of equal chunks a worker
-        n_chunks = -(-max(-(-n // chunk_size), 2 * n_workers) // n_workers) * n_workers
-        chunk_size = -(-n // n_chunks)
-    bounds = [(start, min(start + chunk_size, n)) for start in range(0, n, chunk_size)]
     for (values, st), (start, stop) in zip(_chunks(design, bounds, transient, n_workers), bounds):
         for name, v in values.items():
             out[name][start:stop] = v
@@ -189,13 +194,33 @@ def evaluate(design: Design, *, transient: bool = True, chunk_size: int = 4096,
     return frame
 
 
+def _bounds(n, chunk_size, n_workers):
+    """(start, stop) of each chunk: at most ``chunk_size`` designs, and on ``n_workers`` > 1
+    a whole number of equal chunks a worker (at least two each)."""
+    chunk_size = max(int(chunk_size), 1)
+    if n_workers > 1:
+        n_chunks = -(-max(-(-n // chunk_size), 2 * n_workers) // n_workers) * n_workers
+        chunk_size = -(-n // n_chunks)
+    return [(start, min(start + chunk_size, n)) for start in range(0, n, chunk_size)]
+
+
 def _chunk_job(args):
     design, transient = args
     return _evaluate_chunk(design, transient)
 
 
-def _chunks(design, bounds, transient, n_workers):
-    """(values, status) of each chunk in order: in process, or on the worker pool.
+def _isolated_chunk_job(args):
+    """A chunk of designs on isolators: ``isolated.evaluate``'s frame (its rows do not depend
+    on the chunk)."""
+    from . import isolated
+
+    design, transient = args
+    return isolated.evaluate(design, design.isolator, transient=transient)
+
+
+def _chunks(design, bounds, transient, n_workers, job=_chunk_job):
+    """``job``'s result of each chunk in order (``_chunk_job``: (values, status)): in
+    process, or on the worker pool.
 
     A chunk is sent to a worker as its own rows (pickling 4096 rows takes ~1 ms, their
     evaluation seconds). An interrupt stops the pool (quietly) and propagates.
@@ -204,13 +229,13 @@ def _chunks(design, bounds, transient, n_workers):
         pool = _workers.get(n_workers)
         jobs = ((design.take(slice(start, stop)), transient) for start, stop in bounds)
         try:
-            yield from pool.imap(_chunk_job, jobs)
+            yield from pool.imap(job, jobs)
         except BaseException:  # also GeneratorExit: the caller stopped before the end
             _workers.stop()
             raise
         return
     for start, stop in bounds:
-        yield _evaluate_chunk(design.take(slice(start, stop)), transient)
+        yield job((design.take(slice(start, stop)), transient))
 
 
 # ----------------------------------------------------------------------------------------
