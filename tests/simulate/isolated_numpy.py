@@ -3,8 +3,9 @@
 
 ``isolated.py`` solves the orbit in compiled code, one design a loop pass; these are the
 vectorised (N, n) numpy versions it replaced (``_solve_orbit`` with its transfer and ripple
-update, ``_kink_step``, ``_bodies_motion``, ``_steady_metrics``, ``_window_metrics``), kept for
-``test_isolated_kernels.py``. The names are isolated.py's; they call its helpers.
+update, ``_kink_step``, ``_bodies_motion``, ``_steady_metrics`` and, of them per node count,
+``_steady_state``, ``_window_metrics``), kept for ``test_isolated_kernels.py``. The names are
+isolated.py's (or its kernels' steps); they call its helpers.
 """
 from dataclasses import dataclass
 
@@ -284,13 +285,38 @@ def _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator):
 
 
 def _kink_step(curve, turn, par, body, kinks, orbit):
-    """One Newton step on the kink-corrected <F> (the drag table's nodes, its v|v| ends), in place."""
-    mo = isolated._bodies_motion(curve, turn, par, body, orbit.v, par.omega, level=0)
+    """One Newton step on the kink-corrected <F> (the drag table's nodes, its v|v| ends), in
+    place; y_H'' the derivative of the ripple's harmonics (the mean and the Nyquist term out)."""
+    n = turn.n
+    spectrum = np.fft.rfft(orbit.v, axis=1) * _harmonics(n, par.omega)
+    spectrum[:, 0] = spectrum[:, -1] = 0.0
+    acc_h = np.fft.irfft(spectrum, n=n, axis=1)
     c = quad.closed
     h = np.full(orbit.v.shape, 2.0 * np.pi / turn.n)
-    cross = quad.Crossings(c(orbit.v), c(mo["acc_h"] / par.omega), h, kinks.knots)
+    cross = quad.Crossings(c(orbit.v), c(acc_h / par.omega), h, kinks.knots)
     err = cross.kink_error(c(turn.weight / h), kinks.force1, kinks.force2).sum(axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
         step = np.where(np.isfinite(err / orbit.slope), err / orbit.slope, 0.0)
     orbit.speed += step
     orbit.v += step[:, None]
+
+
+def _steady_state(curve, turn, par, body, kinks, design, isolator):
+    """``isolated._steady_state`` per node count: ``_solve_orbit``, ``_kink_step``, ``_steady_metrics``."""
+    nd = design.n
+    speed, slope, v = np.empty(nd), np.empty(nd), np.empty(turn.fields.shape[1])
+    converged = np.zeros(nd, dtype=bool)
+    out = {}
+    for g, rows in turn.runs():
+        one = lambda obj: steady._rows_of(obj, rows, nd)
+        part = design.take(rows)
+        uniform = turn.uniform(g, rows)
+        orbit = _solve_orbit(part.drag, uniform, one(par), one(body))
+        _kink_step(part.drag, uniform, one(par), one(body), steady._kinks_rows(kinks, rows, nd), orbit)
+        values = _steady_metrics(part.drag, uniform, one(par), one(body), steady._kinks_rows(kinks, rows, nd), orbit,
+                                 part, isolator.take(rows))
+        for name, val in values.items():
+            out.setdefault(name, np.full(nd, np.nan))[rows] = val
+        speed[rows], slope[rows], converged[rows] = orbit.speed, orbit.slope, orbit.converged
+        turn.rows_of(v, g, rows)[...] = orbit.v
+    return _Orbit(speed, v, slope, converged, 0), out

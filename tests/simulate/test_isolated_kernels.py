@@ -127,18 +127,25 @@ def test_window_kernel_is_the_numpy_window(monkeypatch):
         assert close(a[ok], b[ok], np.abs(b[ok])), name
 
 
-def test_steady_metrics_kernel_is_the_numpy_formulation(monkeypatch):
+def test_steady_state_kernel_is_the_numpy_formulation(monkeypatch):
+    # the orbit, its kink step, the motion, state metrics and peaks in one pass over blocks of
+    # every node count against the numpy steps per node count
     from vibroopt.physics import metrics
     from vibroopt.simulate.isolated_reference import ISOLATED_METRIC_NAMES
     table = designs_from_table(load_config(BASE), read_designs(DESIGNS))
     d, m = table.take(slice(0, 300)), random_isolators(table.n, 13).take(slice(0, 300))
+    assert np.unique(isolated.node_count(d.eccentricity)).size == len(isolated.N_NODES)
     got = isolated.evaluate(d, m, transient=False)
-    monkeypatch.setattr(isolated, "_steady_metrics", isolated_numpy._steady_metrics)
+    monkeypatch.setattr(isolated, "_steady_state", isolated_numpy._steady_state)
     ref = isolated.evaluate(d, m, transient=False)
     assert (got["status"] == ref["status"]).all() and (ref["status"] == "ok").all()
     # the mean input power is a small mean of a large swing: to that scale (as the rigid path's)
     swing = metrics.power_scale(d.rotor_mass, d.radius, d.speed) / 1e3
     p_in = np.abs(ref["steady_power_input_mean_kW"].to_numpy())
+    # the orbits agree to RTOL of (1 m/s + |V|) (``test_orbit_kernel_is_the_numpy_orbit``):
+    # speeds to that scale, the etas that go like the speed squared with it (as accuracy.errors)
+    speed = np.abs(ref["steady_speed_mean_m_s"].to_numpy())
+    near_rest = np.maximum(1.0, 1.0 / speed**2)
     for name in ISOLATED_METRIC_NAMES:
         a, b = got[name].to_numpy(), ref[name].to_numpy()
         if np.isnan(b).all():  # the run's
@@ -147,7 +154,11 @@ def test_steady_metrics_kernel_is_the_numpy_formulation(monkeypatch):
         if name == "steady_power_input_mean_kW":
             scale = scale + 1e-3 * swing  # RTOL x 1e-3: 1e-13 of the swing
         elif name == "steady_eta_input":
-            scale = scale * (1.0 + 1e-3 * swing / p_in)
+            scale = scale * (1.0 + 1e-3 * swing / p_in) * near_rest
+        elif name.endswith("_m_s"):
+            scale = 1.0 + scale
+        elif name.endswith("eta_effective"):
+            scale = scale * near_rest
         assert np.array_equal(np.isnan(a), np.isnan(b)), name  # (L10h: NaN where ISO 281 does not apply)
         ok = ~np.isnan(b)
         assert close(a[ok], b[ok], scale[ok]), name
@@ -162,19 +173,3 @@ def test_a_rows_numbers_do_not_depend_on_its_block():
     for name in whole.columns:
         if whole[name].dtype.kind == "f":
             assert np.array_equal(whole[name].to_numpy(), parts[name].to_numpy(), equal_nan=True), name
-
-
-def test_kink_step_kernel_is_the_numpy_step(chunks):
-    steps = 0
-    for turn, par, body, curve in chunks:
-        kinks = steady._kinks(curve)
-        with np.errstate(all="ignore"):
-            got, ref = (isolated._solve_orbit(curve, turn, par, body) for _ in range(2))
-            before = got.speed.copy()
-            isolated._kink_step(curve, turn, par, body, kinks, got)
-            isolated_numpy._kink_step(curve, turn, par, body, kinks, ref)
-        ok = ref.converged
-        step = np.abs(ref.speed - before)[ok]
-        assert np.all(np.abs(got.speed - ref.speed)[ok] <= RTOL * step + 1e-15 * (1.0 + np.abs(before[ok])))
-        steps += np.count_nonzero(step > 1e-12)
-    assert steps > 100  # the step is taken

@@ -123,14 +123,16 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
     status = np.empty(n, dtype=object)
     ringing = np.full(n, np.nan)
     beyond = np.zeros(n, dtype=bool)
-    nodes = node_count(design.eccentricity)
-    blocks = [(g, np.flatnonzero(nodes == g)) for g in np.unique(nodes)]
-    blocks = [(g, idx[i:i + chunk_size]) for g, idx in blocks for i in range(0, idx.size, max(int(chunk_size), 1))]
+    # blocks of rows by node count (each block's node counts in runs: ``_evaluate_chunk``)
+    order = np.argsort(node_count(design.eccentricity), kind="stable")
+    step = max(int(chunk_size), 1)
+    blocks = [order[i:i + step] for i in range(0, n, step)]
     tables = {}  # one drag table's kinks serve every block
     checked = _checked(design, isolator)  # row by row: once for all blocks
-    for n_nodes, rows in blocks:
-        part, mounts = (design, isolator) if rows.size == n else (design.take(rows), isolator.take(rows))
-        values, st = _evaluate_chunk(part, mounts, transient, int(n_nodes), tables, checked[rows])
+    for rows in blocks:
+        same = rows.size == n and np.array_equal(rows, np.arange(n))
+        part, mounts = (design, isolator) if same else (design.take(rows), isolator.take(rows))
+        values, st = _evaluate_chunk(part, mounts, transient, tables, checked[rows])
         ringing[rows] = values.pop("_ringing")
         beyond[rows] = values.pop("_beyond")
         for name, v in values.items():
@@ -196,11 +198,18 @@ def _checked(design, isolator):
     return status
 
 
-def _evaluate_chunk(design, isolator, transient, n_nodes, tables=None, checked=None):
-    """(metric arrays, status array) of rows that share a node count; ``tables``: the kinks
-    of the drag tables met so far (a dict by table, filled here); ``checked``: the rows'
-    ``_checked`` status (computed when not given)."""
+def _evaluate_chunk(design, isolator, transient, tables=None, checked=None):
+    """(metric arrays, status array) of a block of rows (any node counts; rows sorted by node
+    count take one pass: each count's rows a run); ``tables``: the kinks of the drag tables
+    met so far (a dict by table, filled here); ``checked``: the rows' ``_checked`` status
+    (computed when not given)."""
     status = _checked(design, isolator) if checked is None else np.array(checked, dtype=object)
+    nodes = node_count(design.eccentricity)
+    order = np.argsort(nodes, kind="stable")
+    if np.any(np.diff(nodes) < 0):  # sorted, then back in the caller's order
+        values, st = _evaluate_chunk(design.take(order), isolator.take(order), transient, tables, status[order])
+        back = np.argsort(order)
+        return {k: v[back] for k, v in values.items()}, st[back]
     bad = status != STATUS_OK
     design = steady._sanitised(design, bad)
     if bad.any():
@@ -208,24 +217,30 @@ def _evaluate_chunk(design, isolator, transient, n_nodes, tables=None, checked=N
                             np.where(bad, 0.0, isolator.device_mass))
     par = steady._params(design)
     par.e_node = np.zeros_like(par.e_node)  # nodes uniform in theta_m: in time
-    par.inertia = _bodies(design, isolator).mass
     body = _bodies(design, isolator)
+    par.inertia = body.mass
     curve = design.drag
     with np.errstate(all="ignore"):
         kinks = _kinks_of(curve, {} if tables is None else tables)
-        turn = steady._turn(par, n_nodes)
-        orbit = _solve_orbit(curve, turn, par, body)
-        _kink_step(curve, turn, par, body, kinks, orbit)
+        turn = _FlatTurn.of(par, nodes)
+        orbit, values = _steady_state(curve, turn, par, body, kinks, design, isolator)
         status = np.where((status == STATUS_OK) & ~orbit.converged, "diverged", status)
-        values = _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator)
         ringing = ringing_at_window(design, isolator, orbit.slope)
         # the runs the quasi-static transient cannot follow: refused (their steady state holds)
         refused = np.where(ringing > RINGING_MAX, RINGING,
                            np.where(_quasi_static(design, isolator, orbit.slope), STATUS_OK, FAST_PASSAGE))
         refused = np.where(transient & (status == STATUS_OK), refused, STATUS_OK)
         if transient:
-            values.update(_transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes,
-                                             refused != STATUS_OK))
+            run = {name: np.full(design.n, np.nan) for name in RUN_METRICS}
+            for g, rows in turn.runs():  # the run per node count
+                one = lambda obj: steady._rows_of(obj, rows, design.n)
+                part = design if rows.size == design.n else design.take(rows)
+                got = _transient_metrics(part.drag, turn.uniform(g, rows), one(par), one(body),
+                                         steady._kinks_rows(kinks, rows, design.n), turn.orbit(orbit, g, rows),
+                                         part, g, refused[rows] != STATUS_OK)
+                for k in RUN_METRICS:
+                    run[k][rows] = got[k]
+            values.update(run)
             for k in RUN_METRICS:
                 values[k] = np.where(refused != STATUS_OK, np.nan, values[k])
     checked = [k for k in values if k.startswith(metrics.STEADY)]
@@ -337,6 +352,7 @@ def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False,
 
 def _orbit_module():
     """The compiled orbit (``isolated_orbit_kernels``), generated and cached as the rigid path's."""
+    from ..physics import drag as _drag
     from . import compiled, isolated_kernels as ik, isolated_orbit_kernels, orbit_kernels, transient_kernels
 
     roots = (quad.hermite_value, quad.hermite_slope, quad.hermite_curvature, quad._bernoulli2, quad._bernoulli3,
@@ -345,30 +361,140 @@ def _orbit_module():
              ik.complex_fft, ik.rfft_row, ik.irfft_row, iso.mount_force, iso.device_acceleration,
              iso.isolated_hull_acceleration, iso.bearing_load_on_device, iso.mount_dissipation, loads.crank_torque,
              loads.input_power, loads.motor_torque, orbit_kernels.turn_peak, orbit_kernels.turn_peak_hermite,
-             orbit_kernels.positive_time, orbit_kernels.positive_share)
+             orbit_kernels.positive_time, orbit_kernels.positive_share, transient_kernels.bisect, quad._bernoulli4,
+             _drag._hermite, transient_kernels.table_drag, orbit_kernels.knot_count, orbit_kernels.kink_term, orbit_kernels.wrap_index,
+             orbit_kernels.cell_whole, orbit_kernels.partial_energy, orbit_kernels.piece_mean, orbit_kernels.state_row)
     return compiled._generated_module("isolated_orbit", roots, isolated_orbit_kernels,
-                                      ("nan_max", "nan_min", "transfer_parts", "drag_nodes", "ripple_update"),
-                                      ("fixed_point", "orbit_rows", "motion_rows", "window_rows", "steady_rows",
-                                       "kink_rows"),
+                                      ("nan_max", "nan_min", "transfer_parts", "drag_nodes", "ripple_update",
+                                       "table_start", "twiddle_level"),
+                                      ("fixed_point", "orbit_row", "orbit_rows", "motion_row", "motion_rows",
+                                       "window_rows", "steady_row", "steady_rows", "kink_row", "kink_rows",
+                                       "steady_turn_rows"),
                                       inline_roots=False)
 
 
-def _kink_step(curve, turn, par, body, kinks, orbit):
-    """One Newton step on the kink-corrected <F> (the drag table's nodes, its v|v| ends), in
-    place; the kink error row by row in compiled code (``isolated_orbit_kernels.kink_rows``)."""
+@dataclass
+class _FlatTurn:
+    """The turns of a block of rows sorted by node count, flat: row r's ``nodes[r]``
+    time-uniform nodes (``steady._Turn``'s fields at e_node = 0) from ``offset[r]``."""
+
+    nodes: np.ndarray   # (N,) int
+    offset: np.ndarray  # (N,) int
+    fields: np.ndarray  # (8, total) theta_m, dthm, weight, theta, rho, drho, q1, dq2
+
+    FIELDS = ("theta_m", "dthm", "weight", "theta", "rho", "drho", "q1", "dq2")
+
+    @classmethod
+    def of(cls, par, nodes):
+        """The turns of rows with ``nodes`` (non-decreasing), run by run (``steady._turn``'s kernel)."""
+        nodes = np.asarray(nodes, dtype=np.int64)
+        offset = np.concatenate([[0], np.cumsum(nodes)[:-1]]).astype(np.int64)
+        turn = cls(nodes, offset, np.empty((8, int(nodes.sum()))))
+        col = steady._column
+        for g, rows in turn.runs():
+            sl, span = slice(rows[0], rows[-1] + 1), turn._span(rows)
+            fields = [turn.fields[k, span].reshape(rows.size, g) for k in range(8)]
+            steady.orbit_module().turn_rows(np.zeros(rows.size), True, *(col(getattr(par, a)[sl]) for a in (
+                "e_node", "e", "psi", "m", "r", "delta")), *fields)
+        return turn
+
+    def runs(self):
+        """(node count, its rows) of each run of equal node counts."""
+        cut = np.flatnonzero(np.diff(self.nodes)) + 1
+        return [(int(self.nodes[r[0]]), r) for r in np.split(np.arange(self.nodes.size), cut) if r.size]
+
+    def _span(self, rows):
+        return slice(int(self.offset[rows[0]]), int(self.offset[rows[-1]] + self.nodes[rows[-1]]))
+
+    def rows_of(self, flat, g, rows):
+        """A flat node array's run ``rows`` (of node count g) as (rows, g)."""
+        return flat[..., self._span(rows)].reshape(flat.shape[:-1] + (rows.size, g))
+
+    def uniform(self, g, rows):
+        """The run's ``steady._Turn`` (views)."""
+        got = {name: self.rows_of(self.fields[k], g, rows) for k, name in enumerate(self.FIELDS)}
+        return steady._Turn(quad.turn_nodes(g)[None, :], **got)
+
+    def orbit(self, orbit, g, rows):
+        """The run's ``_Orbit`` (y_H' as (rows, g))."""
+        sl = slice(rows[0], rows[-1] + 1)
+        return _Orbit(orbit.speed[sl], self.rows_of(orbit.v, g, rows), orbit.slope[sl], orbit.converged[sl],
+                      orbit.iterations)
+
+
+def _steady_state(curve, turn, par, body, kinks, design, isolator):
+    """(orbit, steady metrics) of a block's rows on their turns (``_FlatTurn``), row by row in
+    compiled code (``isolated_orbit_kernels.steady_turn_rows``): the orbit as ``_solve_orbit``
+    (from the coarse start), one Newton step on the kink-corrected <F> (the drag table's
+    nodes, its v|v| ends; y_H'' at the nodes the derivative of the ripple's harmonics), the
+    motion on the converged period (``_bodies_motion`` with the bearings), its state metrics
+    (``steady._state_metrics``' integrals on the closed turn, the hull's M_H: the input power
+    has no kink) and the loads, peaks and ranges (``quad.periodic_peak``,
+    ``periodic_peak_hermite``, ``positive_fraction``); ISO 281's bearing figures and the mount's.
+    """
     from . import isolated_orbit_kernels as iok
 
-    nd, n = orbit.v.shape
-    acc_h = _motion_rows(curve, turn, par, body, orbit.v, par.omega, level=0)[iok.M_ACC_H]
-    err = np.empty(nd)
-    table = lambda a: np.ascontiguousarray(a, dtype=float)
-    _orbit_module().kink_rows(table(orbit.v), acc_h, table(np.broadcast_to(turn.weight, (nd, n))),
-                              steady._column(par.omega), table(kinks.knots), table(kinks.force1),
-                              table(kinks.force2), err)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        step = np.where(np.isfinite(err / orbit.slope), err / orbit.slope, 0.0)
-    orbit.speed += step
-    orbit.v += step[:, None]
+    nd, total = design.n, turn.fields.shape[1]
+    col = steady._column
+    speed, slope = np.empty(nd), np.empty(nd)
+    iterations, converged = np.zeros(nd, dtype=np.int64), np.zeros(nd, dtype=bool)
+    v, bearings, theta_dot = np.empty(total), np.empty((2, total)), np.empty(total)
+    powers, res = np.empty((nd, 3)), np.empty((nd, iok.N_STEADY))
+    x, f, d, hw = steady._table(curve)
+    lo, hi = curve.velocity_range
+    _orbit_module().steady_turn_rows(
+        turn.offset, turn.nodes, int(N_COARSE), *(turn.fields[k] for k in (6, 0, 2, 3, 4, 5, 7)), col(par.omega),
+        _body_rows(body, nd), _curve_rows(curve, nd), col(par.m), col(par.r), col(par.delta),
+        col(np.broadcast_to(par.part_mass, (nd, 1))), x, np.atleast_2d(f), _power_form(curve), np.atleast_2d(d), hw,
+        float(TOL), float(COARSE_TOL), int(MAX_ITER), int(SLOW_CHECK), int(MAX_ITER_SLOW), *steady._kink_tables(kinks),
+        *steady._RULES, float(lo), float(hi), speed, v, slope, converged, iterations, powers, res, bearings, theta_dot)
+    orbit = _Orbit(speed, v, slope, converged, int(iterations.max(initial=0)))
+    out = steady._state_dict(curve, speed, powers[:, 0], powers[:, 1], powers[:, 2], metrics.STEADY)
+    # ISO 281 weights the load by the bearing's revolutions: on time-uniform nodes, by theta_v'
+    exponent = design.bearing_life_exponent
+    equivalent = np.empty(nd)
+    for g, rows in turn.runs():
+        sl = slice(rows[0], rows[-1] + 1)
+        weight = turn.rows_of(theta_dot, g, rows)
+        equivalent[sl] = np.maximum(*(loads.equivalent_dynamic_load(b, weight, exponent[sl, None])
+                                      for b in turn.rows_of(bearings, g, rows)))
+    return orbit, _steady_figures(curve, design, isolator, out, res, equivalent, speed)
+
+
+def _steady_figures(curve, design, isolator, out, res, equivalent, speed):
+    """The steady metrics from the state metrics ``out`` (updated), the kernels' peaks and means
+    ``res`` (N, N_STEADY) and the bearing's equivalent load [N]."""
+    from . import isolated_orbit_kernels as iok
+
+    exponent = design.bearing_life_exponent
+    peak = res[:, iok.S_BEARING_PEAK]
+    safety = loads.static_safety(design.static_load_rating, peak)
+    dissipation = res[:, iok.S_DISSIPATION]
+    wn = isolator.natural_frequency(design)
+    out.update({
+        "hull_accel_peak_m_s2": res[:, iok.S_ACCEL_PEAK],
+        "hull_speed_min_m_s": res[:, iok.S_SPEED_MIN],
+        "hull_speed_max_m_s": res[:, iok.S_SPEED_MAX],
+        "time_outside_data_frac": res[:, iok.S_OUTSIDE],
+        "crank_speed_peak_rpm": design.speed / gear_k(design.eccentricity) * metrics.RPM,
+        "motor_torque_peak_Nm": res[:, iok.S_TORQUE_PEAK],
+        "bearing_load_peak_N": peak,
+        "bearing_load_mean_N": res[:, iok.S_BEARING_MEAN],
+        "bearing_load_equivalent_N": equivalent,
+        "bearing_static_safety": safety,
+        "bearing_life_L10h": loads.bearing_life_hours(design.dynamic_load_rating, equivalent,
+                                                      design.speed * metrics.RPM, exponent, safety),
+        "mount_force_peak_N": res[:, iok.S_MOUNT_PEAK],
+        "stroke_amplitude_m": res[:, iok.S_STROKE],
+        "mount_dissipation_kW": dissipation / 1e3,
+        "mount_dissipation_share": dissipation / (out[metrics.STEADY + "power_mean_kW"] * 1e3),
+        ETA_INPUT: metrics.eta_effective(curve(speed), speed, out[metrics.STEADY + "power_input_mean_kW"] * 1e3),
+        "mount_natural_frequency_Hz": wn / (2.0 * np.pi),
+        "mount_frequency_ratio": iso.frequency_ratio(design.speed, wn),
+        "mount_damping_ratio": iso.damping_ratio(isolator.stiffness, isolator.damping,
+                                                 isolator.reduced_mass(design)),
+    })
+    return out
 
 
 # ----------------------------------------------------------------------------------------
@@ -449,69 +575,6 @@ def _metrics_of(curve, par, body, kinks, m, t, speed_mean, periodic, prefix="", 
         out[prefix + "power_mean_kW"] = p_mean / 1e3
         out[prefix + "eta_paper"] = metrics.eta_paper(p_fwd, p_mean)
         out[prefix + "eta_effective"] = metrics.eta_effective(curve(speed_mean), speed_mean, p_mean)
-    return out
-
-
-def _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator):
-    """The steady metrics over the converged period: the state metrics (``_metrics_of`` on
-    the closed turn), the loads, peaks and ranges (``isolated_orbit_kernels.steady_rows``:
-    ``quad.periodic_peak``, ``periodic_peak_hermite``, ``positive_fraction`` row by row),
-    ISO 281's bearing figures and the mount's."""
-    from . import isolated_orbit_kernels as iok
-
-    omega = par.omega
-    nd, n = orbit.v.shape
-    v = np.ascontiguousarray(orbit.v, dtype=float)
-    mo = _motion_rows(curve, turn, par, body, v, omega, level=2)
-    c = quad.closed
-    t = turn.theta_m / omega
-    closed = {"v": c(v), "force": c(mo[iok.M_FORCE]), "power_in": c(mo[iok.M_POWER_IN]),
-              "acc_h": c(mo[iok.M_ACC_H])}  # what _metrics_of reads
-    closed["u"] = c(np.broadcast_to(turn.u, t.shape).copy())
-    closed["u"][:, -1] += 2.0 * np.pi
-    closed["dt_du"] = np.broadcast_to(1.0 / omega, closed["v"].shape)
-    t_closed = np.concatenate([t, t[:, :1] + 2.0 * np.pi / omega], axis=1)
-    out = _metrics_of(curve, par, body, kinks, closed, t_closed, orbit.speed, True, metrics.STEADY)
-
-    # loads and ranges over the period; the bearings ride on the device
-    res = np.empty((nd, iok.N_STEADY))
-    lo, hi = curve.velocity_range
-    node = lambda a: np.ascontiguousarray(np.broadcast_to(a, (nd, n)), dtype=float)
-    _orbit_module().steady_rows(mo, node(turn.theta_m), node(turn.rho), steady._column(omega),
-                                steady._column(body.c), float(lo), float(hi), v, res)
-    peak = res[:, iok.S_BEARING_PEAK]
-    # ISO 281 weights the load by the bearing's revolutions: on time-uniform nodes, by theta_v'
-    exponent = design.bearing_life_exponent
-    theta_dot = mo[iok.M_THETA_DOT]
-    equivalent = np.maximum(*(loads.equivalent_dynamic_load(b, theta_dot, exponent[:, None])
-                              for b in (mo[iok.M_BEARING_1], mo[iok.M_BEARING_2])))
-    safety = loads.static_safety(design.static_load_rating, peak)
-    dissipation = res[:, iok.S_DISSIPATION]
-    wn = isolator.natural_frequency(design)
-    out.update({
-        "hull_accel_peak_m_s2": res[:, iok.S_ACCEL_PEAK],
-        "hull_speed_min_m_s": res[:, iok.S_SPEED_MIN],
-        "hull_speed_max_m_s": res[:, iok.S_SPEED_MAX],
-        "time_outside_data_frac": res[:, iok.S_OUTSIDE],
-        "crank_speed_peak_rpm": design.speed / gear_k(design.eccentricity) * metrics.RPM,
-        "motor_torque_peak_Nm": res[:, iok.S_TORQUE_PEAK],
-        "bearing_load_peak_N": peak,
-        "bearing_load_mean_N": res[:, iok.S_BEARING_MEAN],
-        "bearing_load_equivalent_N": equivalent,
-        "bearing_static_safety": safety,
-        "bearing_life_L10h": loads.bearing_life_hours(design.dynamic_load_rating, equivalent,
-                                                      design.speed * metrics.RPM, exponent, safety),
-        "mount_force_peak_N": res[:, iok.S_MOUNT_PEAK],
-        "stroke_amplitude_m": res[:, iok.S_STROKE],
-        "mount_dissipation_kW": dissipation / 1e3,
-        "mount_dissipation_share": dissipation / (out[metrics.STEADY + "power_mean_kW"] * 1e3),
-        ETA_INPUT: metrics.eta_effective(curve(orbit.speed), orbit.speed,
-                                         out[metrics.STEADY + "power_input_mean_kW"] * 1e3),
-        "mount_natural_frequency_Hz": wn / (2.0 * np.pi),
-        "mount_frequency_ratio": iso.frequency_ratio(design.speed, wn),
-        "mount_damping_ratio": iso.damping_ratio(isolator.stiffness, isolator.damping,
-                                                 isolator.reduced_mass(design)),
-    })
     return out
 
 

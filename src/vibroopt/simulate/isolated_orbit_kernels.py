@@ -158,6 +158,64 @@ def fixed_point(v_mean, w, q_re, q_im, parts, tw, work, x, f, coef, idx, v, w_ne
     return v_mean, slope_out, done, it
 
 
+def orbit_row(q1, om, body, x, fr, cr, start, stride, fixed_speed, tol, coarse_tol, max_iter, slow_check,
+              max_iter_slow, v0, w, tw, tw_c, parts, parts_c, work, work_c, q_re, q_im, qc_re, qc_im, v, w_new,
+              slope_nodes, force, wc, qc, idx):
+    """``orbit_rows`` of one row on its n = q1.size nodes (the work arrays at least as long: v,
+    w_new, slope_nodes, force, idx n; parts, work, q_re, q_im n/2 + 1 columns; tw this n's
+    ``fft_twiddles``, tw_c the coarse turn's, its work arrays (mc = n/stride)). w (n) the
+    start's ripple, overwritten by the orbit's; on return work[2], work[3] hold the ripple's
+    harmonics. Returns (V, <F'>, converged, iterations)."""
+    n = q1.size
+    m = n // 2
+    v, w_new, slope_nodes, force = v[:n], w_new[:n], slope_nodes[:n], force[:n]
+    if stride > 0:
+        mc = n // stride
+        for j in range(mc):
+            qc[j] = om * q1[j * stride]
+            wc[j] = -qc[j] / body[B_MASS]
+        rfft_row(qc[:mc], tw_c, qc_re, qc_im, work_c[4], work_c[5])
+        transfer_parts(body, om, mc // 2, parts_c)
+        idx[:mc] = start
+        vc, _, _, _ = fixed_point(0.0, wc[:mc], qc_re, qc_im, parts_c, tw_c, work_c, x, fr, cr, idx[:mc], v[:mc],
+                                  w_new[:mc], slope_nodes[:mc], force[:mc], False, coarse_tol, max_iter,
+                                  slow_check, max_iter_slow)
+        v0 = vc if math.isfinite(vc) else 0.0
+        # quad.resample_periodic of the coarse ripple (NaN as 0, as np.nan_to_num)
+        for j in range(mc):
+            if wc[j] != wc[j]:
+                wc[j] = 0.0
+            elif wc[j] == math.inf:
+                wc[j] = 1.7976931348623157e308
+            elif wc[j] == -math.inf:
+                wc[j] = -1.7976931348623157e308
+        rfft_row(wc[:mc], tw_c, qc_re, qc_im, work_c[4], work_c[5])
+        qc_re[mc // 2] *= 0.5
+        qc_im[mc // 2] *= 0.5
+        scale = n / mc
+        for h in range(m + 1):
+            if h <= mc // 2:
+                work[0, h], work[1, h] = qc_re[h] * scale, qc_im[h] * scale
+            else:
+                work[0, h], work[1, h] = 0.0, 0.0
+        irfft_row(work[0], work[1], tw, w, work[4], work[5])
+    for j in range(n):
+        v[j] = om * q1[j]
+    rfft_row(v, tw, q_re, q_im, work[4], work[5])
+    transfer_parts(body, om, m, parts)
+    idx[:n] = start
+    return fixed_point(v0, w, q_re, q_im, parts, tw, work, x, fr, cr, idx, v, w_new, slope_nodes, force,
+                       fixed_speed, tol, max_iter, slow_check, max_iter_slow)
+
+
+def table_start(x):
+    """The drag table's interval of y_H' = 0 (the searches' start)."""
+    start = 0
+    while start < x.size - 2 and x[start + 1] <= 0.0:
+        start += 1
+    return start
+
+
 def orbit_rows(q1, omega, bodies, which, x, f, coef, stride, fixed_speed, tol, coarse_tol, max_iter, slow_check,
                max_iter_slow, speed, ripple, slope, converged, iterations):
     """``isolated._solve_orbit`` row by row: with ``stride`` > 0 a coarse solve on every
@@ -181,52 +239,12 @@ def orbit_rows(q1, omega, bodies, which, x, f, coef, stride, fixed_speed, tol, c
     v, w_new, slope_nodes, force = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     wc, qc = np.empty(mc), np.empty(mc)
     idx = np.empty(n, dtype=np.int64)
-    k0 = x.size
-    start = 0
-    while start < k0 - 2 and x[start + 1] <= 0.0:
-        start += 1
+    start = table_start(x)
     for r in range(nd):
-        fr, cr = f[which[r]], coef[which[r]]
-        body = bodies[r]
-        om = omega[r]
-        w = ripple[r]
-        v0 = speed[r]
-        if stride > 0:
-            for j in range(mc):
-                qc[j] = om * q1[r, j * stride]
-                wc[j] = -qc[j] / body[B_MASS]
-            rfft_row(qc, tw_c, qc_re, qc_im, work_c[4], work_c[5])
-            transfer_parts(body, om, mc // 2, parts_c)
-            idx[:mc] = start
-            vc, _, _, _ = fixed_point(0.0, wc, qc_re, qc_im, parts_c, tw_c, work_c, x, fr, cr, idx[:mc], v[:mc],
-                                      w_new[:mc], slope_nodes[:mc], force[:mc], False, coarse_tol, max_iter,
-                                      slow_check, max_iter_slow)
-            v0 = vc if math.isfinite(vc) else 0.0
-            # quad.resample_periodic of the coarse ripple (NaN as 0, as np.nan_to_num)
-            for j in range(mc):
-                if wc[j] != wc[j]:
-                    wc[j] = 0.0
-                elif wc[j] == math.inf:
-                    wc[j] = 1.7976931348623157e308
-                elif wc[j] == -math.inf:
-                    wc[j] = -1.7976931348623157e308
-            rfft_row(wc, tw_c, qc_re, qc_im, work_c[4], work_c[5])
-            qc_re[mc // 2] *= 0.5
-            qc_im[mc // 2] *= 0.5
-            scale = n / mc
-            for h in range(m + 1):
-                if h <= mc // 2:
-                    work[0, h], work[1, h] = qc_re[h] * scale, qc_im[h] * scale
-                else:
-                    work[0, h], work[1, h] = 0.0, 0.0
-            irfft_row(work[0], work[1], tw, w, work[4], work[5])
-        for j in range(n):
-            v[j] = om * q1[r, j]
-        rfft_row(v, tw, q_re, q_im, work[4], work[5])
-        transfer_parts(body, om, m, parts)
-        idx[:] = start
-        vm, s, done, it = fixed_point(v0, w, q_re, q_im, parts, tw, work, x, fr, cr, idx, v, w_new, slope_nodes,
-                                      force, fixed_speed, tol, max_iter, slow_check, max_iter_slow)
+        vm, s, done, it = orbit_row(q1[r], omega[r], bodies[r], x, f[which[r]], coef[which[r]], start, stride,
+                                    fixed_speed, tol, coarse_tol, max_iter, slow_check, max_iter_slow, speed[r],
+                                    ripple[r], tw, tw_c, parts, parts_c, work, work_c, q_re, q_im, qc_re, qc_im,
+                                    v, w_new, slope_nodes, force, wc, qc, idx)
         speed[r], slope[r], converged[r], iterations[r] = vm, s, done, it
 
 
@@ -237,6 +255,54 @@ def orbit_rows(q1, omega, bodies, which, x, f, coef, stride, fixed_speed, tol, c
 (M_FORCE, M_X, M_X_DOT, M_MOUNT, M_ACC_H, M_ACC_D, M_THETA_DOT, M_THETA_DDOT, M_TORQUE, M_POWER_IN,
  M_BEARING_1, M_BEARING_2) = range(12)
 N_MOTION = 12
+
+
+def motion_row(theta, rho, drho, dq2, om, body, rotor_mass, radius, delta, part_mass, x, fr, cr, v, level, out,
+               tw, work, idx, slope):
+    """``motion_rows`` of one row on its n = v.size nodes: into out (N_MOTION, >= n) from the
+    nodes' theta, rho, drho, dq2 (>= n); tw this n's ``fft_twiddles``, work (10, >= n/2 + 1),
+    idx and slope (>= n) work."""
+    n = v.size
+    m = n // 2
+    mh, md, k, c = body[B_MH], body[B_MD], body[B_K], body[B_C]
+    force, xs, x_dot = out[M_FORCE, :n], out[M_X, :n], out[M_X_DOT, :n]
+    idx[:n] = min(max(np.searchsorted(x, v[0]) - 1, 0), x.size - 2)
+    drag_nodes(v, x, fr, cr, idx, force, slope)
+    rfft_row(v, tw, work[0], work[1], work[8], work[9])
+    rfft_row(force, tw, work[2], work[3], work[8], work[9])
+    work[0, 0], work[1, 0] = 0.0, 0.0  # the mean speed moves no stroke
+    for h in range(m + 1):
+        big_w = h * om
+        # X = (i W M_H V + F)/(k + i W c)
+        nr = -big_w * mh * work[1, h] + work[2, h]
+        ni = big_w * mh * work[0, h] + work[3, h]
+        size = k * k + big_w * big_w * c * c
+        xr, xi = (nr * k + ni * big_w * c) / size, (ni * k - nr * big_w * c) / size
+        if h == m:
+            xr, xi = 0.0, 0.0
+        work[4, h], work[5, h] = xr, xi
+        work[6, h], work[7, h] = -big_w * xi, big_w * xr  # i W X
+    irfft_row(work[4], work[5], tw, xs, work[8], work[9])
+    irfft_row(work[6], work[7], tw, x_dot, work[8], work[9])
+    for i in range(n):
+        mount = mount_force(k, c, xs[i], x_dot[i])
+        acc_d = device_acceleration(mount, om * om * dq2[i], md)
+        out[M_MOUNT, i] = mount
+        out[M_ACC_H, i] = isolated_hull_acceleration(mount, force[i], mh)
+        out[M_ACC_D, i] = acc_d
+        if level < 1:
+            continue
+        theta_dot = rho[i] * om
+        theta_ddot = drho[i] * om * om
+        torque = crank_torque(theta[i], theta_ddot, acc_d, rotor_mass, radius, delta, XP)
+        out[M_THETA_DOT, i], out[M_THETA_DDOT, i] = theta_dot, theta_ddot
+        out[M_TORQUE, i] = torque
+        out[M_POWER_IN, i] = input_power(torque, theta_dot)
+        if level > 1:
+            out[M_BEARING_1, i] = bearing_load_on_device(theta[i], theta_dot, theta_ddot, acc_d, part_mass, radius,
+                                                         XP)
+            out[M_BEARING_2, i] = bearing_load_on_device(theta[i] + delta, theta_dot, theta_ddot, acc_d,
+                                                         part_mass, radius, XP)
 
 
 def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius, delta, part_mass, x, f, coef,
@@ -253,51 +319,9 @@ def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius,
     fft_twiddles(n, tw)
     work = np.empty((10, m + 1))
     idx, slope = np.empty(n, dtype=np.int64), np.empty(n)
-    k0 = x.size
     for r in range(nd):
-        fr, cr = f[which[r]], coef[which[r]]
-        body = bodies[r]
-        om = omega[r]
-        mh, md, k, c = body[B_MH], body[B_MD], body[B_K], body[B_C]
-        force, xs, x_dot = out[M_FORCE, r], out[M_X, r], out[M_X_DOT, r]
-        vr = v[r]
-        idx[:] = min(max(np.searchsorted(x, vr[0]) - 1, 0), k0 - 2)
-        drag_nodes(vr, x, fr, cr, idx, force, slope)
-        rfft_row(vr, tw, work[0], work[1], work[8], work[9])
-        rfft_row(force, tw, work[2], work[3], work[8], work[9])
-        work[0, 0], work[1, 0] = 0.0, 0.0  # the mean speed moves no stroke
-        for h in range(m + 1):
-            big_w = h * om
-            # X = (i W M_H V + F)/(k + i W c)
-            nr = -big_w * mh * work[1, h] + work[2, h]
-            ni = big_w * mh * work[0, h] + work[3, h]
-            size = k * k + big_w * big_w * c * c
-            xr, xi = (nr * k + ni * big_w * c) / size, (ni * k - nr * big_w * c) / size
-            if h == m:
-                xr, xi = 0.0, 0.0
-            work[4, h], work[5, h] = xr, xi
-            work[6, h], work[7, h] = -big_w * xi, big_w * xr  # i W X
-        irfft_row(work[4], work[5], tw, xs, work[8], work[9])
-        irfft_row(work[6], work[7], tw, x_dot, work[8], work[9])
-        for i in range(n):
-            mount = mount_force(k, c, xs[i], x_dot[i])
-            acc_d = device_acceleration(mount, om * om * dq2[r, i], md)
-            out[M_MOUNT, r, i] = mount
-            out[M_ACC_H, r, i] = isolated_hull_acceleration(mount, force[i], mh)
-            out[M_ACC_D, r, i] = acc_d
-            if level < 1:
-                continue
-            theta_dot = rho[r, i] * om
-            theta_ddot = drho[r, i] * om * om
-            torque = crank_torque(theta[r, i], theta_ddot, acc_d, rotor_mass[r], radius[r], delta[r], XP)
-            out[M_THETA_DOT, r, i], out[M_THETA_DDOT, r, i] = theta_dot, theta_ddot
-            out[M_TORQUE, r, i] = torque
-            out[M_POWER_IN, r, i] = input_power(torque, theta_dot)
-            if level > 1:
-                out[M_BEARING_1, r, i] = bearing_load_on_device(theta[r, i], theta_dot, theta_ddot, acc_d,
-                                                                part_mass[r], radius[r], XP)
-                out[M_BEARING_2, r, i] = bearing_load_on_device(theta[r, i] + delta[r], theta_dot, theta_ddot,
-                                                                acc_d, part_mass[r], radius[r], XP)
+        motion_row(theta[r], rho[r], drho[r], dq2[r], omega[r], bodies[r], rotor_mass[r], radius[r], delta[r],
+                   part_mass[r], x, f[which[r]], coef[which[r]], v[r], level, out[:, r], tw, work, idx, slope)
 
 
 # ------------------------------------------------------------------------------------------
@@ -362,6 +386,45 @@ def window_rows(cells, n, t_a, span, omega, ends_a, ends_b, p_ab, r_ab, mass, th
 N_STEADY = 10
 
 
+def steady_row(motion, theta_m, rho, om, damping, lo_v, hi_v, v, out, f, g, vc, dvc, t, dt_du, h):
+    """``steady_rows`` of one row on its n = v.size nodes: motion (N_MOTION, >= n), theta_m and
+    rho (>= n); into out (N_STEADY,); f, g (>= n), vc, dvc, t, dt_du (>= n + 1) and h (>= n) work."""
+    n = v.size
+    acc, torque = motion[M_ACC_H], motion[M_TORQUE]
+    for i in range(n):
+        h[i] = 2.0 * math.pi / n
+        f[i] = abs(acc[i])
+    out[S_ACCEL_PEAK] = turn_peak(f, n)
+    for i in range(n):
+        f[i], g[i] = -v[i], -acc[i] / om
+    out[S_SPEED_MIN] = -turn_peak_hermite(f, g, n, h[0])
+    for i in range(n):
+        g[i] = acc[i] / om
+    out[S_SPEED_MAX] = turn_peak_hermite(v, g, n, h[0])
+    for i in range(n):
+        vc[i], dvc[i], t[i], dt_du[i] = v[i], acc[i] / om, theta_m[i] / om, 1.0 / om
+    vc[n], dvc[n], t[n], dt_du[n] = vc[0], dvc[0], t[0] + 2.0 * math.pi / om, dt_du[0]
+    out[S_OUTSIDE] = (positive_share(vc, dvc, t, dt_du, h, n, 1.0, hi_v)
+                      + positive_share(vc, dvc, t, dt_du, h, n, -1.0, lo_v))
+    for i in range(n):
+        f[i] = abs(motor_torque(torque[i], rho[i]))
+    out[S_TORQUE_PEAK] = turn_peak(f, n)
+    out[S_BEARING_PEAK] = np_max(turn_peak(motion[M_BEARING_1], n), turn_peak(motion[M_BEARING_2], n))
+    mean_1, mean_2, dissipation = 0.0, 0.0, 0.0
+    for i in range(n):
+        mean_1 += motion[M_BEARING_1, i]
+        mean_2 += motion[M_BEARING_2, i]
+        dissipation += mount_dissipation(damping, motion[M_X_DOT, i])
+    out[S_BEARING_MEAN] = np_max(mean_1 / n, mean_2 / n)
+    out[S_DISSIPATION] = dissipation / n
+    for i in range(n):
+        f[i] = abs(motion[M_MOUNT, i])
+    out[S_MOUNT_PEAK] = turn_peak(f, n)
+    for i in range(n):
+        g[i] = -motion[M_X, i]
+    out[S_STROKE] = 0.5 * (turn_peak(motion[M_X], n) + turn_peak(g, n))
+
+
 def steady_rows(motion, theta_m, rho, omega, damping, lo_v, hi_v, v, out):
     """``isolated._steady_metrics``' peaks and means row by row from the motion on the turn's
     n time-uniform nodes (``motion_rows``' out with the bearings; theta_m (N, n) the nodes'
@@ -369,47 +432,56 @@ def steady_rows(motion, theta_m, rho, omega, damping, lo_v, hi_v, v, out):
     ``turn_peak_hermite`` and ``positive_share`` (``quad.positive_fraction``, on the closed
     turn) of the quantities, into out (N, N_STEADY); lo_v, hi_v the drag table's range [m/s]."""
     nd, n = v.shape
-    h = np.full(n, 2.0 * math.pi / n)
-    f, g = np.empty(n), np.empty(n)
+    f, g, h = np.empty(n), np.empty(n), np.empty(n)
     vc, dvc, t, dt_du = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
     for r in range(nd):
-        om = omega[r]
-        acc, torque = motion[M_ACC_H, r], motion[M_TORQUE, r]
-        for i in range(n):
-            f[i] = abs(acc[i])
-        out[r, S_ACCEL_PEAK] = turn_peak(f, n)
-        for i in range(n):
-            f[i], g[i] = -v[r, i], -acc[i] / om
-        out[r, S_SPEED_MIN] = -turn_peak_hermite(f, g, n, h[0])
-        for i in range(n):
-            g[i] = acc[i] / om
-        out[r, S_SPEED_MAX] = turn_peak_hermite(v[r], g, n, h[0])
-        for i in range(n):
-            vc[i], dvc[i], t[i], dt_du[i] = v[r, i], acc[i] / om, theta_m[r, i] / om, 1.0 / om
-        vc[n], dvc[n], t[n], dt_du[n] = vc[0], dvc[0], t[0] + 2.0 * math.pi / om, dt_du[0]
-        out[r, S_OUTSIDE] = (positive_share(vc, dvc, t, dt_du, h, n, 1.0, hi_v)
-                             + positive_share(vc, dvc, t, dt_du, h, n, -1.0, lo_v))
-        for i in range(n):
-            f[i] = abs(motor_torque(torque[i], rho[r, i]))
-        out[r, S_TORQUE_PEAK] = turn_peak(f, n)
-        out[r, S_BEARING_PEAK] = np_max(turn_peak(motion[M_BEARING_1, r], n), turn_peak(motion[M_BEARING_2, r], n))
-        mean_1, mean_2, dissipation = 0.0, 0.0, 0.0
-        for i in range(n):
-            mean_1 += motion[M_BEARING_1, r, i]
-            mean_2 += motion[M_BEARING_2, r, i]
-            dissipation += mount_dissipation(damping[r], motion[M_X_DOT, r, i])
-        out[r, S_BEARING_MEAN] = np_max(mean_1 / n, mean_2 / n)
-        out[r, S_DISSIPATION] = dissipation / n
-        for i in range(n):
-            f[i] = abs(motion[M_MOUNT, r, i])
-        out[r, S_MOUNT_PEAK] = turn_peak(f, n)
-        for i in range(n):
-            g[i] = -motion[M_X, r, i]
-        out[r, S_STROKE] = 0.5 * (turn_peak(motion[M_X, r], n) + turn_peak(g, n))
+        steady_row(motion[:, r], theta_m[r], rho[r], omega[r], damping[r], lo_v, hi_v, v[r], out[r], f, g, vc, dvc,
+                   t, dt_du, h)
 
 
 # ------------------------------------------------------------------------------------------
 # the kink-corrected Newton step of the orbit
+
+def kink_row(y, acc_h, weight, om, levels, j1, j2, below):
+    """``kink_rows``' error [N] of one row on its n = y.size nodes (acc_h, weight, below >= n;
+    j1, j2 the row's jumps (K,))."""
+    n = y.size
+    n_lev = levels.size
+    h = 2.0 * math.pi / n
+    k = 0
+    for i in range(n):
+        while k > 0 and levels[k - 1] > y[i]:
+            k -= 1
+        while k < n_lev and levels[k] <= y[i]:
+            k += 1
+        below[i] = k
+    total = 0.0
+    for i in range(n):
+        i1 = i + 1 if i + 1 < n else 0
+        y0, y1 = y[i], y[i1]
+        # the levels in [min, max) of the interval's ends (np.searchsorted right and left)
+        if y0 <= y1:
+            lo, hi, top = below[i], below[i1], y1
+        else:
+            lo, hi, top = below[i1], below[i], y0
+        if hi > 0 and levels[hi - 1] == top:
+            hi -= 1
+        if hi <= lo:
+            continue
+        d0, d1 = acc_h[i] / om * h, acc_h[i1] / om * h
+        a0, a1 = weight[i] / h, weight[i1] / h
+        for lev in range(lo, hi):
+            x = levels[lev]
+            s = scalar_hermite_root(y0 - x, y1 - x, d0, d1)
+            g = hermite_slope(s, y0, y1, d0, d1) / h
+            g2 = hermite_curvature(s, y0, y1, d0, d1) / (h * h)
+            sign = 1.0 if g > 0 else (-1.0 if g < 0 else 0.0)
+            k1 = j1[lev] * abs(g)
+            k2 = j2[lev] * g * abs(g) + sign * j1[lev] * g2
+            e = h ** 3 / 6.0 * _bernoulli3(s) * k2 - h ** 2 / 2.0 * _bernoulli2(s) * k1
+            total += e * (a0 + s * (a1 - a0))
+    return total
+
 
 def kink_rows(v, acc_h, weight, omega, levels, j1, j2, err):
     """``quad.Crossings(...).kink_error`` of <F> over each row's closed turn (``isolated._kink_step``):
@@ -419,42 +491,119 @@ def kink_rows(v, acc_h, weight, omega, levels, j1, j2, err):
     ``transient_kernels.turn_kink_error`` without the third-order term.
     """
     nd, n = v.shape
-    n_lev = levels.size
-    h = 2.0 * math.pi / n
     below = np.empty(n, dtype=np.int64)
     for r in range(nd):
         c = r if j1.shape[0] > 1 else 0
-        y = v[r]
-        k = 0
-        for i in range(n):
-            while k > 0 and levels[k - 1] > y[i]:
-                k -= 1
-            while k < n_lev and levels[k] <= y[i]:
-                k += 1
-            below[i] = k
-        total = 0.0
-        for i in range(n):
-            i1 = i + 1 if i + 1 < n else 0
-            y0, y1 = y[i], y[i1]
-            # the levels in [min, max) of the interval's ends (np.searchsorted right and left)
-            if y0 <= y1:
-                lo, hi, top = below[i], below[i1], y1
-            else:
-                lo, hi, top = below[i1], below[i], y0
-            if hi > 0 and levels[hi - 1] == top:
-                hi -= 1
-            if hi <= lo:
-                continue
-            d0, d1 = acc_h[r, i] / omega[r] * h, acc_h[r, i1] / omega[r] * h
-            a0, a1 = weight[r, i] / h, weight[r, i1] / h
-            for lev in range(lo, hi):
-                x = levels[lev]
-                s = scalar_hermite_root(y0 - x, y1 - x, d0, d1)
-                g = hermite_slope(s, y0, y1, d0, d1) / h
-                g2 = hermite_curvature(s, y0, y1, d0, d1) / (h * h)
-                sign = 1.0 if g > 0 else (-1.0 if g < 0 else 0.0)
-                k1 = j1[c, lev] * abs(g)
-                k2 = j2[c, lev] * g * abs(g) + sign * j1[c, lev] * g2
-                e = h ** 3 / 6.0 * _bernoulli3(s) * k2 - h ** 2 / 2.0 * _bernoulli2(s) * k1
-                total += e * (a0 + s * (a1 - a0))
-        err[r] = total
+        err[r] = kink_row(v[r], acc_h[r], weight[r], omega[r], levels, j1[c], j2[c], below)
+
+
+# ------------------------------------------------------------------------------------------
+# the steady turn in one pass: orbit, kink step, motion, state metrics, peaks
+
+def twiddle_level(n):
+    """log2(n) for n = 2^k: the row of n's tables in ``steady_turn_rows``' twiddle stack."""
+    level = 0
+    while (1 << level) < n:
+        level += 1
+    return level
+
+
+def steady_turn_rows(offset, nodes, n_coarse, q1, theta_m, weight, theta, rho, drho, dq2, omega, bodies, which,
+                     rotor_mass, radius, delta, part_mass, x, f, coef, d, hw, tol, coarse_tol, max_iter, slow_check,
+                     max_iter_slow, knots, p1, p2, p3, f1, f2, f3, w1, w2, w3, whole, gauss_x, gauss_w, lo_v, hi_v,
+                     speed, v, slope, converged, iterations, powers, res, bearings, theta_dot):
+    """``isolated._steady_state`` row by row: the orbit (``orbit_row``, from the coarse start
+    where n > n_coarse), the kink-corrected Newton step (``kink_row`` with y_H'' the ripple's
+    derivative), the motion with the bearings (``motion_row``), the state integrals of the closed
+    turn (``orbit_kernels.state_row``, the hull's M_H) and the peaks (``steady_row``).
+
+    Node arrays are flat, row r on nodes[r] = 2^k nodes from offset[r]: the turn's (q1,
+    theta_m, weight, theta, rho, drho, dq2), the outputs v (y_H'), bearings (2, total) and
+    theta_dot. Drag table: grid x, forces f, slopes d (C, K), spacings hw, its pieces in power
+    form coef (C, K - 1, 4), which (N,) its row; its kinks knots and jumps p1..w3 (C' = 1 or N,
+    ``steady._kink_tables``); whole, gauss_x, gauss_w ``steady._RULES``. Outputs per row: speed,
+    slope (<F'>), converged, iterations (N,), powers (N, 3) P_av, P_in, P_md [W], res (N, N_STEADY).
+    """
+    nd = nodes.size
+    n_max = 2
+    for r in range(nd):
+        n_max = max(n_max, nodes[r])
+    m_max = n_max // 2
+    mc = n_coarse
+    tw_all = np.empty((twiddle_level(n_max) + 1, 3, m_max + 1))
+    built = np.zeros(tw_all.shape[0], dtype=np.bool_)
+    tw_c = np.empty((3, mc // 2 + 1))
+    fft_twiddles(mc, tw_c)
+    parts, parts_c = np.empty((8, m_max + 1)), np.empty((8, mc // 2 + 1))
+    work, work_c = np.empty((10, m_max + 1)), np.empty((6, mc // 2 + 1))
+    q_re, q_im, qc_re, qc_im = np.empty(m_max + 1), np.empty(m_max + 1), np.empty(mc // 2 + 1), np.empty(mc // 2 + 1)
+    buf, w_new, slope_nodes, force = np.empty(n_max), np.empty(n_max), np.empty(n_max), np.empty(n_max)
+    acc = np.empty(n_max)
+    wc, qc = np.empty(mc), np.empty(mc)
+    idx, below = np.empty(n_max, dtype=np.int64), np.empty(n_max, dtype=np.int64)
+    motion = np.empty((N_MOTION, n_max))
+    closed = np.empty((7, n_max + 1))
+    state_work = np.empty((9, n_max + 1))
+    f_s, g_s, h_s = np.empty(n_max), np.empty(n_max), np.empty(n_max)
+    start = table_start(x)
+    per_curve = f.shape[0] > 1
+    per_kinks = p1.shape[0] > 1
+    for r in range(nd):
+        n, o = nodes[r], offset[r]
+        m = n // 2
+        level = twiddle_level(n)
+        tw = tw_all[level]
+        if not built[level]:
+            fft_twiddles(n, tw)
+            built[level] = True
+        c = which[r] if per_curve else 0
+        k = r if per_kinks else 0
+        fr, cr = f[c], coef[c]
+        body = bodies[r]
+        om = omega[r]
+        q1r, vr = q1[o:o + n], v[o:o + n]
+        for j in range(n):
+            vr[j] = -om * q1r[j] / body[B_MASS]  # the start of a turn without the coarse solve
+        stride = n // mc if n > mc and n % mc == 0 else 0
+        vm, s, done, it = orbit_row(q1r, om, body, x, fr, cr, start, stride, False, tol, coarse_tol, max_iter,
+                                    slow_check, max_iter_slow, 0.0, vr, tw, tw_c, parts, parts_c, work, work_c,
+                                    q_re, q_im, qc_re, qc_im, buf, w_new, slope_nodes, force, wc, qc, idx)
+        # y_H'' on the nodes: the derivative of the ripple's harmonics (work[2], work[3])
+        for h in range(m + 1):
+            work[6, h], work[7, h] = -h * om * work[3, h], h * om * work[2, h]
+        irfft_row(work[6], work[7], tw, acc[:n], work[8], work[9])
+        for j in range(n):
+            vr[j] += vm
+        err = kink_row(vr, acc, weight[o:o + n], om, knots, f1[k], f2[k], below)
+        step = err / s
+        if not math.isfinite(step):
+            step = 0.0
+        vm += step
+        for j in range(n):
+            vr[j] += step
+        speed[r], slope[r], converged[r], iterations[r] = vm, s, done, it
+
+        motion_row(theta[o:o + n], rho[o:o + n], drho[o:o + n], dq2[o:o + n], om, body, rotor_mass[r], radius[r],
+                   delta[r], part_mass[r], x, fr, cr, vr, 2, motion, tw, work, idx, slope_nodes)
+        # the closed turn (node n the first again, a period later) for the state integrals
+        for j in range(n + 1):
+            i = j if j < n else 0
+            closed[0, j] = vr[i]
+            closed[1, j] = motion[M_ACC_H, i] / om  # dy_H'/du: u is omega t
+            closed[2, j] = motion[M_FORCE, i]
+            closed[3, j] = motion[M_POWER_IN, i]
+            closed[4, j] = 0.0  # q: the input power is exact (no kink correction)
+            closed[5, j] = theta_m[o + i] / om if j < n else theta_m[o] / om + 2.0 * math.pi / om
+            closed[6, j] = 1.0 / om
+        for j in range(n):
+            h_s[j] = 2.0 * math.pi / n
+        powers[r, 0], powers[r, 1], powers[r, 2] = state_row(
+            closed[0], closed[1], closed[2], closed[3], closed[4], closed[5], closed[6], h_s, n, n, True, True,
+            body[B_MH], x, fr, d[c], hw, knots, p1[k], p2[k], p3[k], f1[k], f2[k], f3[k], w1[k], w2[k], w3[k],
+            whole, gauss_x, gauss_w, state_work)
+        steady_row(motion, theta_m[o:o + n], rho[o:o + n], om, body[B_C], lo_v, hi_v, vr, res[r], f_s, g_s,
+                   closed[0], closed[1], closed[5], closed[6], h_s)
+        for j in range(n):
+            bearings[0, o + j] = motion[M_BEARING_1, j]
+            bearings[1, o + j] = motion[M_BEARING_2, j]
+            theta_dot[o + j] = motion[M_THETA_DOT, j]
