@@ -369,7 +369,7 @@ def _orbit_module():
                                        "table_start", "twiddle_level"),
                                       ("fixed_point", "orbit_row", "orbit_rows", "motion_row", "motion_rows",
                                        "window_rows", "steady_row", "steady_rows", "kink_row", "kink_rows",
-                                       "steady_turn_rows"),
+                                       "steady_turn_rows", "window_state_rows"),
                                       inline_roots=False)
 
 
@@ -726,43 +726,33 @@ def _window_metrics(curve, par, body, kinks, design, drive, p_ab, r_ab, n, orbit
     through the RK4 states, the ripple (solved at fixed V at each end, on the turn that
     starts at the window's phase, from the steady orbit's ripple shifted to that phase)
     interpolated linearly in time. Windows of whole turns at constant speed (the usual, in
-    the hold); others are taken at the speed at t_a.
+    the hold); others are taken at the speed at t_a. Row by row in compiled code
+    (``isolated_orbit_kernels.window_state_rows``: the ends' ripples and motions, the nodes,
+    ``steady._state_metrics``' integrals with the hull's M_H); P_av's kinetic term gets the
+    device's too.
     """
-    nd = design.n
-    t_a, t_b = design.window_start, design.window_end
-    p_a, p_b = p_ab.T
-    th_a, om_a, _ = drive(t_a)
-    omega = om_a[:, None]
-    span = t_b - t_a
-    cells = np.maximum(np.round(span * om_a / (2.0 * np.pi) * n), 3).astype(int)
-    m = int(cells.max())
-    wpar = steady._Params(**{**vars(par), "omega": omega})
-    turn = steady._turn(wpar, n, offset=np.mod(th_a, 2.0 * np.pi))
-    mass = body.mass
-    ends = []
-    # the steady ripple at the window's phase: a time shift, e^(i h theta_a) on harmonic h
-    shift = np.exp(1j * np.arange(n // 2 + 1)[None, :] * np.mod(th_a, 2.0 * np.pi)[:, None])
-    ripple = np.fft.irfft(np.fft.rfft(orbit.v - orbit.speed[:, None], axis=1) * shift, n=n, axis=1)
-    for p_end in (p_a, p_b):
-        orb = _solve_orbit(curve, turn, wpar, body, speed=p_end / mass[:, 0], fixed_speed=True, tol=1e-9,
-                           ripple=np.where(np.isfinite(ripple), ripple, 0.0))
-        mo = _bodies_motion(curve, turn, wpar, body, orb.v, omega, level=0)
-        ripple = orb.v - orb.speed[:, None]  # and the start at t_b
-        ends.append(np.stack([ripple, mo["x_dot"], mo["acc_h"], mo["acc_d"]]))  # iok.E_ rows
-    # the window's nodes from both ends' motions, row by row in compiled code
     from . import isolated_orbit_kernels as iok
 
-    out = np.empty((iok.N_WINDOW, nd, m + 1))
-    speed_mean = np.empty(nd)
-    table = lambda a: np.ascontiguousarray(a, dtype=float)
+    nd = design.n
+    t_a, t_b = design.window_start, design.window_end
+    th_a, om_a, _ = drive(t_a)
+    span = t_b - t_a
+    cells = np.maximum(np.round(span * om_a / (2.0 * np.pi) * n), 3).astype(np.int64)
+    wpar = steady._Params(**{**vars(par), "omega": om_a[:, None]})
+    phase = np.mod(th_a, 2.0 * np.pi)
+    turn = steady._turn(wpar, n, offset=phase)
+    out = np.empty((nd, iok.N_WINDOW_OUT))
+    x, f, d, hw = steady._table(curve)
     col = steady._column
-    _orbit_module().window_rows(
-        np.ascontiguousarray(cells, dtype=np.int64), int(n), col(t_a), col(span), col(om_a), table(ends[0]),
-        table(ends[1]), table(p_ab), table(r_ab), col(mass), table(turn.theta), table(turn.rho), table(turn.drho),
-        col(par.m), col(par.r), col(par.delta), _curve_rows(curve, nd), table(curve.velocity),
-        table(np.atleast_2d(curve.force)), _power_form(curve), out, speed_mean)
-    closed = dict(v=out[iok.W_V], force=out[iok.W_FORCE], acc_h=out[iok.W_ACC_H], v_d=out[iok.W_V_D],
-                  power_in=out[iok.W_POWER_IN], u=np.arange(m + 1)[None, :] * (2.0 * np.pi / n) * np.ones((nd, 1)),
-                  dt_du=np.broadcast_to(1.0 / omega, (nd, m + 1)))
-    return _metrics_of(curve, par, body, kinks, closed, out[iok.W_T], speed_mean, False, last=cells,
-                       wrap=np.ones(nd, dtype=bool))
+    table = lambda a: np.ascontiguousarray(a, dtype=float)
+    _orbit_module().window_state_rows(
+        cells, col(t_a), col(span), col(om_a), col(phase), table(orbit.v - orbit.speed[:, None]), table(p_ab),
+        table(r_ab), turn.q1, turn.theta, turn.rho, turn.drho, turn.dq2, _body_rows(body, nd), _curve_rows(curve, nd),
+        col(par.m), col(par.r), col(par.delta), col(np.broadcast_to(par.part_mass, (nd, 1))), x, np.atleast_2d(f),
+        _power_form(curve), np.atleast_2d(d), hw, 1e-9, int(MAX_ITER), int(SLOW_CHECK), int(MAX_ITER_SLOW),
+        *steady._kink_tables(kinks), *steady._RULES, out)
+    # P_av's kinetic term over the window (not periodic): the device's too
+    duration = (t_a + span) - t_a
+    extra = 0.5 * body.md[:, 0] * (out[:, iok.O_V_D_LAST] ** 2 - out[:, iok.O_V_D_FIRST] ** 2) / duration
+    return steady._state_dict(curve, out[:, iok.O_SPEED_MEAN], out[:, iok.O_POWER] + extra, out[:, iok.O_POWER_IN],
+                              out[:, iok.O_FORWARD], "")

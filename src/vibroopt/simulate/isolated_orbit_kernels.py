@@ -607,3 +607,116 @@ def steady_turn_rows(offset, nodes, n_coarse, q1, theta_m, weight, theta, rho, d
             bearings[0, o + j] = motion[M_BEARING_1, j]
             bearings[1, o + j] = motion[M_BEARING_2, j]
             theta_dot[o + j] = motion[M_THETA_DOT, j]
+
+
+# ------------------------------------------------------------------------------------------
+# the window in one pass: both ends' ripples and motions, the window's nodes, its integrals
+
+# columns of ``window_state_rows``' output
+(O_POWER, O_POWER_IN, O_FORWARD, O_SPEED_MEAN, O_V_D_FIRST, O_V_D_LAST) = range(6)
+N_WINDOW_OUT = 6
+
+
+def window_state_rows(cells, t_a, span, omega, phase, ripple, p_ab, r_ab, q1, theta, rho, drho, dq2, bodies, which,
+                      rotor_mass, radius, delta, part_mass, x, f, coef, d, hw, tol, max_iter, slow_check,
+                      max_iter_slow, knots, p1, p2, p3, f1, f2, f3, w1, w2, w3, whole, gauss_x, gauss_w, out):
+    """``isolated._window_metrics`` row by row: the steady ripple (N, n) shifted by the
+    window's phase (N,) (e^(i h phase) on harmonic h) starts the ripple at fixed V = P/M at
+    t_a, that one the ripple at t_b (``orbit_row``, ``fixed_point``), each end's motion
+    (``motion_row``); then the window's time-uniform nodes i = 0..cells from t_a over span
+    (n a turn, node i on the turn's node i mod n: q1, theta, rho, drho, dq2 (N, n) of the
+    turn from the window's phase) as ``window_rows``, and their integrals
+    (``orbit_kernels.state_row``, not periodic, the hull's M_H) into out (N, N_WINDOW_OUT):
+    P_av less the device's kinetic term, P_in, P_md [W], the trapezoid mean of y_H' [m/s] and
+    y_D' at the window's first and last node [m/s].
+    """
+    nd, n = q1.shape
+    m = n // 2
+    width = 1
+    for r in range(nd):
+        width = max(width, cells[r] + 1)
+    tw, tw_c = np.empty((3, m + 1)), np.empty((3, 2))
+    fft_twiddles(n, tw)
+    parts, work, work_c = np.empty((8, m + 1)), np.empty((10, m + 1)), np.empty((6, 2))
+    q_re, q_im, qc = np.empty(m + 1), np.empty(m + 1), np.empty(2)
+    buf, w_new, slope_nodes, force, w = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    idx = np.empty(max(n, width), dtype=np.int64)
+    ends = np.empty((2, N_END, n))
+    motion = np.empty((N_MOTION, n))
+    nodes = np.empty((7, width))
+    slope_w = np.empty(width)
+    h = np.empty(width)
+    state_work = np.empty((9, width))
+    start = table_start(x)
+    per_curve = f.shape[0] > 1
+    per_kinks = p1.shape[0] > 1
+    for r in range(nd):
+        c = which[r] if per_curve else 0
+        k = r if per_kinks else 0
+        fr, cr = f[c], coef[c]
+        body = bodies[r]
+        om, ms = omega[r], body[B_MASS]
+        # the steady ripple at the window's phase (NaN as 0)
+        rfft_row(ripple[r], tw, work[0], work[1], work[8], work[9])
+        for hh in range(m + 1):
+            cs, sn = math.cos(hh * phase[r]), math.sin(hh * phase[r])
+            a, b = work[0, hh], work[1, hh]
+            work[0, hh], work[1, hh] = a * cs - b * sn, a * sn + b * cs
+        irfft_row(work[0], work[1], tw, w, work[8], work[9])
+        for j in range(n):
+            if not math.isfinite(w[j]):
+                w[j] = 0.0
+        for e in range(2):
+            v_end = p_ab[r, e] / ms
+            if e == 0:
+                orbit_row(q1[r], om, body, x, fr, cr, start, 0, True, tol, tol, max_iter, slow_check, max_iter_slow,
+                          v_end, w, tw, tw_c, parts, parts, work, work_c, q_re, q_im, qc, qc, buf, w_new,
+                          slope_nodes, force, qc, qc, idx)
+            else:  # from t_a's ripple (q's harmonics and the transfer's parts held)
+                idx[:n] = start
+                fixed_point(v_end, w, q_re, q_im, parts, tw, work, x, fr, cr, idx, buf, w_new, slope_nodes, force,
+                            True, tol, max_iter, slow_check, max_iter_slow)
+            for j in range(n):
+                buf[j] = v_end + w[j]
+            motion_row(theta[r], rho[r], drho[r], dq2[r], om, body, rotor_mass[r], radius[r], delta[r],
+                       part_mass[r], x, fr, cr, buf, 0, motion, tw, work, idx, slope_nodes)
+            for j in range(n):
+                ends[e, E_RIPPLE, j] = w[j]
+                ends[e, E_X_DOT, j] = motion[M_X_DOT, j]
+                ends[e, E_ACC_H, j] = motion[M_ACC_H, j]
+                ends[e, E_ACC_D, j] = motion[M_ACC_D, j]
+        # the window's nodes (``window_rows``)
+        cr_ = cells[r]
+        sp = span[r]
+        p_a, p_b, d_a, d_b = p_ab[r, 0], p_ab[r, 1], r_ab[r, 0] * sp, r_ab[r, 1] * sp
+        for i in range(cr_ + 1):
+            s = i / cr_
+            j = i % n
+            a_w, b_w = 1.0 - s, s
+            accel_mean = hermite_slope(s, p_a, p_b, d_a, d_b) / (sp * ms)  # both bodies: dV/dt
+            vi = hermite_value(s, p_a, p_b, d_a, d_b) / ms + (a_w * ends[0, E_RIPPLE, j] + b_w * ends[1, E_RIPPLE, j])
+            acc_d = a_w * ends[0, E_ACC_D, j] + b_w * ends[1, E_ACC_D, j] + accel_mean
+            theta_ddot = drho[r, j] * om * om
+            torque = crank_torque(theta[r, j], theta_ddot, acc_d, rotor_mass[r], radius[r], delta[r], XP)
+            nodes[0, i] = vi
+            nodes[1, i] = (a_w * ends[0, E_ACC_H, j] + b_w * ends[1, E_ACC_H, j] + accel_mean) * (1.0 / om)  # dv/du
+            nodes[3, i] = input_power(torque, rho[r, j] * om)
+            nodes[4, i] = 0.0  # q: the input power is exact (no kink correction)
+            nodes[5, i] = t_a[r] + s * sp
+            nodes[6, i] = 1.0 / om
+            if i == 0:
+                out[r, O_V_D_FIRST] = vi + a_w * ends[0, E_X_DOT, j] + b_w * ends[1, E_X_DOT, j]
+            if i == cr_:
+                out[r, O_V_D_LAST] = vi + a_w * ends[0, E_X_DOT, j] + b_w * ends[1, E_X_DOT, j]
+        v = nodes[0, :cr_ + 1]
+        idx[:cr_ + 1] = min(max(np.searchsorted(x, v[0]) - 1, 0), x.size - 2)
+        drag_nodes(v, x, fr, cr, idx, nodes[2, :cr_ + 1], slope_w)
+        total = 0.0
+        for i in range(cr_):
+            total += 0.5 * (v[i + 1] + v[i])
+            h[i] = (i + 1) * (2.0 * math.pi / n) - i * (2.0 * math.pi / n)  # np.diff of the nodes' u
+        out[r, O_SPEED_MEAN] = total / cr_
+        out[r, O_POWER], out[r, O_POWER_IN], out[r, O_FORWARD] = state_row(
+            nodes[0], nodes[1], nodes[2], nodes[3], nodes[4], nodes[5], nodes[6], h, cr_, cr_, True, False,
+            body[B_MH], x, fr, d[c], hw, knots, p1[k], p2[k], p3[k], f1[k], f2[k], f3[k], w1[k], w2[k], w3[k],
+            whole, gauss_x, gauss_w, state_work)
