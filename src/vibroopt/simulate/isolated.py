@@ -232,12 +232,17 @@ def _evaluate_chunk(design, isolator, transient, tables=None, checked=None):
         refused = np.where(transient & (status == STATUS_OK), refused, STATUS_OK)
         if transient:
             run = {name: np.full(design.n, np.nan) for name in RUN_METRICS}
+            coef = _power_form(curve)
             for g, rows in turn.runs():  # the run per node count
                 one = lambda obj: steady._rows_of(obj, rows, design.n)
                 part = design if rows.size == design.n else design.take(rows)
+                if part.drag is not curve:  # its rows' tables in power form: the block's rows
+                    _POWER_FORMS[id(part.drag)] = (part.drag, coef[rows[0]:rows[-1] + 1])
                 got = _transient_metrics(part.drag, turn.uniform(g, rows), one(par), one(body),
                                          steady._kinks_rows(kinks, rows, design.n), turn.orbit(orbit, g, rows),
                                          part, g, refused[rows] != STATUS_OK)
+                if part.drag is not curve:
+                    _POWER_FORMS.pop(id(part.drag), None)
                 for k in RUN_METRICS:
                     run[k][rows] = got[k]
             values.update(run)

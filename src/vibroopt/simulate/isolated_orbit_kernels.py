@@ -258,17 +258,19 @@ N_MOTION = 12
 
 
 def motion_row(theta, rho, drho, dq2, om, body, rotor_mass, radius, delta, part_mass, x, fr, cr, v, level, out,
-               tw, work, idx, slope):
+               tw, work, idx, slope, v_hat):
     """``motion_rows`` of one row on its n = v.size nodes: into out (N_MOTION, >= n) from the
     nodes' theta, rho, drho, dq2 (>= n); tw this n's ``fft_twiddles``, work (10, >= n/2 + 1),
-    idx and slope (>= n) work."""
+    idx and slope (>= n) work; with ``v_hat`` work[0], work[1] hold v's harmonics 1..n/2
+    (a solve's ripple: v's transform is not taken again)."""
     n = v.size
     m = n // 2
     mh, md, k, c = body[B_MH], body[B_MD], body[B_K], body[B_C]
     force, xs, x_dot = out[M_FORCE, :n], out[M_X, :n], out[M_X_DOT, :n]
     idx[:n] = min(max(np.searchsorted(x, v[0]) - 1, 0), x.size - 2)
     drag_nodes(v, x, fr, cr, idx, force, slope)
-    rfft_row(v, tw, work[0], work[1], work[8], work[9])
+    if not v_hat:
+        rfft_row(v, tw, work[0], work[1], work[8], work[9])
     rfft_row(force, tw, work[2], work[3], work[8], work[9])
     work[0, 0], work[1, 0] = 0.0, 0.0  # the mean speed moves no stroke
     for h in range(m + 1):
@@ -321,7 +323,7 @@ def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius,
     idx, slope = np.empty(n, dtype=np.int64), np.empty(n)
     for r in range(nd):
         motion_row(theta[r], rho[r], drho[r], dq2[r], omega[r], bodies[r], rotor_mass[r], radius[r], delta[r],
-                   part_mass[r], x, f[which[r]], coef[which[r]], v[r], level, out[:, r], tw, work, idx, slope)
+                   part_mass[r], x, f[which[r]], coef[which[r]], v[r], level, out[:, r], tw, work, idx, slope, False)
 
 
 # ------------------------------------------------------------------------------------------
@@ -583,8 +585,10 @@ def steady_turn_rows(offset, nodes, n_coarse, q1, theta_m, weight, theta, rho, d
             vr[j] += step
         speed[r], slope[r], converged[r], iterations[r] = vm, s, done, it
 
+        for h in range(m + 1):  # y_H' harmonics for the motion: the ripple's (its mean moves no stroke)
+            work[0, h], work[1, h] = work[2, h], work[3, h]
         motion_row(theta[o:o + n], rho[o:o + n], drho[o:o + n], dq2[o:o + n], om, body, rotor_mass[r], radius[r],
-                   delta[r], part_mass[r], x, fr, cr, vr, 2, motion, tw, work, idx, slope_nodes)
+                   delta[r], part_mass[r], x, fr, cr, vr, 2, motion, tw, work, idx, slope_nodes, True)
         # the closed turn (node n the first again, a period later) for the state integrals
         for j in range(n + 1):
             i = j if j < n else 0
@@ -679,7 +683,7 @@ def window_state_rows(cells, t_a, span, omega, phase, ripple, p_ab, r_ab, q1, th
             for j in range(n):
                 buf[j] = v_end + w[j]
             motion_row(theta[r], rho[r], drho[r], dq2[r], om, body, rotor_mass[r], radius[r], delta[r],
-                       part_mass[r], x, fr, cr, buf, 0, motion, tw, work, idx, slope_nodes)
+                       part_mass[r], x, fr, cr, buf, 0, motion, tw, work, idx, slope_nodes, False)
             for j in range(n):
                 ends[e, E_RIPPLE, j] = w[j]
                 ends[e, E_X_DOT, j] = motion[M_X_DOT, j]
