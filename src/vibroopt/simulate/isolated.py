@@ -16,9 +16,11 @@ X = (i n w M_H V_H + F) / (k + i n w c). k -> infinity is the rigid model (D -> 
 
 Nodes are uniform in time (the transfer is per time harmonic), ``N_NODES`` a turn (by e); every
 metric uses ``steady``'s quadrature (Hermite roots, kink-corrected drag power, peaks) and
-the formulas of ``physics``. The orbit, the bodies' motion on its nodes, the steady turn's
-peaks and the window's nodes run per design in compiled code (``isolated_orbit_kernels``,
-a real FFT of ``isolated_kernels``; their numpy formulation is tests/simulate/isolated_numpy.py).
+the formulas of ``physics``. The steady state (orbit, kink step, the bodies' motion, the
+turn's integrals and peaks) runs per design in one compiled pass over a block of any node
+counts (``_steady_state``), the window (its ends' ripples, its nodes and integrals) in another
+(``_window_metrics``): ``isolated_orbit_kernels`` with a real FFT of ``isolated_kernels``;
+their numpy formulation is tests/simulate/isolated_numpy.py.
 
 Transient (``distance_m`` and the window): as the rigid path, RK4 on the turn-averaged
 dP/dt = -<F>(P, omega_m(t)) per design in compiled code (``isolated_kernels``), with the
@@ -373,8 +375,7 @@ def _orbit_module():
                                       ("nan_max", "nan_min", "transfer_parts", "drag_nodes", "ripple_update",
                                        "table_start", "twiddle_level"),
                                       ("fixed_point", "orbit_row", "orbit_rows", "motion_row", "motion_rows",
-                                       "window_rows", "steady_row", "steady_rows", "kink_row", "kink_rows",
-                                       "steady_turn_rows", "window_state_rows"),
+                                       "steady_row", "kink_row", "steady_turn_rows", "window_state_rows"),
                                       inline_roots=False)
 
 

@@ -1,10 +1,13 @@
 """Numba kernels of the isolated fast path's steady state: the periodic orbit of the two
-bodies, their motion on its nodes, the steady turn's peaks and the window's nodes.
+bodies, their motion on its nodes, the steady turn's peaks and the window's nodes; each
+as a row function (``orbit_row``, ``motion_row``, ``kink_row``, ``steady_row``), its rows'
+loop, and the two one-pass kernels that chain them (``steady_turn_rows``: the steady state
+on flat per-row node counts; ``window_state_rows``: the window).
 
 Plain Python for numba's nopython mode, compiled by ``isolated._orbit_module`` (through
 ``compiled._generated_module``) with the real FFT of ``isolated_kernels`` (``rfft_row``,
-``irfft_row``), ``orbit_kernels``' Newton step, peaks and ranges and the physics functions
-of the motion as globals; the drag table in power form (``transient_kernels.power_form``).
+``irfft_row``), ``orbit_kernels``' Newton step, peaks and ranges, its state integrals (``state_row``) and the
+physics functions of the motion as globals; the drag table in power form (``transient_kernels.power_form``).
 One design a loop pass, the operations of the numpy formulation (kept in
 tests/simulate/isolated_numpy.py as the yardstick), so that a row's result does not depend
 on its chunk. Compiled with numba's error_model="numpy" (``JIT_OPTIONS``).
@@ -327,70 +330,29 @@ def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius,
 
 
 # ------------------------------------------------------------------------------------------
-# the window's nodes
+# the window's ends
 
-# rows of ``window_rows``' ends (the motions at t_a and t_b) and of its output
+# rows of ``window_state_rows``' ends (the motions at t_a and t_b)
 E_RIPPLE, E_X_DOT, E_ACC_H, E_ACC_D = range(4)
 N_END = 4
-(W_V, W_FORCE, W_ACC_H, W_V_D, W_POWER_IN, W_T) = range(6)
-N_WINDOW = 6
-
-
-def window_rows(cells, n, t_a, span, omega, ends_a, ends_b, p_ab, r_ab, mass, theta, rho, drho, rotor_mass, radius,
-                delta, which, x, f, coef, out, speed_mean):
-    """``isolated._window_metrics``' nodes row by row: time-uniform nodes i = 0..cells from t_a
-    over span (n a turn, node i on the turn's node i mod n; the row's last node repeated to
-    the width of out), y_H' = V(t) + ripple with V the cubic Hermite through P and dP/dt at
-    both ends (p_ab, r_ab (N, 2)) over the mass, the ends' ripple, x', y_H'' and y_D''
-    (ends_a, ends_b (N_END, N, n)) blended linearly in time, the drag, the torque and the input
-    power at the nodes into out (N_WINDOW, N, width); speed_mean (N,) the trapezoid mean of y_H'.
-    """
-    nd = cells.size
-    width = out.shape[2]
-    idx = np.empty(width, dtype=np.int64)
-    slope = np.empty(width)
-    k0 = x.size
-    for r in range(nd):
-        cr = cells[r]
-        om, sp, ms = omega[r], span[r], mass[r]
-        p_a, p_b, d_a, d_b = p_ab[r, 0], p_ab[r, 1], r_ab[r, 0] * sp, r_ab[r, 1] * sp
-        v = out[W_V, r]
-        for i in range(width):
-            ic = min(i, cr)
-            s = ic / cr
-            j = ic % n
-            a_w, b_w = 1.0 - s, s
-            accel_mean = hermite_slope(s, p_a, p_b, d_a, d_b) / (sp * ms)  # both bodies: dV/dt
-            vi = hermite_value(s, p_a, p_b, d_a, d_b) / ms + (a_w * ends_a[E_RIPPLE, r, j]
-                                                             + b_w * ends_b[E_RIPPLE, r, j])
-            acc_d = a_w * ends_a[E_ACC_D, r, j] + b_w * ends_b[E_ACC_D, r, j] + accel_mean
-            theta_ddot = drho[r, j] * om * om
-            torque = crank_torque(theta[r, j], theta_ddot, acc_d, rotor_mass[r], radius[r], delta[r], XP)
-            v[i] = vi
-            out[W_ACC_H, r, i] = a_w * ends_a[E_ACC_H, r, j] + b_w * ends_b[E_ACC_H, r, j] + accel_mean
-            out[W_V_D, r, i] = vi + a_w * ends_a[E_X_DOT, r, j] + b_w * ends_b[E_X_DOT, r, j]
-            out[W_POWER_IN, r, i] = input_power(torque, rho[r, j] * om)
-            out[W_T, r, i] = t_a[r] + s * sp
-        idx[:] = min(max(np.searchsorted(x, v[0]) - 1, 0), k0 - 2)
-        drag_nodes(v, x, f[which[r]], coef[which[r]], idx, out[W_FORCE, r], slope)
-        total = 0.0
-        for i in range(cr):
-            total += 0.5 * (v[i + 1] + v[i])
-        speed_mean[r] = total / cr
 
 
 # ------------------------------------------------------------------------------------------
 # the steady turn's peaks, ranges and means
 
-# columns of ``steady_rows``' output
+# columns of ``steady_row``'s output
 (S_ACCEL_PEAK, S_SPEED_MIN, S_SPEED_MAX, S_OUTSIDE, S_TORQUE_PEAK, S_BEARING_PEAK, S_BEARING_MEAN, S_MOUNT_PEAK,
  S_STROKE, S_DISSIPATION) = range(10)
 N_STEADY = 10
 
 
 def steady_row(motion, theta_m, rho, om, damping, lo_v, hi_v, v, out, f, g, vc, dvc, t, dt_du, h):
-    """``steady_rows`` of one row on its n = v.size nodes: motion (N_MOTION, >= n), theta_m and
-    rho (>= n); into out (N_STEADY,); f, g (>= n), vc, dvc, t, dt_du (>= n + 1) and h (>= n) work."""
+    """The steady turn's peaks and means of one row on its n = v.size time-uniform nodes from the
+    motion with the bearings (``motion_row``'s out, (N_MOTION, >= n); theta_m, rho (>= n) the
+    nodes' drive angle and gear ratio, v y_H'): ``orbit_kernels.turn_peak`` (``quad.periodic_peak``),
+    ``turn_peak_hermite`` and ``positive_share`` (``quad.positive_fraction``, on the closed turn)
+    of the quantities, into out (N_STEADY,); lo_v, hi_v the drag table's range [m/s]; f, g (>= n),
+    vc, dvc, t, dt_du (>= n + 1) and h (>= n) work."""
     n = v.size
     acc, torque = motion[M_ACC_H], motion[M_TORQUE]
     for i in range(n):
@@ -427,26 +389,15 @@ def steady_row(motion, theta_m, rho, om, damping, lo_v, hi_v, v, out, f, g, vc, 
     out[S_STROKE] = 0.5 * (turn_peak(motion[M_X], n) + turn_peak(g, n))
 
 
-def steady_rows(motion, theta_m, rho, omega, damping, lo_v, hi_v, v, out):
-    """``isolated._steady_metrics``' peaks and means row by row from the motion on the turn's
-    n time-uniform nodes (``motion_rows``' out with the bearings; theta_m (N, n) the nodes'
-    drive angle, rho (N, n) the gear ratio, v (N, n) y_H'): ``orbit_kernels.turn_peak`` (``quad.periodic_peak``),
-    ``turn_peak_hermite`` and ``positive_share`` (``quad.positive_fraction``, on the closed
-    turn) of the quantities, into out (N, N_STEADY); lo_v, hi_v the drag table's range [m/s]."""
-    nd, n = v.shape
-    f, g, h = np.empty(n), np.empty(n), np.empty(n)
-    vc, dvc, t, dt_du = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
-    for r in range(nd):
-        steady_row(motion[:, r], theta_m[r], rho[r], omega[r], damping[r], lo_v, hi_v, v[r], out[r], f, g, vc, dvc,
-                   t, dt_du, h)
-
-
 # ------------------------------------------------------------------------------------------
 # the kink-corrected Newton step of the orbit
 
 def kink_row(y, acc_h, weight, om, levels, j1, j2, below):
-    """``kink_rows``' error [N] of one row on its n = y.size nodes (acc_h, weight, below >= n;
-    j1, j2 the row's jumps (K,))."""
+    """``quad.Crossings(...).kink_error`` of <F> over one row's closed turn of n = y.size nodes:
+    the node rule's error [N] from F's kinks at the table's nodes ``levels`` (the jumps j1, j2
+    of F', F'' there, (K,)) where y_H' = y crosses them, its slope y_H'' dt/du = acc_h/omega;
+    weight the time weights (acc_h, weight, below (work) >= n); as
+    ``transient_kernels.turn_kink_error`` without the third-order term."""
     n = y.size
     n_lev = levels.size
     h = 2.0 * math.pi / n
@@ -483,20 +434,6 @@ def kink_row(y, acc_h, weight, om, levels, j1, j2, below):
             e = h ** 3 / 6.0 * _bernoulli3(s) * k2 - h ** 2 / 2.0 * _bernoulli2(s) * k1
             total += e * (a0 + s * (a1 - a0))
     return total
-
-
-def kink_rows(v, acc_h, weight, omega, levels, j1, j2, err):
-    """``quad.Crossings(...).kink_error`` of <F> over each row's closed turn (``isolated._kink_step``):
-    the node rule's error [N] from F's kinks at the table's nodes ``levels`` (the jumps j1, j2
-    of F', F'' there, (C, K), C = 1 or N) where y_H' = v (N, n) crosses them, its slope
-    y_H'' dt/du = acc_h/omega; weight (N, n) the time weights. Into err (N,); as
-    ``transient_kernels.turn_kink_error`` without the third-order term.
-    """
-    nd, n = v.shape
-    below = np.empty(n, dtype=np.int64)
-    for r in range(nd):
-        c = r if j1.shape[0] > 1 else 0
-        err[r] = kink_row(v[r], acc_h[r], weight[r], omega[r], levels, j1[c], j2[c], below)
 
 
 # ------------------------------------------------------------------------------------------
@@ -629,7 +566,7 @@ def window_state_rows(cells, t_a, span, omega, phase, ripple, p_ab, r_ab, q1, th
     t_a, that one the ripple at t_b (``orbit_row``, ``fixed_point``), each end's motion
     (``motion_row``); then the window's time-uniform nodes i = 0..cells from t_a over span
     (n a turn, node i on the turn's node i mod n: q1, theta, rho, drho, dq2 (N, n) of the
-    turn from the window's phase) as ``window_rows``, and their integrals
+    turn from the window's phase), y_H' = V(t) + the ends' ripples blended linearly in time, and their integrals
     (``orbit_kernels.state_row``, not periodic, the hull's M_H) into out (N, N_WINDOW_OUT):
     P_av less the device's kinetic term, P_in, P_md [W], the trapezoid mean of y_H' [m/s] and
     y_D' at the window's first and last node [m/s].
@@ -689,7 +626,8 @@ def window_state_rows(cells, t_a, span, omega, phase, ripple, p_ab, r_ab, q1, th
                 ends[e, E_X_DOT, j] = motion[M_X_DOT, j]
                 ends[e, E_ACC_H, j] = motion[M_ACC_H, j]
                 ends[e, E_ACC_D, j] = motion[M_ACC_D, j]
-        # the window's nodes (``window_rows``)
+        # the window's nodes: V the cubic Hermite through P and dP/dt at both ends over the mass;
+        # the ends' ripple, x', y_H'' and y_D'' blended linearly in time
         cr_ = cells[r]
         sp = span[r]
         p_a, p_b, d_a, d_b = p_ab[r, 0], p_ab[r, 1], r_ab[r, 0] * sp, r_ab[r, 1] * sp
