@@ -51,7 +51,12 @@ from .isolated_design import Isolator
 from .isolated_reference import ETA_INPUT, ISOLATED_METRIC_NAMES
 
 #: time-uniform nodes per turn by gear eccentricity (the gears' harmonics fall like e^n):
-#: (largest e, nodes); measured to keep the steady metrics within ~1e-4 of 1024 nodes
+#: (largest e, nodes). Measured against 1024 nodes on 2 x 2000 designs (designs-10k and
+#: accuracy.random_designs, random mounts over the bounds): the steady state metrics within
+#: 2.5e-3 (eta_E; speed 8e-4, 2e-5 at 512), the peaks within 1e-2 (motor torque; time outside
+#: the table 5e-3 absolute), the worst on stiff, lightly damped mounts (zeta ~ 1e-4: a
+#: resonant harmonic amplifies the aliasing). Not fewer: half a band's nodes are off by
+#: 8e-3..7e-2 in the peaks, by up to 1 in eta_P for 0.3 < e <= 0.55 (2 x 1500 of them)
 N_NODES = ((0.3, 64), (0.55, 128), (0.75, 256), (1.0, 512))
 #: nodes per turn of the transient's <F> (its harmonics truncated from N_NODES)
 N_TRANSIENT = 64

@@ -82,9 +82,11 @@ def drag_nodes(v, x, f, coef, idx, force, slope):
     return total, total_slope
 
 
-def ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, work, x, f, coef, idx):
+def ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, r_re, r_im, x_re, x_im, zr, zi, x, f, coef,
+                  idx):
     """One ripple update of one row (``_ripple_speed`` of tests/simulate/isolated_numpy.py):
-    into w_new from y_H' = v on the nodes; returns (<F>, <F'>). work: (6, n/2 + 1)."""
+    into w_new from y_H' = v on the nodes; returns (<F>, <F'>). r_re, r_im the remainder's
+    harmonics, x_re, x_im the ripple's (n/2 + 1), zr, zi the FFT's work (n/2)."""
     n = v.size
     m = n // 2
     mean, slope = drag_nodes(v, x, f, coef, idx, force, slope_nodes)
@@ -92,9 +94,7 @@ def ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, work, x, 
     slope /= n
     for j in range(n):
         slope_nodes[j] = force[j] - slope * v[j]  # the drag's remainder R
-    r_re, r_im = work[0], work[1]
-    rfft_row(slope_nodes, tw, r_re, r_im, work[4], work[5])
-    x_re, x_im = work[2], work[3]
+    rfft_row(slope_nodes, tw, r_re, r_im, zr, zi)
     x_re[0], x_im[0], x_re[m], x_im[m] = 0.0, 0.0, 0.0, 0.0  # the mean and the Nyquist harmonic
     for h in range(1, m):
         den_r = parts[4, h] + slope * parts[6, h]
@@ -107,15 +107,17 @@ def ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, work, x, 
         b_i = parts[2, h] * inv_i + parts[3, h] * inv_r
         x_re[h] = a_r * q_re[h] - a_i * q_im[h] + b_r * r_re[h] - b_i * r_im[h]
         x_im[h] = a_r * q_im[h] + a_i * q_re[h] + b_r * r_im[h] + b_i * r_re[h]
-    irfft_row(x_re, x_im, tw, w_new, work[4], work[5])
+    irfft_row(x_re, x_im, tw, w_new, zr, zi)
     return mean, slope
 
 
 def fixed_point(v_mean, w, q_re, q_im, parts, tw, work, x, f, coef, idx, v, w_new, slope_nodes, force,
                 fixed_speed, tol, max_iter, slow_check, max_iter_slow):
     """``isolated._solve_orbit``'s iteration for one row from V = v_mean and the ripple w (in
-    place, its mean removed): (V, <F'>, converged, iterations)."""
+    place, its mean removed): (V, <F'>, converged, iterations). work (6, >= n/2 + 1): on return
+    rows 2, 3 the harmonics of the last ripple."""
     n = w.size
+    r_re, r_im, x_re, x_im, zr, zi = work[0], work[1], work[2], work[3], work[4], work[5]  # views once
     total = 0.0
     for j in range(n):
         total += w[j]
@@ -133,7 +135,8 @@ def fixed_point(v_mean, w, q_re, q_im, parts, tw, work, x, f, coef, idx, v, w_ne
     for it in range(1, max_iter_slow + 1):
         for j in range(n):
             v[j] = v_mean + w[j]
-        mean, slope = ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, work, x, f, coef, idx)
+        mean, slope = ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, r_re, r_im, x_re, x_im, zr,
+                                    zi, x, f, coef, idx)
         dw = 0.0
         w_max, w_min = -math.inf, math.inf
         for j in range(n):
