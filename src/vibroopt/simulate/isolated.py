@@ -16,9 +16,11 @@ X = (i n w M_H V_H + F) / (k + i n w c). k -> infinity is the rigid model (D -> 
 
 Nodes are uniform in time (the transfer is per time harmonic), ``N_NODES`` a turn (by e); every
 metric uses ``steady``'s quadrature (Hermite roots, kink-corrected drag power, peaks) and
-the formulas of ``physics``. The orbit, the bodies' motion on its nodes, the steady turn's
-peaks and the window's nodes run per design in compiled code (``isolated_orbit_kernels``,
-a real FFT of ``isolated_kernels``; their numpy formulation is tests/simulate/isolated_numpy.py).
+the formulas of ``physics``. The steady state (orbit, kink step, the bodies' motion, the
+turn's integrals and peaks) runs per design in one compiled pass over a block of any node
+counts (``_steady_state``), the window (its ends' ripples, its nodes and integrals) in another
+(``_window_metrics``): ``isolated_orbit_kernels`` with a real FFT of ``isolated_kernels``;
+their numpy formulation is tests/simulate/isolated_numpy.py.
 
 Transient (``distance_m`` and the window): as the rigid path, RK4 on the turn-averaged
 dP/dt = -<F>(P, omega_m(t)) per design in compiled code (``isolated_kernels``), with the
@@ -49,7 +51,12 @@ from .isolated_design import Isolator
 from .isolated_reference import ETA_INPUT, ISOLATED_METRIC_NAMES
 
 #: time-uniform nodes per turn by gear eccentricity (the gears' harmonics fall like e^n):
-#: (largest e, nodes); measured to keep the steady metrics within ~1e-4 of 1024 nodes
+#: (largest e, nodes). Measured against 1024 nodes on 2 x 2000 designs (designs-10k and
+#: accuracy.random_designs, random mounts over the bounds): the steady state metrics within
+#: 2.5e-3 (eta_E; speed 8e-4, 2e-5 at 512), the peaks within 1e-2 (motor torque; time outside
+#: the table 5e-3 absolute), the worst on stiff, lightly damped mounts (zeta ~ 1e-4: a
+#: resonant harmonic amplifies the aliasing). Not fewer: half a band's nodes are off by
+#: 8e-3..7e-2 in the peaks, by up to 1 in eta_P for 0.3 < e <= 0.55 (2 x 1500 of them)
 N_NODES = ((0.3, 64), (0.55, 128), (0.75, 256), (1.0, 512))
 #: nodes per turn of the transient's <F> (its harmonics truncated from N_NODES)
 N_TRANSIENT = 64
@@ -123,14 +130,16 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
     status = np.empty(n, dtype=object)
     ringing = np.full(n, np.nan)
     beyond = np.zeros(n, dtype=bool)
-    nodes = node_count(design.eccentricity)
-    blocks = [(g, np.flatnonzero(nodes == g)) for g in np.unique(nodes)]
-    blocks = [(g, idx[i:i + chunk_size]) for g, idx in blocks for i in range(0, idx.size, max(int(chunk_size), 1))]
+    # blocks of rows by node count (each block's node counts in runs: ``_evaluate_chunk``)
+    order = np.argsort(node_count(design.eccentricity), kind="stable")
+    step = max(int(chunk_size), 1)
+    blocks = [order[i:i + step] for i in range(0, n, step)]
     tables = {}  # one drag table's kinks serve every block
     checked = _checked(design, isolator)  # row by row: once for all blocks
-    for n_nodes, rows in blocks:
-        part, mounts = (design, isolator) if rows.size == n else (design.take(rows), isolator.take(rows))
-        values, st = _evaluate_chunk(part, mounts, transient, int(n_nodes), tables, checked[rows])
+    for rows in blocks:
+        same = rows.size == n and np.array_equal(rows, np.arange(n))
+        part, mounts = (design, isolator) if same else (design.take(rows), isolator.take(rows))
+        values, st = _evaluate_chunk(part, mounts, transient, tables, checked[rows])
         ringing[rows] = values.pop("_ringing")
         beyond[rows] = values.pop("_beyond")
         for name, v in values.items():
@@ -196,11 +205,18 @@ def _checked(design, isolator):
     return status
 
 
-def _evaluate_chunk(design, isolator, transient, n_nodes, tables=None, checked=None):
-    """(metric arrays, status array) of rows that share a node count; ``tables``: the kinks
-    of the drag tables met so far (a dict by table, filled here); ``checked``: the rows'
-    ``_checked`` status (computed when not given)."""
+def _evaluate_chunk(design, isolator, transient, tables=None, checked=None):
+    """(metric arrays, status array) of a block of rows (any node counts; rows sorted by node
+    count take one pass: each count's rows a run); ``tables``: the kinks of the drag tables
+    met so far (a dict by table, filled here); ``checked``: the rows' ``_checked`` status
+    (computed when not given)."""
     status = _checked(design, isolator) if checked is None else np.array(checked, dtype=object)
+    nodes = node_count(design.eccentricity)
+    order = np.argsort(nodes, kind="stable")
+    if np.any(np.diff(nodes) < 0):  # sorted, then back in the caller's order
+        values, st = _evaluate_chunk(design.take(order), isolator.take(order), transient, tables, status[order])
+        back = np.argsort(order)
+        return {k: v[back] for k, v in values.items()}, st[back]
     bad = status != STATUS_OK
     design = steady._sanitised(design, bad)
     if bad.any():
@@ -208,24 +224,35 @@ def _evaluate_chunk(design, isolator, transient, n_nodes, tables=None, checked=N
                             np.where(bad, 0.0, isolator.device_mass))
     par = steady._params(design)
     par.e_node = np.zeros_like(par.e_node)  # nodes uniform in theta_m: in time
-    par.inertia = _bodies(design, isolator).mass
     body = _bodies(design, isolator)
+    par.inertia = body.mass
     curve = design.drag
     with np.errstate(all="ignore"):
         kinks = _kinks_of(curve, {} if tables is None else tables)
-        turn = steady._turn(par, n_nodes)
-        orbit = _solve_orbit(curve, turn, par, body)
-        _kink_step(curve, turn, par, body, kinks, orbit)
+        turn = _FlatTurn.of(par, nodes)
+        orbit, values = _steady_state(curve, turn, par, body, kinks, design, isolator)
         status = np.where((status == STATUS_OK) & ~orbit.converged, "diverged", status)
-        values = _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator)
         ringing = ringing_at_window(design, isolator, orbit.slope)
         # the runs the quasi-static transient cannot follow: refused (their steady state holds)
         refused = np.where(ringing > RINGING_MAX, RINGING,
                            np.where(_quasi_static(design, isolator, orbit.slope), STATUS_OK, FAST_PASSAGE))
         refused = np.where(transient & (status == STATUS_OK), refused, STATUS_OK)
         if transient:
-            values.update(_transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes,
-                                             refused != STATUS_OK))
+            run = {name: np.full(design.n, np.nan) for name in RUN_METRICS}
+            coef = _power_form(curve)
+            for g, rows in turn.runs():  # the run per node count
+                one = lambda obj: steady._rows_of(obj, rows, design.n)
+                part = design if rows.size == design.n else design.take(rows)
+                if part.drag is not curve:  # its rows' tables in power form: the block's rows
+                    _POWER_FORMS[id(part.drag)] = (part.drag, coef[rows[0]:rows[-1] + 1])
+                got = _transient_metrics(part.drag, turn.uniform(g, rows), one(par), one(body),
+                                         steady._kinks_rows(kinks, rows, design.n), turn.orbit(orbit, g, rows),
+                                         part, g, refused[rows] != STATUS_OK)
+                if part.drag is not curve:
+                    _POWER_FORMS.pop(id(part.drag), None)
+                for k in RUN_METRICS:
+                    run[k][rows] = got[k]
+            values.update(run)
             for k in RUN_METRICS:
                 values[k] = np.where(refused != STATUS_OK, np.nan, values[k])
     checked = [k for k in values if k.startswith(metrics.STEADY)]
@@ -337,6 +364,7 @@ def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False,
 
 def _orbit_module():
     """The compiled orbit (``isolated_orbit_kernels``), generated and cached as the rigid path's."""
+    from ..physics import drag as _drag
     from . import compiled, isolated_kernels as ik, isolated_orbit_kernels, orbit_kernels, transient_kernels
 
     roots = (quad.hermite_value, quad.hermite_slope, quad.hermite_curvature, quad._bernoulli2, quad._bernoulli3,
@@ -345,30 +373,139 @@ def _orbit_module():
              ik.complex_fft, ik.rfft_row, ik.irfft_row, iso.mount_force, iso.device_acceleration,
              iso.isolated_hull_acceleration, iso.bearing_load_on_device, iso.mount_dissipation, loads.crank_torque,
              loads.input_power, loads.motor_torque, orbit_kernels.turn_peak, orbit_kernels.turn_peak_hermite,
-             orbit_kernels.positive_time, orbit_kernels.positive_share)
+             orbit_kernels.positive_time, orbit_kernels.positive_share, transient_kernels.bisect, quad._bernoulli4,
+             _drag._hermite, transient_kernels.table_drag, orbit_kernels.knot_count, orbit_kernels.kink_term, orbit_kernels.wrap_index,
+             orbit_kernels.cell_whole, orbit_kernels.partial_energy, orbit_kernels.piece_mean, orbit_kernels.state_row)
     return compiled._generated_module("isolated_orbit", roots, isolated_orbit_kernels,
-                                      ("nan_max", "nan_min", "transfer_parts", "drag_nodes", "ripple_update"),
-                                      ("fixed_point", "orbit_rows", "motion_rows", "window_rows", "steady_rows",
-                                       "kink_rows"),
+                                      ("nan_max", "nan_min", "transfer_parts", "drag_nodes", "ripple_update",
+                                       "table_start", "twiddle_level"),
+                                      ("fixed_point", "orbit_row", "orbit_rows", "motion_row", "motion_rows",
+                                       "steady_row", "kink_row", "steady_turn_rows", "window_state_rows"),
                                       inline_roots=False)
 
 
-def _kink_step(curve, turn, par, body, kinks, orbit):
-    """One Newton step on the kink-corrected <F> (the drag table's nodes, its v|v| ends), in
-    place; the kink error row by row in compiled code (``isolated_orbit_kernels.kink_rows``)."""
+@dataclass
+class _FlatTurn:
+    """The turns of a block of rows sorted by node count, flat: row r's ``nodes[r]``
+    time-uniform nodes (``steady._Turn``'s fields at e_node = 0) from ``offset[r]``."""
+
+    nodes: np.ndarray   # (N,) int
+    offset: np.ndarray  # (N,) int
+    fields: np.ndarray  # (8, total) theta_m, dthm, weight, theta, rho, drho, q1, dq2
+
+    FIELDS = ("theta_m", "dthm", "weight", "theta", "rho", "drho", "q1", "dq2")
+
+    @classmethod
+    def of(cls, par, nodes):
+        """The turns of rows with ``nodes`` (non-decreasing), run by run (``steady._turn``'s kernel)."""
+        nodes = np.asarray(nodes, dtype=np.int64)
+        offset = np.concatenate([[0], np.cumsum(nodes)[:-1]]).astype(np.int64)
+        turn = cls(nodes, offset, np.empty((8, int(nodes.sum()))))
+        col = steady._column
+        for g, rows in turn.runs():
+            sl, span = slice(rows[0], rows[-1] + 1), turn._span(rows)
+            fields = [turn.fields[k, span].reshape(rows.size, g) for k in range(8)]
+            steady.orbit_module().turn_rows(np.zeros(rows.size), True, *(col(getattr(par, a)[sl]) for a in (
+                "e_node", "e", "psi", "m", "r", "delta")), *fields)
+        return turn
+
+    def runs(self):
+        """(node count, its rows) of each run of equal node counts."""
+        cut = np.flatnonzero(np.diff(self.nodes)) + 1
+        return [(int(self.nodes[r[0]]), r) for r in np.split(np.arange(self.nodes.size), cut) if r.size]
+
+    def _span(self, rows):
+        return slice(int(self.offset[rows[0]]), int(self.offset[rows[-1]] + self.nodes[rows[-1]]))
+
+    def rows_of(self, flat, g, rows):
+        """A flat node array's run ``rows`` (of node count g) as (rows, g)."""
+        return flat[..., self._span(rows)].reshape(flat.shape[:-1] + (rows.size, g))
+
+    def uniform(self, g, rows):
+        """The run's ``steady._Turn`` (views)."""
+        got = {name: self.rows_of(self.fields[k], g, rows) for k, name in enumerate(self.FIELDS)}
+        return steady._Turn(quad.turn_nodes(g)[None, :], **got)
+
+    def orbit(self, orbit, g, rows):
+        """The run's ``_Orbit`` (y_H' as (rows, g))."""
+        sl = slice(rows[0], rows[-1] + 1)
+        return _Orbit(orbit.speed[sl], self.rows_of(orbit.v, g, rows), orbit.slope[sl], orbit.converged[sl],
+                      orbit.iterations)
+
+
+def _steady_state(curve, turn, par, body, kinks, design, isolator):
+    """(orbit, steady metrics) of a block's rows on their turns (``_FlatTurn``), row by row in
+    compiled code (``isolated_orbit_kernels.steady_turn_rows``): the orbit as ``_solve_orbit``
+    (from the coarse start), one Newton step on the kink-corrected <F> (the drag table's
+    nodes, its v|v| ends; y_H'' at the nodes the derivative of the ripple's harmonics), the
+    motion on the converged period (``_bodies_motion`` with the bearings), its state metrics
+    (``steady._state_metrics``' integrals on the closed turn, the hull's M_H: the input power
+    has no kink) and the loads, peaks and ranges (``quad.periodic_peak``,
+    ``periodic_peak_hermite``, ``positive_fraction``); ISO 281's bearing figures and the mount's.
+    """
     from . import isolated_orbit_kernels as iok
 
-    nd, n = orbit.v.shape
-    acc_h = _motion_rows(curve, turn, par, body, orbit.v, par.omega, level=0)[iok.M_ACC_H]
-    err = np.empty(nd)
-    table = lambda a: np.ascontiguousarray(a, dtype=float)
-    _orbit_module().kink_rows(table(orbit.v), acc_h, table(np.broadcast_to(turn.weight, (nd, n))),
-                              steady._column(par.omega), table(kinks.knots), table(kinks.force1),
-                              table(kinks.force2), err)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        step = np.where(np.isfinite(err / orbit.slope), err / orbit.slope, 0.0)
-    orbit.speed += step
-    orbit.v += step[:, None]
+    nd, total = design.n, turn.fields.shape[1]
+    col = steady._column
+    speed, slope = np.empty(nd), np.empty(nd)
+    iterations, converged = np.zeros(nd, dtype=np.int64), np.zeros(nd, dtype=bool)
+    v, bearings, theta_dot = np.empty(total), np.empty((2, total)), np.empty(total)
+    powers, res = np.empty((nd, 3)), np.empty((nd, iok.N_STEADY))
+    x, f, d, hw = steady._table(curve)
+    lo, hi = curve.velocity_range
+    _orbit_module().steady_turn_rows(
+        turn.offset, turn.nodes, int(N_COARSE), *(turn.fields[k] for k in (6, 0, 2, 3, 4, 5, 7)), col(par.omega),
+        _body_rows(body, nd), _curve_rows(curve, nd), col(par.m), col(par.r), col(par.delta),
+        col(np.broadcast_to(par.part_mass, (nd, 1))), x, np.atleast_2d(f), _power_form(curve), np.atleast_2d(d), hw,
+        float(TOL), float(COARSE_TOL), int(MAX_ITER), int(SLOW_CHECK), int(MAX_ITER_SLOW), *steady._kink_tables(kinks),
+        *steady._RULES, float(lo), float(hi), speed, v, slope, converged, iterations, powers, res, bearings, theta_dot)
+    orbit = _Orbit(speed, v, slope, converged, int(iterations.max(initial=0)))
+    out = steady._state_dict(curve, speed, powers[:, 0], powers[:, 1], powers[:, 2], metrics.STEADY)
+    # ISO 281 weights the load by the bearing's revolutions: on time-uniform nodes, by theta_v'
+    exponent = design.bearing_life_exponent
+    equivalent = np.empty(nd)
+    for g, rows in turn.runs():
+        sl = slice(rows[0], rows[-1] + 1)
+        weight = turn.rows_of(theta_dot, g, rows)
+        equivalent[sl] = np.maximum(*(loads.equivalent_dynamic_load(b, weight, exponent[sl, None])
+                                      for b in turn.rows_of(bearings, g, rows)))
+    return orbit, _steady_figures(curve, design, isolator, out, res, equivalent, speed)
+
+
+def _steady_figures(curve, design, isolator, out, res, equivalent, speed):
+    """The steady metrics from the state metrics ``out`` (updated), the kernels' peaks and means
+    ``res`` (N, N_STEADY) and the bearing's equivalent load [N]."""
+    from . import isolated_orbit_kernels as iok
+
+    exponent = design.bearing_life_exponent
+    peak = res[:, iok.S_BEARING_PEAK]
+    safety = loads.static_safety(design.static_load_rating, peak)
+    dissipation = res[:, iok.S_DISSIPATION]
+    wn = isolator.natural_frequency(design)
+    out.update({
+        "hull_accel_peak_m_s2": res[:, iok.S_ACCEL_PEAK],
+        "hull_speed_min_m_s": res[:, iok.S_SPEED_MIN],
+        "hull_speed_max_m_s": res[:, iok.S_SPEED_MAX],
+        "time_outside_data_frac": res[:, iok.S_OUTSIDE],
+        "crank_speed_peak_rpm": design.speed / gear_k(design.eccentricity) * metrics.RPM,
+        "motor_torque_peak_Nm": res[:, iok.S_TORQUE_PEAK],
+        "bearing_load_peak_N": peak,
+        "bearing_load_mean_N": res[:, iok.S_BEARING_MEAN],
+        "bearing_load_equivalent_N": equivalent,
+        "bearing_static_safety": safety,
+        "bearing_life_L10h": loads.bearing_life_hours(design.dynamic_load_rating, equivalent,
+                                                      design.speed * metrics.RPM, exponent, safety),
+        "mount_force_peak_N": res[:, iok.S_MOUNT_PEAK],
+        "stroke_amplitude_m": res[:, iok.S_STROKE],
+        "mount_dissipation_kW": dissipation / 1e3,
+        "mount_dissipation_share": dissipation / (out[metrics.STEADY + "power_mean_kW"] * 1e3),
+        ETA_INPUT: metrics.eta_effective(curve(speed), speed, out[metrics.STEADY + "power_input_mean_kW"] * 1e3),
+        "mount_natural_frequency_Hz": wn / (2.0 * np.pi),
+        "mount_frequency_ratio": iso.frequency_ratio(design.speed, wn),
+        "mount_damping_ratio": iso.damping_ratio(isolator.stiffness, isolator.damping,
+                                                 isolator.reduced_mass(design)),
+    })
+    return out
 
 
 # ----------------------------------------------------------------------------------------
@@ -449,69 +586,6 @@ def _metrics_of(curve, par, body, kinks, m, t, speed_mean, periodic, prefix="", 
         out[prefix + "power_mean_kW"] = p_mean / 1e3
         out[prefix + "eta_paper"] = metrics.eta_paper(p_fwd, p_mean)
         out[prefix + "eta_effective"] = metrics.eta_effective(curve(speed_mean), speed_mean, p_mean)
-    return out
-
-
-def _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator):
-    """The steady metrics over the converged period: the state metrics (``_metrics_of`` on
-    the closed turn), the loads, peaks and ranges (``isolated_orbit_kernels.steady_rows``:
-    ``quad.periodic_peak``, ``periodic_peak_hermite``, ``positive_fraction`` row by row),
-    ISO 281's bearing figures and the mount's."""
-    from . import isolated_orbit_kernels as iok
-
-    omega = par.omega
-    nd, n = orbit.v.shape
-    v = np.ascontiguousarray(orbit.v, dtype=float)
-    mo = _motion_rows(curve, turn, par, body, v, omega, level=2)
-    c = quad.closed
-    t = turn.theta_m / omega
-    closed = {"v": c(v), "force": c(mo[iok.M_FORCE]), "power_in": c(mo[iok.M_POWER_IN]),
-              "acc_h": c(mo[iok.M_ACC_H])}  # what _metrics_of reads
-    closed["u"] = c(np.broadcast_to(turn.u, t.shape).copy())
-    closed["u"][:, -1] += 2.0 * np.pi
-    closed["dt_du"] = np.broadcast_to(1.0 / omega, closed["v"].shape)
-    t_closed = np.concatenate([t, t[:, :1] + 2.0 * np.pi / omega], axis=1)
-    out = _metrics_of(curve, par, body, kinks, closed, t_closed, orbit.speed, True, metrics.STEADY)
-
-    # loads and ranges over the period; the bearings ride on the device
-    res = np.empty((nd, iok.N_STEADY))
-    lo, hi = curve.velocity_range
-    node = lambda a: np.ascontiguousarray(np.broadcast_to(a, (nd, n)), dtype=float)
-    _orbit_module().steady_rows(mo, node(turn.theta_m), node(turn.rho), steady._column(omega),
-                                steady._column(body.c), float(lo), float(hi), v, res)
-    peak = res[:, iok.S_BEARING_PEAK]
-    # ISO 281 weights the load by the bearing's revolutions: on time-uniform nodes, by theta_v'
-    exponent = design.bearing_life_exponent
-    theta_dot = mo[iok.M_THETA_DOT]
-    equivalent = np.maximum(*(loads.equivalent_dynamic_load(b, theta_dot, exponent[:, None])
-                              for b in (mo[iok.M_BEARING_1], mo[iok.M_BEARING_2])))
-    safety = loads.static_safety(design.static_load_rating, peak)
-    dissipation = res[:, iok.S_DISSIPATION]
-    wn = isolator.natural_frequency(design)
-    out.update({
-        "hull_accel_peak_m_s2": res[:, iok.S_ACCEL_PEAK],
-        "hull_speed_min_m_s": res[:, iok.S_SPEED_MIN],
-        "hull_speed_max_m_s": res[:, iok.S_SPEED_MAX],
-        "time_outside_data_frac": res[:, iok.S_OUTSIDE],
-        "crank_speed_peak_rpm": design.speed / gear_k(design.eccentricity) * metrics.RPM,
-        "motor_torque_peak_Nm": res[:, iok.S_TORQUE_PEAK],
-        "bearing_load_peak_N": peak,
-        "bearing_load_mean_N": res[:, iok.S_BEARING_MEAN],
-        "bearing_load_equivalent_N": equivalent,
-        "bearing_static_safety": safety,
-        "bearing_life_L10h": loads.bearing_life_hours(design.dynamic_load_rating, equivalent,
-                                                      design.speed * metrics.RPM, exponent, safety),
-        "mount_force_peak_N": res[:, iok.S_MOUNT_PEAK],
-        "stroke_amplitude_m": res[:, iok.S_STROKE],
-        "mount_dissipation_kW": dissipation / 1e3,
-        "mount_dissipation_share": dissipation / (out[metrics.STEADY + "power_mean_kW"] * 1e3),
-        ETA_INPUT: metrics.eta_effective(curve(orbit.speed), orbit.speed,
-                                         out[metrics.STEADY + "power_input_mean_kW"] * 1e3),
-        "mount_natural_frequency_Hz": wn / (2.0 * np.pi),
-        "mount_frequency_ratio": iso.frequency_ratio(design.speed, wn),
-        "mount_damping_ratio": iso.damping_ratio(isolator.stiffness, isolator.damping,
-                                                 isolator.reduced_mass(design)),
-    })
     return out
 
 
@@ -663,43 +737,33 @@ def _window_metrics(curve, par, body, kinks, design, drive, p_ab, r_ab, n, orbit
     through the RK4 states, the ripple (solved at fixed V at each end, on the turn that
     starts at the window's phase, from the steady orbit's ripple shifted to that phase)
     interpolated linearly in time. Windows of whole turns at constant speed (the usual, in
-    the hold); others are taken at the speed at t_a.
+    the hold); others are taken at the speed at t_a. Row by row in compiled code
+    (``isolated_orbit_kernels.window_state_rows``: the ends' ripples and motions, the nodes,
+    ``steady._state_metrics``' integrals with the hull's M_H); P_av's kinetic term gets the
+    device's too.
     """
-    nd = design.n
-    t_a, t_b = design.window_start, design.window_end
-    p_a, p_b = p_ab.T
-    th_a, om_a, _ = drive(t_a)
-    omega = om_a[:, None]
-    span = t_b - t_a
-    cells = np.maximum(np.round(span * om_a / (2.0 * np.pi) * n), 3).astype(int)
-    m = int(cells.max())
-    wpar = steady._Params(**{**vars(par), "omega": omega})
-    turn = steady._turn(wpar, n, offset=np.mod(th_a, 2.0 * np.pi))
-    mass = body.mass
-    ends = []
-    # the steady ripple at the window's phase: a time shift, e^(i h theta_a) on harmonic h
-    shift = np.exp(1j * np.arange(n // 2 + 1)[None, :] * np.mod(th_a, 2.0 * np.pi)[:, None])
-    ripple = np.fft.irfft(np.fft.rfft(orbit.v - orbit.speed[:, None], axis=1) * shift, n=n, axis=1)
-    for p_end in (p_a, p_b):
-        orb = _solve_orbit(curve, turn, wpar, body, speed=p_end / mass[:, 0], fixed_speed=True, tol=1e-9,
-                           ripple=np.where(np.isfinite(ripple), ripple, 0.0))
-        mo = _bodies_motion(curve, turn, wpar, body, orb.v, omega, level=0)
-        ripple = orb.v - orb.speed[:, None]  # and the start at t_b
-        ends.append(np.stack([ripple, mo["x_dot"], mo["acc_h"], mo["acc_d"]]))  # iok.E_ rows
-    # the window's nodes from both ends' motions, row by row in compiled code
     from . import isolated_orbit_kernels as iok
 
-    out = np.empty((iok.N_WINDOW, nd, m + 1))
-    speed_mean = np.empty(nd)
-    table = lambda a: np.ascontiguousarray(a, dtype=float)
+    nd = design.n
+    t_a, t_b = design.window_start, design.window_end
+    th_a, om_a, _ = drive(t_a)
+    span = t_b - t_a
+    cells = np.maximum(np.round(span * om_a / (2.0 * np.pi) * n), 3).astype(np.int64)
+    wpar = steady._Params(**{**vars(par), "omega": om_a[:, None]})
+    phase = np.mod(th_a, 2.0 * np.pi)
+    turn = steady._turn(wpar, n, offset=phase)
+    out = np.empty((nd, iok.N_WINDOW_OUT))
+    x, f, d, hw = steady._table(curve)
     col = steady._column
-    _orbit_module().window_rows(
-        np.ascontiguousarray(cells, dtype=np.int64), int(n), col(t_a), col(span), col(om_a), table(ends[0]),
-        table(ends[1]), table(p_ab), table(r_ab), col(mass), table(turn.theta), table(turn.rho), table(turn.drho),
-        col(par.m), col(par.r), col(par.delta), _curve_rows(curve, nd), table(curve.velocity),
-        table(np.atleast_2d(curve.force)), _power_form(curve), out, speed_mean)
-    closed = dict(v=out[iok.W_V], force=out[iok.W_FORCE], acc_h=out[iok.W_ACC_H], v_d=out[iok.W_V_D],
-                  power_in=out[iok.W_POWER_IN], u=np.arange(m + 1)[None, :] * (2.0 * np.pi / n) * np.ones((nd, 1)),
-                  dt_du=np.broadcast_to(1.0 / omega, (nd, m + 1)))
-    return _metrics_of(curve, par, body, kinks, closed, out[iok.W_T], speed_mean, False, last=cells,
-                       wrap=np.ones(nd, dtype=bool))
+    table = lambda a: np.ascontiguousarray(a, dtype=float)
+    _orbit_module().window_state_rows(
+        cells, col(t_a), col(span), col(om_a), col(phase), table(orbit.v - orbit.speed[:, None]), table(p_ab),
+        table(r_ab), turn.q1, turn.theta, turn.rho, turn.drho, turn.dq2, _body_rows(body, nd), _curve_rows(curve, nd),
+        col(par.m), col(par.r), col(par.delta), col(np.broadcast_to(par.part_mass, (nd, 1))), x, np.atleast_2d(f),
+        _power_form(curve), np.atleast_2d(d), hw, 1e-9, int(MAX_ITER), int(SLOW_CHECK), int(MAX_ITER_SLOW),
+        *steady._kink_tables(kinks), *steady._RULES, out)
+    # P_av's kinetic term over the window (not periodic): the device's too
+    duration = (t_a + span) - t_a
+    extra = 0.5 * body.md[:, 0] * (out[:, iok.O_V_D_LAST] ** 2 - out[:, iok.O_V_D_FIRST] ** 2) / duration
+    return steady._state_dict(curve, out[:, iok.O_SPEED_MEAN], out[:, iok.O_POWER] + extra, out[:, iok.O_POWER_IN],
+                              out[:, iok.O_FORWARD], "")

@@ -1,10 +1,13 @@
 """Numba kernels of the isolated fast path's steady state: the periodic orbit of the two
-bodies, their motion on its nodes, the steady turn's peaks and the window's nodes.
+bodies, their motion on its nodes, the steady turn's peaks and the window's nodes; each
+as a row function (``orbit_row``, ``motion_row``, ``kink_row``, ``steady_row``), its rows'
+loop, and the two one-pass kernels that chain them (``steady_turn_rows``: the steady state
+on flat per-row node counts; ``window_state_rows``: the window).
 
 Plain Python for numba's nopython mode, compiled by ``isolated._orbit_module`` (through
 ``compiled._generated_module``) with the real FFT of ``isolated_kernels`` (``rfft_row``,
-``irfft_row``), ``orbit_kernels``' Newton step, peaks and ranges and the physics functions
-of the motion as globals; the drag table in power form (``transient_kernels.power_form``).
+``irfft_row``), ``orbit_kernels``' Newton step, peaks and ranges, its state integrals (``state_row``) and the
+physics functions of the motion as globals; the drag table in power form (``transient_kernels.power_form``).
 One design a loop pass, the operations of the numpy formulation (kept in
 tests/simulate/isolated_numpy.py as the yardstick), so that a row's result does not depend
 on its chunk. Compiled with numba's error_model="numpy" (``JIT_OPTIONS``).
@@ -79,9 +82,11 @@ def drag_nodes(v, x, f, coef, idx, force, slope):
     return total, total_slope
 
 
-def ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, work, x, f, coef, idx):
+def ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, r_re, r_im, x_re, x_im, zr, zi, x, f, coef,
+                  idx):
     """One ripple update of one row (``_ripple_speed`` of tests/simulate/isolated_numpy.py):
-    into w_new from y_H' = v on the nodes; returns (<F>, <F'>). work: (6, n/2 + 1)."""
+    into w_new from y_H' = v on the nodes; returns (<F>, <F'>). r_re, r_im the remainder's
+    harmonics, x_re, x_im the ripple's (n/2 + 1), zr, zi the FFT's work (n/2)."""
     n = v.size
     m = n // 2
     mean, slope = drag_nodes(v, x, f, coef, idx, force, slope_nodes)
@@ -89,9 +94,7 @@ def ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, work, x, 
     slope /= n
     for j in range(n):
         slope_nodes[j] = force[j] - slope * v[j]  # the drag's remainder R
-    r_re, r_im = work[0], work[1]
-    rfft_row(slope_nodes, tw, r_re, r_im, work[4], work[5])
-    x_re, x_im = work[2], work[3]
+    rfft_row(slope_nodes, tw, r_re, r_im, zr, zi)
     x_re[0], x_im[0], x_re[m], x_im[m] = 0.0, 0.0, 0.0, 0.0  # the mean and the Nyquist harmonic
     for h in range(1, m):
         den_r = parts[4, h] + slope * parts[6, h]
@@ -104,15 +107,17 @@ def ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, work, x, 
         b_i = parts[2, h] * inv_i + parts[3, h] * inv_r
         x_re[h] = a_r * q_re[h] - a_i * q_im[h] + b_r * r_re[h] - b_i * r_im[h]
         x_im[h] = a_r * q_im[h] + a_i * q_re[h] + b_r * r_im[h] + b_i * r_re[h]
-    irfft_row(x_re, x_im, tw, w_new, work[4], work[5])
+    irfft_row(x_re, x_im, tw, w_new, zr, zi)
     return mean, slope
 
 
 def fixed_point(v_mean, w, q_re, q_im, parts, tw, work, x, f, coef, idx, v, w_new, slope_nodes, force,
                 fixed_speed, tol, max_iter, slow_check, max_iter_slow):
     """``isolated._solve_orbit``'s iteration for one row from V = v_mean and the ripple w (in
-    place, its mean removed): (V, <F'>, converged, iterations)."""
+    place, its mean removed): (V, <F'>, converged, iterations). work (6, >= n/2 + 1): on return
+    rows 2, 3 the harmonics of the last ripple."""
     n = w.size
+    r_re, r_im, x_re, x_im, zr, zi = work[0], work[1], work[2], work[3], work[4], work[5]  # views once
     total = 0.0
     for j in range(n):
         total += w[j]
@@ -130,7 +135,8 @@ def fixed_point(v_mean, w, q_re, q_im, parts, tw, work, x, f, coef, idx, v, w_ne
     for it in range(1, max_iter_slow + 1):
         for j in range(n):
             v[j] = v_mean + w[j]
-        mean, slope = ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, work, x, f, coef, idx)
+        mean, slope = ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, r_re, r_im, x_re, x_im, zr,
+                                    zi, x, f, coef, idx)
         dw = 0.0
         w_max, w_min = -math.inf, math.inf
         for j in range(n):
@@ -158,6 +164,64 @@ def fixed_point(v_mean, w, q_re, q_im, parts, tw, work, x, f, coef, idx, v, w_ne
     return v_mean, slope_out, done, it
 
 
+def orbit_row(q1, om, body, x, fr, cr, start, stride, fixed_speed, tol, coarse_tol, max_iter, slow_check,
+              max_iter_slow, v0, w, tw, tw_c, parts, parts_c, work, work_c, q_re, q_im, qc_re, qc_im, v, w_new,
+              slope_nodes, force, wc, qc, idx):
+    """``orbit_rows`` of one row on its n = q1.size nodes (the work arrays at least as long: v,
+    w_new, slope_nodes, force, idx n; parts, work, q_re, q_im n/2 + 1 columns; tw this n's
+    ``fft_twiddles``, tw_c the coarse turn's, its work arrays (mc = n/stride)). w (n) the
+    start's ripple, overwritten by the orbit's; on return work[2], work[3] hold the ripple's
+    harmonics. Returns (V, <F'>, converged, iterations)."""
+    n = q1.size
+    m = n // 2
+    v, w_new, slope_nodes, force = v[:n], w_new[:n], slope_nodes[:n], force[:n]
+    if stride > 0:
+        mc = n // stride
+        for j in range(mc):
+            qc[j] = om * q1[j * stride]
+            wc[j] = -qc[j] / body[B_MASS]
+        rfft_row(qc[:mc], tw_c, qc_re, qc_im, work_c[4], work_c[5])
+        transfer_parts(body, om, mc // 2, parts_c)
+        idx[:mc] = start
+        vc, _, _, _ = fixed_point(0.0, wc[:mc], qc_re, qc_im, parts_c, tw_c, work_c, x, fr, cr, idx[:mc], v[:mc],
+                                  w_new[:mc], slope_nodes[:mc], force[:mc], False, coarse_tol, max_iter,
+                                  slow_check, max_iter_slow)
+        v0 = vc if math.isfinite(vc) else 0.0
+        # quad.resample_periodic of the coarse ripple (NaN as 0, as np.nan_to_num)
+        for j in range(mc):
+            if wc[j] != wc[j]:
+                wc[j] = 0.0
+            elif wc[j] == math.inf:
+                wc[j] = 1.7976931348623157e308
+            elif wc[j] == -math.inf:
+                wc[j] = -1.7976931348623157e308
+        rfft_row(wc[:mc], tw_c, qc_re, qc_im, work_c[4], work_c[5])
+        qc_re[mc // 2] *= 0.5
+        qc_im[mc // 2] *= 0.5
+        scale = n / mc
+        for h in range(m + 1):
+            if h <= mc // 2:
+                work[0, h], work[1, h] = qc_re[h] * scale, qc_im[h] * scale
+            else:
+                work[0, h], work[1, h] = 0.0, 0.0
+        irfft_row(work[0], work[1], tw, w, work[4], work[5])
+    for j in range(n):
+        v[j] = om * q1[j]
+    rfft_row(v, tw, q_re, q_im, work[4], work[5])
+    transfer_parts(body, om, m, parts)
+    idx[:n] = start
+    return fixed_point(v0, w, q_re, q_im, parts, tw, work, x, fr, cr, idx, v, w_new, slope_nodes, force,
+                       fixed_speed, tol, max_iter, slow_check, max_iter_slow)
+
+
+def table_start(x):
+    """The drag table's interval of y_H' = 0 (the searches' start)."""
+    start = 0
+    while start < x.size - 2 and x[start + 1] <= 0.0:
+        start += 1
+    return start
+
+
 def orbit_rows(q1, omega, bodies, which, x, f, coef, stride, fixed_speed, tol, coarse_tol, max_iter, slow_check,
                max_iter_slow, speed, ripple, slope, converged, iterations):
     """``isolated._solve_orbit`` row by row: with ``stride`` > 0 a coarse solve on every
@@ -181,52 +245,12 @@ def orbit_rows(q1, omega, bodies, which, x, f, coef, stride, fixed_speed, tol, c
     v, w_new, slope_nodes, force = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     wc, qc = np.empty(mc), np.empty(mc)
     idx = np.empty(n, dtype=np.int64)
-    k0 = x.size
-    start = 0
-    while start < k0 - 2 and x[start + 1] <= 0.0:
-        start += 1
+    start = table_start(x)
     for r in range(nd):
-        fr, cr = f[which[r]], coef[which[r]]
-        body = bodies[r]
-        om = omega[r]
-        w = ripple[r]
-        v0 = speed[r]
-        if stride > 0:
-            for j in range(mc):
-                qc[j] = om * q1[r, j * stride]
-                wc[j] = -qc[j] / body[B_MASS]
-            rfft_row(qc, tw_c, qc_re, qc_im, work_c[4], work_c[5])
-            transfer_parts(body, om, mc // 2, parts_c)
-            idx[:mc] = start
-            vc, _, _, _ = fixed_point(0.0, wc, qc_re, qc_im, parts_c, tw_c, work_c, x, fr, cr, idx[:mc], v[:mc],
-                                      w_new[:mc], slope_nodes[:mc], force[:mc], False, coarse_tol, max_iter,
-                                      slow_check, max_iter_slow)
-            v0 = vc if math.isfinite(vc) else 0.0
-            # quad.resample_periodic of the coarse ripple (NaN as 0, as np.nan_to_num)
-            for j in range(mc):
-                if wc[j] != wc[j]:
-                    wc[j] = 0.0
-                elif wc[j] == math.inf:
-                    wc[j] = 1.7976931348623157e308
-                elif wc[j] == -math.inf:
-                    wc[j] = -1.7976931348623157e308
-            rfft_row(wc, tw_c, qc_re, qc_im, work_c[4], work_c[5])
-            qc_re[mc // 2] *= 0.5
-            qc_im[mc // 2] *= 0.5
-            scale = n / mc
-            for h in range(m + 1):
-                if h <= mc // 2:
-                    work[0, h], work[1, h] = qc_re[h] * scale, qc_im[h] * scale
-                else:
-                    work[0, h], work[1, h] = 0.0, 0.0
-            irfft_row(work[0], work[1], tw, w, work[4], work[5])
-        for j in range(n):
-            v[j] = om * q1[r, j]
-        rfft_row(v, tw, q_re, q_im, work[4], work[5])
-        transfer_parts(body, om, m, parts)
-        idx[:] = start
-        vm, s, done, it = fixed_point(v0, w, q_re, q_im, parts, tw, work, x, fr, cr, idx, v, w_new, slope_nodes,
-                                      force, fixed_speed, tol, max_iter, slow_check, max_iter_slow)
+        vm, s, done, it = orbit_row(q1[r], omega[r], bodies[r], x, f[which[r]], coef[which[r]], start, stride,
+                                    fixed_speed, tol, coarse_tol, max_iter, slow_check, max_iter_slow, speed[r],
+                                    ripple[r], tw, tw_c, parts, parts_c, work, work_c, q_re, q_im, qc_re, qc_im,
+                                    v, w_new, slope_nodes, force, wc, qc, idx)
         speed[r], slope[r], converged[r], iterations[r] = vm, s, done, it
 
 
@@ -237,6 +261,56 @@ def orbit_rows(q1, omega, bodies, which, x, f, coef, stride, fixed_speed, tol, c
 (M_FORCE, M_X, M_X_DOT, M_MOUNT, M_ACC_H, M_ACC_D, M_THETA_DOT, M_THETA_DDOT, M_TORQUE, M_POWER_IN,
  M_BEARING_1, M_BEARING_2) = range(12)
 N_MOTION = 12
+
+
+def motion_row(theta, rho, drho, dq2, om, body, rotor_mass, radius, delta, part_mass, x, fr, cr, v, level, out,
+               tw, work, idx, slope, v_hat):
+    """``motion_rows`` of one row on its n = v.size nodes: into out (N_MOTION, >= n) from the
+    nodes' theta, rho, drho, dq2 (>= n); tw this n's ``fft_twiddles``, work (10, >= n/2 + 1),
+    idx and slope (>= n) work; with ``v_hat`` work[0], work[1] hold v's harmonics 1..n/2
+    (a solve's ripple: v's transform is not taken again)."""
+    n = v.size
+    m = n // 2
+    mh, md, k, c = body[B_MH], body[B_MD], body[B_K], body[B_C]
+    force, xs, x_dot = out[M_FORCE, :n], out[M_X, :n], out[M_X_DOT, :n]
+    idx[:n] = min(max(np.searchsorted(x, v[0]) - 1, 0), x.size - 2)
+    drag_nodes(v, x, fr, cr, idx, force, slope)
+    if not v_hat:
+        rfft_row(v, tw, work[0], work[1], work[8], work[9])
+    rfft_row(force, tw, work[2], work[3], work[8], work[9])
+    work[0, 0], work[1, 0] = 0.0, 0.0  # the mean speed moves no stroke
+    for h in range(m + 1):
+        big_w = h * om
+        # X = (i W M_H V + F)/(k + i W c)
+        nr = -big_w * mh * work[1, h] + work[2, h]
+        ni = big_w * mh * work[0, h] + work[3, h]
+        size = k * k + big_w * big_w * c * c
+        xr, xi = (nr * k + ni * big_w * c) / size, (ni * k - nr * big_w * c) / size
+        if h == m:
+            xr, xi = 0.0, 0.0
+        work[4, h], work[5, h] = xr, xi
+        work[6, h], work[7, h] = -big_w * xi, big_w * xr  # i W X
+    irfft_row(work[4], work[5], tw, xs, work[8], work[9])
+    irfft_row(work[6], work[7], tw, x_dot, work[8], work[9])
+    for i in range(n):
+        mount = mount_force(k, c, xs[i], x_dot[i])
+        acc_d = device_acceleration(mount, om * om * dq2[i], md)
+        out[M_MOUNT, i] = mount
+        out[M_ACC_H, i] = isolated_hull_acceleration(mount, force[i], mh)
+        out[M_ACC_D, i] = acc_d
+        if level < 1:
+            continue
+        theta_dot = rho[i] * om
+        theta_ddot = drho[i] * om * om
+        torque = crank_torque(theta[i], theta_ddot, acc_d, rotor_mass, radius, delta, XP)
+        out[M_THETA_DOT, i], out[M_THETA_DDOT, i] = theta_dot, theta_ddot
+        out[M_TORQUE, i] = torque
+        out[M_POWER_IN, i] = input_power(torque, theta_dot)
+        if level > 1:
+            out[M_BEARING_1, i] = bearing_load_on_device(theta[i], theta_dot, theta_ddot, acc_d, part_mass, radius,
+                                                         XP)
+            out[M_BEARING_2, i] = bearing_load_on_device(theta[i] + delta, theta_dot, theta_ddot, acc_d,
+                                                         part_mass, radius, XP)
 
 
 def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius, delta, part_mass, x, f, coef,
@@ -253,208 +327,341 @@ def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius,
     fft_twiddles(n, tw)
     work = np.empty((10, m + 1))
     idx, slope = np.empty(n, dtype=np.int64), np.empty(n)
-    k0 = x.size
     for r in range(nd):
-        fr, cr = f[which[r]], coef[which[r]]
-        body = bodies[r]
-        om = omega[r]
-        mh, md, k, c = body[B_MH], body[B_MD], body[B_K], body[B_C]
-        force, xs, x_dot = out[M_FORCE, r], out[M_X, r], out[M_X_DOT, r]
-        vr = v[r]
-        idx[:] = min(max(np.searchsorted(x, vr[0]) - 1, 0), k0 - 2)
-        drag_nodes(vr, x, fr, cr, idx, force, slope)
-        rfft_row(vr, tw, work[0], work[1], work[8], work[9])
-        rfft_row(force, tw, work[2], work[3], work[8], work[9])
-        work[0, 0], work[1, 0] = 0.0, 0.0  # the mean speed moves no stroke
-        for h in range(m + 1):
-            big_w = h * om
-            # X = (i W M_H V + F)/(k + i W c)
-            nr = -big_w * mh * work[1, h] + work[2, h]
-            ni = big_w * mh * work[0, h] + work[3, h]
-            size = k * k + big_w * big_w * c * c
-            xr, xi = (nr * k + ni * big_w * c) / size, (ni * k - nr * big_w * c) / size
-            if h == m:
-                xr, xi = 0.0, 0.0
-            work[4, h], work[5, h] = xr, xi
-            work[6, h], work[7, h] = -big_w * xi, big_w * xr  # i W X
-        irfft_row(work[4], work[5], tw, xs, work[8], work[9])
-        irfft_row(work[6], work[7], tw, x_dot, work[8], work[9])
-        for i in range(n):
-            mount = mount_force(k, c, xs[i], x_dot[i])
-            acc_d = device_acceleration(mount, om * om * dq2[r, i], md)
-            out[M_MOUNT, r, i] = mount
-            out[M_ACC_H, r, i] = isolated_hull_acceleration(mount, force[i], mh)
-            out[M_ACC_D, r, i] = acc_d
-            if level < 1:
-                continue
-            theta_dot = rho[r, i] * om
-            theta_ddot = drho[r, i] * om * om
-            torque = crank_torque(theta[r, i], theta_ddot, acc_d, rotor_mass[r], radius[r], delta[r], XP)
-            out[M_THETA_DOT, r, i], out[M_THETA_DDOT, r, i] = theta_dot, theta_ddot
-            out[M_TORQUE, r, i] = torque
-            out[M_POWER_IN, r, i] = input_power(torque, theta_dot)
-            if level > 1:
-                out[M_BEARING_1, r, i] = bearing_load_on_device(theta[r, i], theta_dot, theta_ddot, acc_d,
-                                                                part_mass[r], radius[r], XP)
-                out[M_BEARING_2, r, i] = bearing_load_on_device(theta[r, i] + delta[r], theta_dot, theta_ddot,
-                                                                acc_d, part_mass[r], radius[r], XP)
+        motion_row(theta[r], rho[r], drho[r], dq2[r], omega[r], bodies[r], rotor_mass[r], radius[r], delta[r],
+                   part_mass[r], x, f[which[r]], coef[which[r]], v[r], level, out[:, r], tw, work, idx, slope, False)
 
 
 # ------------------------------------------------------------------------------------------
-# the window's nodes
+# the window's ends
 
-# rows of ``window_rows``' ends (the motions at t_a and t_b) and of its output
+# rows of ``window_state_rows``' ends (the motions at t_a and t_b)
 E_RIPPLE, E_X_DOT, E_ACC_H, E_ACC_D = range(4)
 N_END = 4
-(W_V, W_FORCE, W_ACC_H, W_V_D, W_POWER_IN, W_T) = range(6)
-N_WINDOW = 6
-
-
-def window_rows(cells, n, t_a, span, omega, ends_a, ends_b, p_ab, r_ab, mass, theta, rho, drho, rotor_mass, radius,
-                delta, which, x, f, coef, out, speed_mean):
-    """``isolated._window_metrics``' nodes row by row: time-uniform nodes i = 0..cells from t_a
-    over span (n a turn, node i on the turn's node i mod n; the row's last node repeated to
-    the width of out), y_H' = V(t) + ripple with V the cubic Hermite through P and dP/dt at
-    both ends (p_ab, r_ab (N, 2)) over the mass, the ends' ripple, x', y_H'' and y_D''
-    (ends_a, ends_b (N_END, N, n)) blended linearly in time, the drag, the torque and the input
-    power at the nodes into out (N_WINDOW, N, width); speed_mean (N,) the trapezoid mean of y_H'.
-    """
-    nd = cells.size
-    width = out.shape[2]
-    idx = np.empty(width, dtype=np.int64)
-    slope = np.empty(width)
-    k0 = x.size
-    for r in range(nd):
-        cr = cells[r]
-        om, sp, ms = omega[r], span[r], mass[r]
-        p_a, p_b, d_a, d_b = p_ab[r, 0], p_ab[r, 1], r_ab[r, 0] * sp, r_ab[r, 1] * sp
-        v = out[W_V, r]
-        for i in range(width):
-            ic = min(i, cr)
-            s = ic / cr
-            j = ic % n
-            a_w, b_w = 1.0 - s, s
-            accel_mean = hermite_slope(s, p_a, p_b, d_a, d_b) / (sp * ms)  # both bodies: dV/dt
-            vi = hermite_value(s, p_a, p_b, d_a, d_b) / ms + (a_w * ends_a[E_RIPPLE, r, j]
-                                                             + b_w * ends_b[E_RIPPLE, r, j])
-            acc_d = a_w * ends_a[E_ACC_D, r, j] + b_w * ends_b[E_ACC_D, r, j] + accel_mean
-            theta_ddot = drho[r, j] * om * om
-            torque = crank_torque(theta[r, j], theta_ddot, acc_d, rotor_mass[r], radius[r], delta[r], XP)
-            v[i] = vi
-            out[W_ACC_H, r, i] = a_w * ends_a[E_ACC_H, r, j] + b_w * ends_b[E_ACC_H, r, j] + accel_mean
-            out[W_V_D, r, i] = vi + a_w * ends_a[E_X_DOT, r, j] + b_w * ends_b[E_X_DOT, r, j]
-            out[W_POWER_IN, r, i] = input_power(torque, rho[r, j] * om)
-            out[W_T, r, i] = t_a[r] + s * sp
-        idx[:] = min(max(np.searchsorted(x, v[0]) - 1, 0), k0 - 2)
-        drag_nodes(v, x, f[which[r]], coef[which[r]], idx, out[W_FORCE, r], slope)
-        total = 0.0
-        for i in range(cr):
-            total += 0.5 * (v[i + 1] + v[i])
-        speed_mean[r] = total / cr
 
 
 # ------------------------------------------------------------------------------------------
 # the steady turn's peaks, ranges and means
 
-# columns of ``steady_rows``' output
+# columns of ``steady_row``'s output
 (S_ACCEL_PEAK, S_SPEED_MIN, S_SPEED_MAX, S_OUTSIDE, S_TORQUE_PEAK, S_BEARING_PEAK, S_BEARING_MEAN, S_MOUNT_PEAK,
  S_STROKE, S_DISSIPATION) = range(10)
 N_STEADY = 10
 
 
-def steady_rows(motion, theta_m, rho, omega, damping, lo_v, hi_v, v, out):
-    """``isolated._steady_metrics``' peaks and means row by row from the motion on the turn's
-    n time-uniform nodes (``motion_rows``' out with the bearings; theta_m (N, n) the nodes'
-    drive angle, rho (N, n) the gear ratio, v (N, n) y_H'): ``orbit_kernels.turn_peak`` (``quad.periodic_peak``),
-    ``turn_peak_hermite`` and ``positive_share`` (``quad.positive_fraction``, on the closed
-    turn) of the quantities, into out (N, N_STEADY); lo_v, hi_v the drag table's range [m/s]."""
-    nd, n = v.shape
-    h = np.full(n, 2.0 * math.pi / n)
-    f, g = np.empty(n), np.empty(n)
-    vc, dvc, t, dt_du = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
-    for r in range(nd):
-        om = omega[r]
-        acc, torque = motion[M_ACC_H, r], motion[M_TORQUE, r]
-        for i in range(n):
-            f[i] = abs(acc[i])
-        out[r, S_ACCEL_PEAK] = turn_peak(f, n)
-        for i in range(n):
-            f[i], g[i] = -v[r, i], -acc[i] / om
-        out[r, S_SPEED_MIN] = -turn_peak_hermite(f, g, n, h[0])
-        for i in range(n):
-            g[i] = acc[i] / om
-        out[r, S_SPEED_MAX] = turn_peak_hermite(v[r], g, n, h[0])
-        for i in range(n):
-            vc[i], dvc[i], t[i], dt_du[i] = v[r, i], acc[i] / om, theta_m[r, i] / om, 1.0 / om
-        vc[n], dvc[n], t[n], dt_du[n] = vc[0], dvc[0], t[0] + 2.0 * math.pi / om, dt_du[0]
-        out[r, S_OUTSIDE] = (positive_share(vc, dvc, t, dt_du, h, n, 1.0, hi_v)
-                             + positive_share(vc, dvc, t, dt_du, h, n, -1.0, lo_v))
-        for i in range(n):
-            f[i] = abs(motor_torque(torque[i], rho[r, i]))
-        out[r, S_TORQUE_PEAK] = turn_peak(f, n)
-        out[r, S_BEARING_PEAK] = np_max(turn_peak(motion[M_BEARING_1, r], n), turn_peak(motion[M_BEARING_2, r], n))
-        mean_1, mean_2, dissipation = 0.0, 0.0, 0.0
-        for i in range(n):
-            mean_1 += motion[M_BEARING_1, r, i]
-            mean_2 += motion[M_BEARING_2, r, i]
-            dissipation += mount_dissipation(damping[r], motion[M_X_DOT, r, i])
-        out[r, S_BEARING_MEAN] = np_max(mean_1 / n, mean_2 / n)
-        out[r, S_DISSIPATION] = dissipation / n
-        for i in range(n):
-            f[i] = abs(motion[M_MOUNT, r, i])
-        out[r, S_MOUNT_PEAK] = turn_peak(f, n)
-        for i in range(n):
-            g[i] = -motion[M_X, r, i]
-        out[r, S_STROKE] = 0.5 * (turn_peak(motion[M_X, r], n) + turn_peak(g, n))
+def steady_row(motion, theta_m, rho, om, damping, lo_v, hi_v, v, out, f, g, vc, dvc, t, dt_du, h):
+    """The steady turn's peaks and means of one row on its n = v.size time-uniform nodes from the
+    motion with the bearings (``motion_row``'s out, (N_MOTION, >= n); theta_m, rho (>= n) the
+    nodes' drive angle and gear ratio, v y_H'): ``orbit_kernels.turn_peak`` (``quad.periodic_peak``),
+    ``turn_peak_hermite`` and ``positive_share`` (``quad.positive_fraction``, on the closed turn)
+    of the quantities, into out (N_STEADY,); lo_v, hi_v the drag table's range [m/s]; f, g (>= n),
+    vc, dvc, t, dt_du (>= n + 1) and h (>= n) work."""
+    n = v.size
+    acc, torque = motion[M_ACC_H], motion[M_TORQUE]
+    for i in range(n):
+        h[i] = 2.0 * math.pi / n
+        f[i] = abs(acc[i])
+    out[S_ACCEL_PEAK] = turn_peak(f, n)
+    for i in range(n):
+        f[i], g[i] = -v[i], -acc[i] / om
+    out[S_SPEED_MIN] = -turn_peak_hermite(f, g, n, h[0])
+    for i in range(n):
+        g[i] = acc[i] / om
+    out[S_SPEED_MAX] = turn_peak_hermite(v, g, n, h[0])
+    for i in range(n):
+        vc[i], dvc[i], t[i], dt_du[i] = v[i], acc[i] / om, theta_m[i] / om, 1.0 / om
+    vc[n], dvc[n], t[n], dt_du[n] = vc[0], dvc[0], t[0] + 2.0 * math.pi / om, dt_du[0]
+    out[S_OUTSIDE] = (positive_share(vc, dvc, t, dt_du, h, n, 1.0, hi_v)
+                      + positive_share(vc, dvc, t, dt_du, h, n, -1.0, lo_v))
+    for i in range(n):
+        f[i] = abs(motor_torque(torque[i], rho[i]))
+    out[S_TORQUE_PEAK] = turn_peak(f, n)
+    out[S_BEARING_PEAK] = np_max(turn_peak(motion[M_BEARING_1], n), turn_peak(motion[M_BEARING_2], n))
+    mean_1, mean_2, dissipation = 0.0, 0.0, 0.0
+    for i in range(n):
+        mean_1 += motion[M_BEARING_1, i]
+        mean_2 += motion[M_BEARING_2, i]
+        dissipation += mount_dissipation(damping, motion[M_X_DOT, i])
+    out[S_BEARING_MEAN] = np_max(mean_1 / n, mean_2 / n)
+    out[S_DISSIPATION] = dissipation / n
+    for i in range(n):
+        f[i] = abs(motion[M_MOUNT, i])
+    out[S_MOUNT_PEAK] = turn_peak(f, n)
+    for i in range(n):
+        g[i] = -motion[M_X, i]
+    out[S_STROKE] = 0.5 * (turn_peak(motion[M_X], n) + turn_peak(g, n))
 
 
 # ------------------------------------------------------------------------------------------
 # the kink-corrected Newton step of the orbit
 
-def kink_rows(v, acc_h, weight, omega, levels, j1, j2, err):
-    """``quad.Crossings(...).kink_error`` of <F> over each row's closed turn (``isolated._kink_step``):
+def kink_row(y, acc_h, weight, om, levels, j1, j2, below):
+    """``quad.Crossings(...).kink_error`` of <F> over one row's closed turn of n = y.size nodes:
     the node rule's error [N] from F's kinks at the table's nodes ``levels`` (the jumps j1, j2
-    of F', F'' there, (C, K), C = 1 or N) where y_H' = v (N, n) crosses them, its slope
-    y_H'' dt/du = acc_h/omega; weight (N, n) the time weights. Into err (N,); as
-    ``transient_kernels.turn_kink_error`` without the third-order term.
-    """
-    nd, n = v.shape
+    of F', F'' there, (K,)) where y_H' = y crosses them, its slope y_H'' dt/du = acc_h/omega;
+    weight the time weights (acc_h, weight, below (work) >= n); as
+    ``transient_kernels.turn_kink_error`` without the third-order term."""
+    n = y.size
     n_lev = levels.size
     h = 2.0 * math.pi / n
-    below = np.empty(n, dtype=np.int64)
+    k = 0
+    for i in range(n):
+        while k > 0 and levels[k - 1] > y[i]:
+            k -= 1
+        while k < n_lev and levels[k] <= y[i]:
+            k += 1
+        below[i] = k
+    total = 0.0
+    for i in range(n):
+        i1 = i + 1 if i + 1 < n else 0
+        y0, y1 = y[i], y[i1]
+        # the levels in [min, max) of the interval's ends (np.searchsorted right and left)
+        if y0 <= y1:
+            lo, hi, top = below[i], below[i1], y1
+        else:
+            lo, hi, top = below[i1], below[i], y0
+        if hi > 0 and levels[hi - 1] == top:
+            hi -= 1
+        if hi <= lo:
+            continue
+        d0, d1 = acc_h[i] / om * h, acc_h[i1] / om * h
+        a0, a1 = weight[i] / h, weight[i1] / h
+        for lev in range(lo, hi):
+            x = levels[lev]
+            s = scalar_hermite_root(y0 - x, y1 - x, d0, d1)
+            g = hermite_slope(s, y0, y1, d0, d1) / h
+            g2 = hermite_curvature(s, y0, y1, d0, d1) / (h * h)
+            sign = 1.0 if g > 0 else (-1.0 if g < 0 else 0.0)
+            k1 = j1[lev] * abs(g)
+            k2 = j2[lev] * g * abs(g) + sign * j1[lev] * g2
+            e = h ** 3 / 6.0 * _bernoulli3(s) * k2 - h ** 2 / 2.0 * _bernoulli2(s) * k1
+            total += e * (a0 + s * (a1 - a0))
+    return total
+
+
+# ------------------------------------------------------------------------------------------
+# the steady turn in one pass: orbit, kink step, motion, state metrics, peaks
+
+def twiddle_level(n):
+    """log2(n) for n = 2^k: the row of n's tables in ``steady_turn_rows``' twiddle stack."""
+    level = 0
+    while (1 << level) < n:
+        level += 1
+    return level
+
+
+def steady_turn_rows(offset, nodes, n_coarse, q1, theta_m, weight, theta, rho, drho, dq2, omega, bodies, which,
+                     rotor_mass, radius, delta, part_mass, x, f, coef, d, hw, tol, coarse_tol, max_iter, slow_check,
+                     max_iter_slow, knots, p1, p2, p3, f1, f2, f3, w1, w2, w3, whole, gauss_x, gauss_w, lo_v, hi_v,
+                     speed, v, slope, converged, iterations, powers, res, bearings, theta_dot):
+    """``isolated._steady_state`` row by row: the orbit (``orbit_row``, from the coarse start
+    where n > n_coarse), the kink-corrected Newton step (``kink_row`` with y_H'' the ripple's
+    derivative), the motion with the bearings (``motion_row``), the state integrals of the closed
+    turn (``orbit_kernels.state_row``, the hull's M_H) and the peaks (``steady_row``).
+
+    Node arrays are flat, row r on nodes[r] = 2^k nodes from offset[r]: the turn's (q1,
+    theta_m, weight, theta, rho, drho, dq2), the outputs v (y_H'), bearings (2, total) and
+    theta_dot. Drag table: grid x, forces f, slopes d (C, K), spacings hw, its pieces in power
+    form coef (C, K - 1, 4), which (N,) its row; its kinks knots and jumps p1..w3 (C' = 1 or N,
+    ``steady._kink_tables``); whole, gauss_x, gauss_w ``steady._RULES``. Outputs per row: speed,
+    slope (<F'>), converged, iterations (N,), powers (N, 3) P_av, P_in, P_md [W], res (N, N_STEADY).
+    """
+    nd = nodes.size
+    n_max = 2
     for r in range(nd):
-        c = r if j1.shape[0] > 1 else 0
-        y = v[r]
-        k = 0
-        for i in range(n):
-            while k > 0 and levels[k - 1] > y[i]:
-                k -= 1
-            while k < n_lev and levels[k] <= y[i]:
-                k += 1
-            below[i] = k
+        n_max = max(n_max, nodes[r])
+    m_max = n_max // 2
+    mc = n_coarse
+    tw_all = np.empty((twiddle_level(n_max) + 1, 3, m_max + 1))
+    built = np.zeros(tw_all.shape[0], dtype=np.bool_)
+    tw_c = np.empty((3, mc // 2 + 1))
+    fft_twiddles(mc, tw_c)
+    parts, parts_c = np.empty((8, m_max + 1)), np.empty((8, mc // 2 + 1))
+    work, work_c = np.empty((10, m_max + 1)), np.empty((6, mc // 2 + 1))
+    q_re, q_im, qc_re, qc_im = np.empty(m_max + 1), np.empty(m_max + 1), np.empty(mc // 2 + 1), np.empty(mc // 2 + 1)
+    buf, w_new, slope_nodes, force = np.empty(n_max), np.empty(n_max), np.empty(n_max), np.empty(n_max)
+    acc = np.empty(n_max)
+    wc, qc = np.empty(mc), np.empty(mc)
+    idx, below = np.empty(n_max, dtype=np.int64), np.empty(n_max, dtype=np.int64)
+    motion = np.empty((N_MOTION, n_max))
+    closed = np.empty((7, n_max + 1))
+    state_work = np.empty((9, n_max + 1))
+    f_s, g_s, h_s = np.empty(n_max), np.empty(n_max), np.empty(n_max)
+    start = table_start(x)
+    per_curve = f.shape[0] > 1
+    per_kinks = p1.shape[0] > 1
+    for r in range(nd):
+        n, o = nodes[r], offset[r]
+        m = n // 2
+        level = twiddle_level(n)
+        tw = tw_all[level]
+        if not built[level]:
+            fft_twiddles(n, tw)
+            built[level] = True
+        c = which[r] if per_curve else 0
+        k = r if per_kinks else 0
+        fr, cr = f[c], coef[c]
+        body = bodies[r]
+        om = omega[r]
+        q1r, vr = q1[o:o + n], v[o:o + n]
+        for j in range(n):
+            vr[j] = -om * q1r[j] / body[B_MASS]  # the start of a turn without the coarse solve
+        stride = n // mc if n > mc and n % mc == 0 else 0
+        vm, s, done, it = orbit_row(q1r, om, body, x, fr, cr, start, stride, False, tol, coarse_tol, max_iter,
+                                    slow_check, max_iter_slow, 0.0, vr, tw, tw_c, parts, parts_c, work, work_c,
+                                    q_re, q_im, qc_re, qc_im, buf, w_new, slope_nodes, force, wc, qc, idx)
+        # y_H'' on the nodes: the derivative of the ripple's harmonics (work[2], work[3])
+        for h in range(m + 1):
+            work[6, h], work[7, h] = -h * om * work[3, h], h * om * work[2, h]
+        irfft_row(work[6], work[7], tw, acc[:n], work[8], work[9])
+        for j in range(n):
+            vr[j] += vm
+        err = kink_row(vr, acc, weight[o:o + n], om, knots, f1[k], f2[k], below)
+        step = err / s
+        if not math.isfinite(step):
+            step = 0.0
+        vm += step
+        for j in range(n):
+            vr[j] += step
+        speed[r], slope[r], converged[r], iterations[r] = vm, s, done, it
+
+        for h in range(m + 1):  # y_H' harmonics for the motion: the ripple's (its mean moves no stroke)
+            work[0, h], work[1, h] = work[2, h], work[3, h]
+        motion_row(theta[o:o + n], rho[o:o + n], drho[o:o + n], dq2[o:o + n], om, body, rotor_mass[r], radius[r],
+                   delta[r], part_mass[r], x, fr, cr, vr, 2, motion, tw, work, idx, slope_nodes, True)
+        # the closed turn (node n the first again, a period later) for the state integrals
+        for j in range(n + 1):
+            i = j if j < n else 0
+            closed[0, j] = vr[i]
+            closed[1, j] = motion[M_ACC_H, i] / om  # dy_H'/du: u is omega t
+            closed[2, j] = motion[M_FORCE, i]
+            closed[3, j] = motion[M_POWER_IN, i]
+            closed[4, j] = 0.0  # q: the input power is exact (no kink correction)
+            closed[5, j] = theta_m[o + i] / om if j < n else theta_m[o] / om + 2.0 * math.pi / om
+            closed[6, j] = 1.0 / om
+        for j in range(n):
+            h_s[j] = 2.0 * math.pi / n
+        powers[r, 0], powers[r, 1], powers[r, 2] = state_row(
+            closed[0], closed[1], closed[2], closed[3], closed[4], closed[5], closed[6], h_s, n, n, True, True,
+            body[B_MH], x, fr, d[c], hw, knots, p1[k], p2[k], p3[k], f1[k], f2[k], f3[k], w1[k], w2[k], w3[k],
+            whole, gauss_x, gauss_w, state_work)
+        steady_row(motion, theta_m[o:o + n], rho[o:o + n], om, body[B_C], lo_v, hi_v, vr, res[r], f_s, g_s,
+                   closed[0], closed[1], closed[5], closed[6], h_s)
+        for j in range(n):
+            bearings[0, o + j] = motion[M_BEARING_1, j]
+            bearings[1, o + j] = motion[M_BEARING_2, j]
+            theta_dot[o + j] = motion[M_THETA_DOT, j]
+
+
+# ------------------------------------------------------------------------------------------
+# the window in one pass: both ends' ripples and motions, the window's nodes, its integrals
+
+# columns of ``window_state_rows``' output
+(O_POWER, O_POWER_IN, O_FORWARD, O_SPEED_MEAN, O_V_D_FIRST, O_V_D_LAST) = range(6)
+N_WINDOW_OUT = 6
+
+
+def window_state_rows(cells, t_a, span, omega, phase, ripple, p_ab, r_ab, q1, theta, rho, drho, dq2, bodies, which,
+                      rotor_mass, radius, delta, part_mass, x, f, coef, d, hw, tol, max_iter, slow_check,
+                      max_iter_slow, knots, p1, p2, p3, f1, f2, f3, w1, w2, w3, whole, gauss_x, gauss_w, out):
+    """``isolated._window_metrics`` row by row: the steady ripple (N, n) shifted by the
+    window's phase (N,) (e^(i h phase) on harmonic h) starts the ripple at fixed V = P/M at
+    t_a, that one the ripple at t_b (``orbit_row``, ``fixed_point``), each end's motion
+    (``motion_row``); then the window's time-uniform nodes i = 0..cells from t_a over span
+    (n a turn, node i on the turn's node i mod n: q1, theta, rho, drho, dq2 (N, n) of the
+    turn from the window's phase), y_H' = V(t) + the ends' ripples blended linearly in time, and their integrals
+    (``orbit_kernels.state_row``, not periodic, the hull's M_H) into out (N, N_WINDOW_OUT):
+    P_av less the device's kinetic term, P_in, P_md [W], the trapezoid mean of y_H' [m/s] and
+    y_D' at the window's first and last node [m/s].
+    """
+    nd, n = q1.shape
+    m = n // 2
+    width = 1
+    for r in range(nd):
+        width = max(width, cells[r] + 1)
+    tw, tw_c = np.empty((3, m + 1)), np.empty((3, 2))
+    fft_twiddles(n, tw)
+    parts, work, work_c = np.empty((8, m + 1)), np.empty((10, m + 1)), np.empty((6, 2))
+    q_re, q_im, qc = np.empty(m + 1), np.empty(m + 1), np.empty(2)
+    buf, w_new, slope_nodes, force, w = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    idx = np.empty(max(n, width), dtype=np.int64)
+    ends = np.empty((2, N_END, n))
+    motion = np.empty((N_MOTION, n))
+    nodes = np.empty((7, width))
+    slope_w = np.empty(width)
+    h = np.empty(width)
+    state_work = np.empty((9, width))
+    start = table_start(x)
+    per_curve = f.shape[0] > 1
+    per_kinks = p1.shape[0] > 1
+    for r in range(nd):
+        c = which[r] if per_curve else 0
+        k = r if per_kinks else 0
+        fr, cr = f[c], coef[c]
+        body = bodies[r]
+        om, ms = omega[r], body[B_MASS]
+        # the steady ripple at the window's phase (NaN as 0)
+        rfft_row(ripple[r], tw, work[0], work[1], work[8], work[9])
+        for hh in range(m + 1):
+            cs, sn = math.cos(hh * phase[r]), math.sin(hh * phase[r])
+            a, b = work[0, hh], work[1, hh]
+            work[0, hh], work[1, hh] = a * cs - b * sn, a * sn + b * cs
+        irfft_row(work[0], work[1], tw, w, work[8], work[9])
+        for j in range(n):
+            if not math.isfinite(w[j]):
+                w[j] = 0.0
+        for e in range(2):
+            v_end = p_ab[r, e] / ms
+            if e == 0:
+                orbit_row(q1[r], om, body, x, fr, cr, start, 0, True, tol, tol, max_iter, slow_check, max_iter_slow,
+                          v_end, w, tw, tw_c, parts, parts, work, work_c, q_re, q_im, qc, qc, buf, w_new,
+                          slope_nodes, force, qc, qc, idx)
+            else:  # from t_a's ripple (q's harmonics and the transfer's parts held)
+                idx[:n] = start
+                fixed_point(v_end, w, q_re, q_im, parts, tw, work, x, fr, cr, idx, buf, w_new, slope_nodes, force,
+                            True, tol, max_iter, slow_check, max_iter_slow)
+            for j in range(n):
+                buf[j] = v_end + w[j]
+            motion_row(theta[r], rho[r], drho[r], dq2[r], om, body, rotor_mass[r], radius[r], delta[r],
+                       part_mass[r], x, fr, cr, buf, 0, motion, tw, work, idx, slope_nodes, False)
+            for j in range(n):
+                ends[e, E_RIPPLE, j] = w[j]
+                ends[e, E_X_DOT, j] = motion[M_X_DOT, j]
+                ends[e, E_ACC_H, j] = motion[M_ACC_H, j]
+                ends[e, E_ACC_D, j] = motion[M_ACC_D, j]
+        # the window's nodes: V the cubic Hermite through P and dP/dt at both ends over the mass;
+        # the ends' ripple, x', y_H'' and y_D'' blended linearly in time
+        cr_ = cells[r]
+        sp = span[r]
+        p_a, p_b, d_a, d_b = p_ab[r, 0], p_ab[r, 1], r_ab[r, 0] * sp, r_ab[r, 1] * sp
+        for i in range(cr_ + 1):
+            s = i / cr_
+            j = i % n
+            a_w, b_w = 1.0 - s, s
+            accel_mean = hermite_slope(s, p_a, p_b, d_a, d_b) / (sp * ms)  # both bodies: dV/dt
+            vi = hermite_value(s, p_a, p_b, d_a, d_b) / ms + (a_w * ends[0, E_RIPPLE, j] + b_w * ends[1, E_RIPPLE, j])
+            acc_d = a_w * ends[0, E_ACC_D, j] + b_w * ends[1, E_ACC_D, j] + accel_mean
+            theta_ddot = drho[r, j] * om * om
+            torque = crank_torque(theta[r, j], theta_ddot, acc_d, rotor_mass[r], radius[r], delta[r], XP)
+            nodes[0, i] = vi
+            nodes[1, i] = (a_w * ends[0, E_ACC_H, j] + b_w * ends[1, E_ACC_H, j] + accel_mean) * (1.0 / om)  # dv/du
+            nodes[3, i] = input_power(torque, rho[r, j] * om)
+            nodes[4, i] = 0.0  # q: the input power is exact (no kink correction)
+            nodes[5, i] = t_a[r] + s * sp
+            nodes[6, i] = 1.0 / om
+            if i == 0:
+                out[r, O_V_D_FIRST] = vi + a_w * ends[0, E_X_DOT, j] + b_w * ends[1, E_X_DOT, j]
+            if i == cr_:
+                out[r, O_V_D_LAST] = vi + a_w * ends[0, E_X_DOT, j] + b_w * ends[1, E_X_DOT, j]
+        v = nodes[0, :cr_ + 1]
+        idx[:cr_ + 1] = min(max(np.searchsorted(x, v[0]) - 1, 0), x.size - 2)
+        drag_nodes(v, x, fr, cr, idx, nodes[2, :cr_ + 1], slope_w)
         total = 0.0
-        for i in range(n):
-            i1 = i + 1 if i + 1 < n else 0
-            y0, y1 = y[i], y[i1]
-            # the levels in [min, max) of the interval's ends (np.searchsorted right and left)
-            if y0 <= y1:
-                lo, hi, top = below[i], below[i1], y1
-            else:
-                lo, hi, top = below[i1], below[i], y0
-            if hi > 0 and levels[hi - 1] == top:
-                hi -= 1
-            if hi <= lo:
-                continue
-            d0, d1 = acc_h[r, i] / omega[r] * h, acc_h[r, i1] / omega[r] * h
-            a0, a1 = weight[r, i] / h, weight[r, i1] / h
-            for lev in range(lo, hi):
-                x = levels[lev]
-                s = scalar_hermite_root(y0 - x, y1 - x, d0, d1)
-                g = hermite_slope(s, y0, y1, d0, d1) / h
-                g2 = hermite_curvature(s, y0, y1, d0, d1) / (h * h)
-                sign = 1.0 if g > 0 else (-1.0 if g < 0 else 0.0)
-                k1 = j1[c, lev] * abs(g)
-                k2 = j2[c, lev] * g * abs(g) + sign * j1[c, lev] * g2
-                e = h ** 3 / 6.0 * _bernoulli3(s) * k2 - h ** 2 / 2.0 * _bernoulli2(s) * k1
-                total += e * (a0 + s * (a1 - a0))
-        err[r] = total
+        for i in range(cr_):
+            total += 0.5 * (v[i + 1] + v[i])
+            h[i] = (i + 1) * (2.0 * math.pi / n) - i * (2.0 * math.pi / n)  # np.diff of the nodes' u
+        out[r, O_SPEED_MEAN] = total / cr_
+        out[r, O_POWER], out[r, O_POWER_IN], out[r, O_FORWARD] = state_row(
+            nodes[0], nodes[1], nodes[2], nodes[3], nodes[4], nodes[5], nodes[6], h, cr_, cr_, True, False,
+            body[B_MH], x, fr, d[c], hw, knots, p1[k], p2[k], p3[k], f1[k], f2[k], f3[k], w1[k], w2[k], w3[k],
+            whole, gauss_x, gauss_w, state_work)
