@@ -60,6 +60,14 @@ RESLOPE = 2.0
 #: distance to it, at least the peak's width), and the most crossings a ramp resolves
 RAMP_STEPS_PER_SCALE = 4.0
 MAX_RESONANCES = 8
+#: RK4 stages k1 (always) and k3 (where h <F'>/M is at most this) are taken from the step's
+#: solved stage at the nearest momentum along its <F'> (``isolated_kernels.graded_rk4``): two
+#: or three <F> a step instead of four. Measured on the 2060 runs of the throughput benchmark's
+#: blocks (80, 4096) against 8x finer steps: as many runs off by > 1e-3 (32, all peaks of
+#: harmonics above ``_resonances``' last, that no step rule here resolves) and by > 5e-4
+#: (48) as with four stages, the worst of the others 9.73e-4 (9.74e-4); with k3 taken from k2
+#: at every step, three stiff rows (h <F'>/M ~ 0.5) went from <= 1.5e-4 to <= 1.8e-3
+LINEAR_STEP = 0.15
 #: harmonics of q below this share of its largest are left out of the transient's ripple
 HARMONIC_FLOOR = 1e-13
 TOL = 1e-7
@@ -595,11 +603,13 @@ def _transient_module():
     from . import compiled, isolated_kernels, transient_kernels
 
     roots = (drive_motion, transient_kernels.drive_rate)
+    # the stages' functions inlined into the RK4 loop (a call of a compiled function with a
+    # dozen arrays costs its reference counting: half the transient)
     module = compiled._generated_module("isolated_transient", roots,
-                                        isolated_kernels, ("resonance_scale", "drag_pass"),
-                                        ("turn_ripple", "isolated_mean_drag",
-                                         "graded_rk4", "isolated_transient_run", "fft_twiddles", "complex_fft",
-                                         "rfft_row", "irfft_row"),
+                                        isolated_kernels, ("resonance_table", "resonance_scale", "drag_pass",
+                                                           "turn_ripple", "isolated_mean_drag"),
+                                        ("graded_rk4", "isolated_transient_run", "synthesis_tables",
+                                         "fft_twiddles", "complex_fft", "rfft_row", "irfft_row"),
                                         inline_roots=True)
     return module
 
@@ -651,7 +661,7 @@ def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances):
     _transient_module().isolated_transient_run(
         rows, table(bp), np.ascontiguousarray(steps, dtype=np.int64), table(q_hat.real), table(q_hat.imag),
         n, table(curve.velocity), table(np.atleast_2d(curve.force)), _power_form(curve), float(RESLOPE),
-        float(RAMP_STEPS_PER_SCALE), out)
+        float(RAMP_STEPS_PER_SCALE), float(LINEAR_STEP), out)
     inv = np.argsort(order, axis=1)
     return np.stack([np.take_along_axis(a, inv, axis=1) for a in out])
 

@@ -5,10 +5,14 @@ Plain Python for numba's nopython mode, compiled by ``isolated._transient_module
 ``compiled._generated_module``) with ``transient_kernels.drive_rate`` and the physics'
 ``drive_motion`` as globals. One design a loop pass: <F> over a turn of time-uniform nodes
 (the drag table in power form, ``transient_kernels.power_form``) with the ripple of the
-linear two-body transfer at the frozen omega_m (``isolated``'s docstring, by the real FFT
-``rfft_row``, ``irfft_row``), solved again at its own drag slope where that exceeds the orbit's by
-``reslope``; RK4 as ``transient_kernels.rk4_pieces`` with the steps on the ramps graded around
-the resonance crossings. Compiled with numba's error_model="numpy" (``JIT_OPTIONS``): a float
+linear two-body transfer at the frozen omega_m (``isolated``'s docstring, summed from its
+harmonics on cosine and sine tables, ``turn_ripple``), solved again at its own drag slope
+where that exceeds the orbit's by ``reslope``; RK4 as ``transient_kernels.rk4_pieces`` with
+the steps on the ramps graded around the resonance crossings, and the stages whose momentum
+is close to an evaluated one's taken from its <F> and <F'> (``graded_rk4``). The stages'
+functions are inlined into the RK4 loop (``isolated._transient_module``): a call of a
+separately compiled function with a dozen arrays cost about half the transient in
+reference counting. Compiled with numba's error_model="numpy" (``JIT_OPTIONS``): a float
 division by zero is inf or nan.
 """
 # ruff: noqa: F821  (names resolved in the generated module)
@@ -150,23 +154,36 @@ def irfft_row(x_re, x_im, tw, out, zr, zi):
 # ------------------------------------------------------------------------------------------
 # the transient
 
-def turn_ripple(omega, slope, row, qre, qim, tw, work, w):
+def synthesis_tables(n, tab):
+    """cos and sin of 2 pi h j/n into tab (2, n/2, n/2 + 1), harmonic h = 0..n/2 - 1, node j = 0..n/2
+    (``turn_ripple``'s: the nodes n - j follow by symmetry)."""
+    m = n // 2
+    for h in range(m):
+        for j in range(m + 1):
+            tab[0, h, j] = np.cos(2.0 * np.pi * h * j / n)
+            tab[1, h, j] = np.sin(2.0 * np.pi * h * j / n)
+
+
+def turn_ripple(omega, slope, row, qre, qim, tab, work, w):
     """The hull's speed ripple on the turn's n nodes into w: irfft(a(omega) omega q1_hat).
 
     a is the M_H-speed response to q at the drag slope ``slope`` (``isolated``'s docstring); the
-    mean and the Nyquist harmonic are zero. work: (4, n/2 + 1).
+    mean and the Nyquist harmonic are zero. Summed over the row's harmonics on the tables of
+    ``synthesis_tables`` (tab), the even and odd parts at nodes j <= n/2 (2 n/2 products a
+    harmonic: below an FFT's cost at the <= 30 harmonics kept). work: (2, n/2 + 1).
     """
     n = w.size
+    m = n // 2
     mass, md, mh, mu, k, c = row[I_MASS], row[I_MD], row[I_MH], row[I_MU], row[I_K], row[I_C]
     if omega == 0.0:  # at rest: q = 0
         for j in range(n):
             w[j] = 0.0
         return
-    xr, xi = work[0], work[1]
-    for h in range(qre.size):
-        xr[h], xi[h] = 0.0, 0.0
+    for j in range(m + 1):
+        work[0, j], work[1, j] = 0.0, 0.0
     # ``isolated_orbit_kernels.transfer_parts``' a in real arithmetic (complex division costs ~10x here)
     dev, both = md * md / mass, md * mh / mass
+    scale = 2.0 / n  # irfft's 1/n, twice for the harmonic and its conjugate
     for h in range(1, min(qre.size - 1, int(row[I_HARMONICS]))):
         big_w = h * omega
         inv_w = 1.0 / big_w
@@ -179,11 +196,17 @@ def turn_ripple(omega, slope, row, qre, qim, tw, work, w):
                 w[j] = np.nan
             return
         num_r, num_i = -dr - big_w * big_w * both, -di
-        inv = omega / (den_r * den_r + den_i * den_i)
+        inv = scale * omega / (den_r * den_r + den_i * den_i)
         tr, ti = (num_r * den_r + num_i * den_i) * inv, (num_i * den_r - num_r * den_i) * inv
         qr, qi = qre[h], qim[h]
-        xr[h], xi[h] = tr * qr - ti * qi, tr * qi + ti * qr
-    irfft_row(xr, xi, tw, w, work[2], work[3])
+        xr, xi = tr * qr - ti * qi, tr * qi + ti * qr
+        for j in range(m + 1):
+            work[0, j] += xr * tab[0, h, j]  # the cosine (even) part
+            work[1, j] += xi * tab[1, h, j]  # the sine (odd) part
+    w[0], w[m] = work[0, 0], work[0, m]
+    for j in range(1, m):
+        w[j] = work[0, j] - work[1, j]
+        w[n - j] = work[0, j] + work[1, j]
 
 
 def drag_pass(v_mean, w, x, f, coef, idx):
@@ -215,51 +238,73 @@ def drag_pass(v_mean, w, x, f, coef, idx):
     return total, slope
 
 
-def isolated_mean_drag(p, omega, alpha, row, qre, qim, tw, work, x, f, coef, idx, w, w0, memo, reslope):
-    """<F> [N] over a turn at total momentum p: the ripple at the orbit's drag slope, or at
-    its own where that is more than ``reslope`` times larger (a resonance passed on a ramp).
-    The drive's acceleration ``alpha`` is not used (the ripple is quasi-static).
+def isolated_mean_drag(p, omega, args):
+    """(<F> [N], <F'> [N s/m]) over a turn at total momentum p: the ripple at the orbit's drag
+    slope, or at its own where that is more than ``reslope`` times larger (a resonance passed
+    on a ramp); <F'> that of the ripple used (the ripple held: d<F>/dP = <F'>/M).
 
-    w0 holds the ripple at the orbit's slope for the drive speed memo[0] (the same through
-    the hold: solved once).
+    args : (row, qre, qim, tab, work, x, f, coef, idx, w, w0, memo, reslope), one tuple (the
+    RK4 stages inline this function). w0 holds the ripple at the orbit's slope for the drive
+    speed memo[0] (the same through the hold: solved once).
     """
+    row, qre, qim, tab, work, x, f, coef, idx, w, w0, memo, reslope = args
     n = w.size
     v_mean = p / row[I_MASS]
     slope = row[I_SLOPE]
     if memo[0] != omega:
-        turn_ripple(omega, slope, row, qre, qim, tw, work, w0)
+        turn_ripple(omega, slope, row, qre, qim, tab, work, w0)
         memo[0] = omega
     total, local = drag_pass(v_mean, w0, x, f, coef, idx)
     local /= n
     if not local > reslope * slope:
-        return total / n
-    turn_ripple(omega, local, row, qre, qim, tw, work, w)
-    total, _ = drag_pass(v_mean, w, x, f, coef, idx)
-    return total / n
+        return total / n, local
+    turn_ripple(omega, local, row, qre, qim, tab, work, w)
+    total, local = drag_pass(v_mean, w, x, f, coef, idx)
+    return total / n, local / n
 
 
-def resonance_scale(om_a, om_b, row):
-    """The local scale [rad/s] of <F>(omega_m) over a step from om_a to om_b: the distance
-    to the nearest crossing omega_n/h, or that peak's width 2 zeta_eff omega_n/h (a
-    Lorentzian in omega_m) where larger or where the step passes the crossing."""
-    wn, width = row[I_WN], row[I_WIDTH]
-    lo, hi = min(om_a, om_b), max(om_a, om_b)
-    scale = np.inf
+def resonance_table(row, cross):
+    """The crossings omega_n/h [rad/s] and their peaks' widths 2 zeta_eff omega_n/h [rad/s]
+    of h = first..last (``resonance_scale``'s) into cross (2, >= their number); returns the number."""
+    count = 0
     h = row[I_H_FIRST]
     while h <= row[I_H_LAST]:
-        c = wn / h
-        gap = 0.0 if lo <= c <= hi else min(abs(om_a - c), abs(om_b - c))
-        scale = min(scale, max(gap, width / h))
+        cross[0, count], cross[1, count] = row[I_WN] / h, row[I_WIDTH] / h
+        count += 1
         h += 1.0
+    return count
+
+
+def resonance_scale(om_a, om_b, cross, count):
+    """The local scale [rad/s] of <F>(omega_m) over a step from om_a to om_b: the distance
+    to the nearest crossing omega_n/h, or that peak's width 2 zeta_eff omega_n/h (a
+    Lorentzian in omega_m) where larger or where the step passes the crossing
+    (cross, count: ``resonance_table``)."""
+    lo, hi = min(om_a, om_b), max(om_a, om_b)
+    scale = np.inf
+    for i in range(count):
+        c = cross[0, i]
+        gap = 0.0 if lo <= c <= hi else min(abs(om_a - c), abs(om_b - c))
+        scale = min(scale, max(gap, cross[1, i]))
     return scale
 
 
-def graded_rk4(row, marks_r, steps_r, bias, out, r, per_scale, args):
+def graded_rk4(row, marks_r, steps_r, bias, out, r, per_scale, linear_step, cross, args):
     """``transient_kernels.rk4_pieces`` on isolated_mean_drag with the steps graded around the
     ramps' resonance crossings (``resonance_scale``): steps_r gives each piece's longest step;
-    where omega_m changes, a step is shorter near a crossing h omega_m = omega_n."""
+    where omega_m changes, a step is shorter near a crossing h omega_m = omega_n.
+
+    Two of the four stages are solved, k2 and k4 (each at a new omega_m, so a new ripple on a
+    ramp); k1 is the previous step's k4 stage moved to the step's momentum along its <F'>
+    (an O(h^2) move: an O(h^4) change of k1, of the order RK4 keeps), and so is k3 from k2
+    where h <F'>/M <= ``linear_step`` (above, in the stiff rows' hold, k3 is solved). A
+    piece's first stage is solved: its dP/dt is the window's.
+    """
     p = 0.0
     y_int = 0.0
+    inv_mass = 1.0 / row[I_MASS]
+    count = resonance_table(row, cross)
+    f_e, g_e, p_e = 0.0, 0.0, 0.0  # the last solved stage: <F>, <F'> at momentum p_e
     for m in range(3):
         out[m, r, 0] = 0.0
     for seg in range(marks_r.size - 1):
@@ -267,6 +312,8 @@ def graded_rk4(row, marks_r, steps_r, bias, out, r, per_scale, args):
         h_cap = (t1 - t0) / steps_r[seg]
         t = t0
         om0, al0 = drive_rate(t, row)
+        f_e, g_e = isolated_mean_drag(p, om0, args)
+        p_e = p
         first = True
         while True:
             # the longest step (at most h_cap) over which omega_m changes by at most
@@ -278,19 +325,25 @@ def graded_rk4(row, marks_r, steps_r, bias, out, r, per_scale, args):
                     h = t1 - t
                 om2, al2 = drive_rate(t1 if last else t + h, row)
                 change = abs(om2 - om0) * per_scale
-                allowed = resonance_scale(om0, om2, row)
+                allowed = resonance_scale(om0, om2, cross, count)
                 if change <= allowed or h <= 1e-3 * h_cap:
                     break
                 h = h * max(0.1, 0.9 * allowed / change)
             half = 0.5 * h
             om1, al1 = drive_rate(t + half, row)
-            k1 = -(isolated_mean_drag(p, om0, al0, *args) - bias * om0 * om0)
+            k1 = -(f_e + g_e * inv_mass * (p - p_e) - bias * om0 * om0)
             if first:
                 out[2, r, seg] = k1
                 first = False
-            k2 = -(isolated_mean_drag(p + half * k1, om1, al1, *args) - bias * om1 * om1)
-            k3 = -(isolated_mean_drag(p + half * k2, om1, al1, *args) - bias * om1 * om1)
-            k4 = -(isolated_mean_drag(p + h * k3, om2, al2, *args) - bias * om2 * om2)
+            f_e, g_e = isolated_mean_drag(p + half * k1, om1, args)
+            k2 = -(f_e - bias * om1 * om1)
+            if h * g_e * inv_mass > linear_step:
+                k3 = -(isolated_mean_drag(p + half * k2, om1, args)[0] - bias * om1 * om1)
+            else:
+                k3 = -(f_e + g_e * inv_mass * (half * (k2 - k1)) - bias * om1 * om1)
+            p_e = p + h * k3
+            f_e, g_e = isolated_mean_drag(p_e, om2, args)
+            k4 = -(f_e - bias * om2 * om2)
             y_int = y_int + h * (p + h * (k1 + k2 + k3) / 6.0)
             p = p + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
             om0, al0 = om2, al2
@@ -302,28 +355,33 @@ def graded_rk4(row, marks_r, steps_r, bias, out, r, per_scale, args):
     out[2, r, marks_r.size - 1] = 0.0
 
 
-def isolated_transient_run(rows, marks, steps, qre, qim, n, x, f, coef, reslope, per_scale, out):
+def isolated_transient_run(rows, marks, steps, qre, qim, n, x, f, coef, reslope, per_scale, linear_step, out):
     """RK4 on dP/dt = -(<F>(P, omega_m(t)) - b omega_m^2) and int P dt through the sorted marks.
 
     rows : (N, N_IROW) the drive, the bodies, the mount, the steady orbit's drag slope and
     speed, its resonances; marks : (N, M) sorted times [s]; steps : (N, M - 1) RK4 steps of
     each piece at its longest step (``graded_rk4``); reslope : see isolated_mean_drag;
-    per_scale : steps a local scale of <F>(omega_m) near a resonance crossing;
+    per_scale : steps a local scale of <F>(omega_m) near a resonance crossing; linear_step :
+    h <F'>/M up to which ``graded_rk4`` takes k3 from k2;
     qre, qim : (N, n/2 + 1) the rfft of q at unit drive speed on the turn's n time nodes
-    (n a power of 2); x : the table's grid; f : (C, K) its forces, coef : (C, K - 1, 4) its
+    (n even); x : the table's grid; f : (C, K) its forces, coef : (C, K - 1, 4) its
     pieces in power form (C = 1 or N). The bias b makes <F>
     vanish at the steady orbit. out : (3, N, M) P, int P dt at each mark and dP/dt at the
     start of the piece from each.
     """
     nd = rows.shape[0]
-    tw = np.empty((3, n // 2 + 1))
-    fft_twiddles(n, tw)
-    work = np.empty((4, n // 2 + 1))
+    tab = np.empty((2, n // 2, n // 2 + 1))
+    synthesis_tables(n, tab)
+    work = np.empty((2, n // 2 + 1))
     per_curve = f.shape[0] > 1
     idx = np.empty(n, dtype=np.int64)
     w = np.empty(n)
     w0 = np.empty(n)
     memo = np.empty(1)
+    most = 1
+    for r in range(nd):
+        most = max(most, int(rows[r, I_H_LAST] - rows[r, I_H_FIRST]) + 1)
+    cross = np.empty((2, most))
     k0 = x.size
     start = 0
     while start < k0 - 2 and x[start + 1] <= 0.0:
@@ -336,6 +394,6 @@ def isolated_transient_run(rows, marks, steps, qre, qim, n, x, f, coef, reslope,
         omega_s = row[R_SPEED]
         idx[:] = start
         memo[0] = -1.0  # a new design: no ripple solved yet
-        args = (row, qr, qi, tw, work, x, fr, cr, idx, w, w0, memo, reslope)
-        bias = isolated_mean_drag(row[I_ORBIT_SPEED] * row[I_MASS], omega_s, 0.0, *args) / (omega_s * omega_s)
-        graded_rk4(row, marks[r], steps[r], bias, out, r, per_scale, args)
+        args = (row, qr, qi, tab, work, x, fr, cr, idx, w, w0, memo, reslope)
+        bias = isolated_mean_drag(row[I_ORBIT_SPEED] * row[I_MASS], omega_s, args)[0] / (omega_s * omega_s)
+        graded_rk4(row, marks[r], steps[r], bias, out, r, per_scale, linear_step, cross, args)
