@@ -51,7 +51,8 @@ from .isolated_reference import ETA_INPUT, ISOLATED_METRIC_NAMES
 #: time-uniform nodes per turn by gear eccentricity (the gears' harmonics fall like e^n):
 #: (largest e, nodes); measured to keep the steady metrics within ~1e-4 of 1024 nodes
 N_NODES = ((0.3, 64), (0.55, 128), (0.75, 256), (1.0, 512))
-#: nodes per turn of the transient's <F> (its harmonics truncated from N_NODES)
+#: nodes per turn of the transient's <F> (its harmonics truncated from N_NODES; a multiple of 4,
+#: ``isolated_kernels.turn_ripple``'s symmetries)
 N_TRANSIENT = 64
 #: the transient's ripple is solved again at its own drag slope where that exceeds the
 #: orbit's by this factor (a resonance passed on a ramp)
@@ -658,10 +659,13 @@ def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances):
     rows[:, ik.I_HARMONICS] = n // 2 + 1 - np.argmax(kept[:, ::-1], axis=1)  # 1 + the last kept
     table = lambda a: np.ascontiguousarray(a, dtype=float)
     out = np.zeros((3,) + bp.shape)
+    # the kernel's work arrays (it allocates nothing): ripple tables, ripples, crossings
+    crossings = max(1, int(np.max(rows[:, ik.I_H_LAST] - rows[:, ik.I_H_FIRST], initial=0.0)) + 1)
     _transient_module().isolated_transient_run(
         rows, table(bp), np.ascontiguousarray(steps, dtype=np.int64), table(q_hat.real), table(q_hat.imag),
-        n, table(curve.velocity), table(np.atleast_2d(curve.force)), _power_form(curve), float(RESLOPE),
-        float(RAMP_STEPS_PER_SCALE), float(LINEAR_STEP), out)
+        table(curve.velocity), table(np.atleast_2d(curve.force)), _power_form(curve), float(RESLOPE),
+        float(RAMP_STEPS_PER_SCALE), float(LINEAR_STEP), np.zeros((2, n // 2, n // 4 + 1)), np.zeros((4, n // 4 + 1)),
+        np.zeros(n), np.zeros(n), np.zeros(1), np.zeros(n, dtype=np.int64), np.zeros((2, crossings)), out)
     inv = np.argsort(order, axis=1)
     return np.stack([np.take_along_axis(a, inv, axis=1) for a in out])
 

@@ -19,8 +19,10 @@ division by zero is inf or nan.
 import numpy as np
 
 #: numba options of these kernels (``compiled._generated_module``): IEEE division, inf or NaN
-#: as numpy gives under ``errstate`` (the default model tests every divisor: ~5x a table lookup)
-JIT_OPTIONS = {"error_model": "numpy"}
+#: as numpy gives under ``errstate`` (the default model tests every divisor: ~5x a table lookup);
+#: no reference counting (the kernels allocate nothing, the caller passes the work arrays:
+#: with it every inlined stage increfs and decrefs its dozen arrays, a third of the transient)
+JIT_OPTIONS = {"error_model": "numpy", "_nrt": False}
 
 # columns of the per-design parameter array (the first five are transient_kernels.drive_rate's)
 R_SPEED, R_UP, R_HOLD, R_DOWN, R_COSINE = range(5)
@@ -155,32 +157,34 @@ def irfft_row(x_re, x_im, tw, out, zr, zi):
 # the transient
 
 def synthesis_tables(n, tab):
-    """cos and sin of 2 pi h j/n into tab (2, n/2, n/2 + 1), harmonic h = 0..n/2 - 1, node j = 0..n/2
-    (``turn_ripple``'s: the nodes n - j follow by symmetry)."""
-    m = n // 2
-    for h in range(m):
-        for j in range(m + 1):
+    """cos and sin of 2 pi h j/n into tab (2, n/2, n/4 + 1), harmonic h = 0..n/2 - 1, node
+    j = 0..n/4 (``turn_ripple``'s: the other nodes follow by symmetry)."""
+    for h in range(n // 2):
+        for j in range(n // 4 + 1):
             tab[0, h, j] = np.cos(2.0 * np.pi * h * j / n)
             tab[1, h, j] = np.sin(2.0 * np.pi * h * j / n)
 
 
 def turn_ripple(omega, slope, row, qre, qim, tab, work, w):
-    """The hull's speed ripple on the turn's n nodes into w: irfft(a(omega) omega q1_hat).
+    """The hull's speed ripple on the turn's n nodes (n a multiple of 4) into w: irfft(a(omega) omega q1_hat).
 
     a is the M_H-speed response to q at the drag slope ``slope`` (``isolated``'s docstring); the
     mean and the Nyquist harmonic are zero. Summed over the row's harmonics on the tables of
-    ``synthesis_tables`` (tab), the even and odd parts at nodes j <= n/2 (2 n/2 products a
-    harmonic: below an FFT's cost at the <= 30 harmonics kept). work: (2, n/2 + 1).
+    ``synthesis_tables`` (tab) at the nodes j <= n/4, the cosine and sine parts of the even and
+    the odd harmonics apart, the other nodes by the half- and quarter-turn symmetries of cos
+    and sin (n/2 products a harmonic: below an FFT's cost at the <= 30 harmonics kept).
+    work: (4, n/4 + 1).
     """
     n = w.size
     m = n // 2
+    q = n // 4
     mass, md, mh, mu, k, c = row[I_MASS], row[I_MD], row[I_MH], row[I_MU], row[I_K], row[I_C]
     if omega == 0.0:  # at rest: q = 0
         for j in range(n):
             w[j] = 0.0
         return
-    for j in range(m + 1):
-        work[0, j], work[1, j] = 0.0, 0.0
+    for j in range(q + 1):
+        work[0, j], work[1, j], work[2, j], work[3, j] = 0.0, 0.0, 0.0, 0.0
     # ``isolated_orbit_kernels.transfer_parts``' a in real arithmetic (complex division costs ~10x here)
     dev, both = md * md / mass, md * mh / mass
     scale = 2.0 / n  # irfft's 1/n, twice for the harmonic and its conjugate
@@ -200,13 +204,24 @@ def turn_ripple(omega, slope, row, qre, qim, tab, work, w):
         tr, ti = (num_r * den_r + num_i * den_i) * inv, (num_i * den_r - num_r * den_i) * inv
         qr, qi = qre[h], qim[h]
         xr, xi = tr * qr - ti * qi, tr * qi + ti * qr
-        for j in range(m + 1):
-            work[0, j] += xr * tab[0, h, j]  # the cosine (even) part
-            work[1, j] += xi * tab[1, h, j]  # the sine (odd) part
-    w[0], w[m] = work[0, 0], work[0, m]
-    for j in range(1, m):
-        w[j] = work[0, j] - work[1, j]
-        w[n - j] = work[0, j] + work[1, j]
+        odd = h % 2
+        for j in range(q + 1):
+            work[odd, j] += xr * tab[0, h, j]  # the cosine part, of the even or the odd harmonics
+            work[2 + odd, j] += xi * tab[1, h, j]  # the sine part
+    # at node m - j: cos(pi h - x) = (-1)^h cos x, sin(pi h - x) = -(-1)^h sin x; at n - j: w = cos + sin
+    for j in range(q + 1):
+        ce, co, se, so = work[0, j], work[1, j], work[2, j], work[3, j]
+        cos_j, sin_j = ce + co, se + so
+        if j == 0:
+            w[0] = cos_j
+        else:
+            w[j], w[n - j] = cos_j - sin_j, cos_j + sin_j
+        if j < q:
+            cos_k, sin_k = ce - co, so - se  # at node k = m - j
+            if j == 0:
+                w[m] = cos_k
+            else:
+                w[m - j], w[m + j] = cos_k - sin_k, cos_k + sin_k
 
 
 def drag_pass(v_mean, w, x, f, coef, idx):
@@ -355,7 +370,8 @@ def graded_rk4(row, marks_r, steps_r, bias, out, r, per_scale, linear_step, cros
     out[2, r, marks_r.size - 1] = 0.0
 
 
-def isolated_transient_run(rows, marks, steps, qre, qim, n, x, f, coef, reslope, per_scale, linear_step, out):
+def isolated_transient_run(rows, marks, steps, qre, qim, x, f, coef, reslope, per_scale, linear_step, tab, work,
+                           w, w0, memo, idx, cross, out):
     """RK4 on dP/dt = -(<F>(P, omega_m(t)) - b omega_m^2) and int P dt through the sorted marks.
 
     rows : (N, N_IROW) the drive, the bodies, the mount, the steady orbit's drag slope and
@@ -363,25 +379,18 @@ def isolated_transient_run(rows, marks, steps, qre, qim, n, x, f, coef, reslope,
     each piece at its longest step (``graded_rk4``); reslope : see isolated_mean_drag;
     per_scale : steps a local scale of <F>(omega_m) near a resonance crossing; linear_step :
     h <F'>/M up to which ``graded_rk4`` takes k3 from k2;
-    qre, qim : (N, n/2 + 1) the rfft of q at unit drive speed on the turn's n time nodes
-    (n even); x : the table's grid; f : (C, K) its forces, coef : (C, K - 1, 4) its
+    qre, qim : (N, >= n/2) the rfft of q at unit drive speed on the turn's n time nodes
+    (n a multiple of 4); x : the table's grid; f : (C, K) its forces, coef : (C, K - 1, 4) its
     pieces in power form (C = 1 or N). The bias b makes <F>
     vanish at the steady orbit. out : (3, N, M) P, int P dt at each mark and dP/dt at the
-    start of the piece from each.
+    start of the piece from each. Work arrays (the kernels allocate nothing, ``JIT_OPTIONS``):
+    tab (2, n/2, n/4 + 1), work (4, n/4 + 1), w, w0 (n,), memo (1,), idx (n,) int64 and
+    cross (2, >= the most crossings of a row, h_last - h_first + 1).
     """
     nd = rows.shape[0]
-    tab = np.empty((2, n // 2, n // 2 + 1))
+    n = w.size
     synthesis_tables(n, tab)
-    work = np.empty((2, n // 2 + 1))
     per_curve = f.shape[0] > 1
-    idx = np.empty(n, dtype=np.int64)
-    w = np.empty(n)
-    w0 = np.empty(n)
-    memo = np.empty(1)
-    most = 1
-    for r in range(nd):
-        most = max(most, int(rows[r, I_H_LAST] - rows[r, I_H_FIRST]) + 1)
-    cross = np.empty((2, most))
     k0 = x.size
     start = 0
     while start < k0 - 2 and x[start + 1] <= 0.0:
