@@ -376,3 +376,16 @@ def test_ramp_steps_around_the_resonance_converge(monkeypatch):
     fine = isolated.evaluate(d, mount)
     assert np.allclose(coarse["distance_m"], fine["distance_m"], rtol=1e-4)
     assert np.allclose(coarse["speed_mean_m_s"], fine["speed_mean_m_s"], rtol=1e-4)
+
+
+def test_rk4_stages_taken_along_the_drag_slope_keep_the_run(monkeypatch):
+    # k3 from k2 along <F'> (``LINEAR_STEP``) against k3 solved at every step: the same run
+    # to ~1e-6 on a mount whose second harmonic crosses it on the ramps
+    d = design(ramp_up=10.0, steady=20.0, ramp_down=10.0, eccentricity=np.array([0.1, 0.3, 0.5]))
+    mount = Isolator(2e8, 2e4, 500.0)
+    linear = isolated.evaluate(d, mount)
+    monkeypatch.setattr(isolated, "LINEAR_STEP", 0.0)
+    solved = isolated.evaluate(d, mount)
+    for name in isolated.RUN_METRICS:
+        assert np.allclose(linear[name], solved[name], rtol=1e-5, atol=0), name
+    assert not np.array_equal(linear["distance_m"], solved["distance_m"])  # the rule was in force

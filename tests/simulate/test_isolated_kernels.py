@@ -1,4 +1,4 @@
-"""The isolated fast path's compiled orbit and FFT against their numpy formulation.
+"""The isolated fast path's compiled orbit, FFT and transient ripple against their numpy formulation.
 
 The yardstick is tests/simulate/isolated_numpy.py (the vectorised ``_solve_orbit`` the
 kernel replaced) and numpy's own FFT; on the shipped designs on random mounts over the
@@ -54,6 +54,36 @@ def test_real_fft_is_numpys(n):
     out = np.empty(n)
     k.irfft_row(spec.real.copy(), spec.imag.copy(), tw, out, zr, zi)
     assert np.allclose(out, np.fft.irfft(spec, n=n), rtol=0, atol=1e-15 * n)
+
+
+@pytest.mark.parametrize("harmonics", [6, 33])
+def test_transient_ripple_is_the_numpy_transfer(chunks, harmonics):
+    # the transient's ripple at a frozen omega_m, summed on the quarter-turn tables:
+    # irfft(a(omega) omega q_hat) of the numpy transfer, its harmonics from ``harmonics`` on dropped
+    from vibroopt.simulate import isolated_kernels as ik
+
+    k = isolated._transient_module()
+    n = isolated.N_TRANSIENT
+    tab, work, w = np.zeros((2, n // 2, n // 4 + 1)), np.zeros((4, n // 4 + 1)), np.zeros(n)
+    k.synthesis_tables(n, tab)
+    rng = np.random.default_rng(harmonics)
+    for turn, par, body, curve in chunks:
+        q_hat = np.fft.rfft(turn.q1, axis=1)[:, : n // 2 + 1] * (n / turn.n)
+        omega = rng.uniform(5.0, 400.0, q_hat.shape[0])  # [rad/s], over the ramps' speeds
+        slope = rng.uniform(10.0, 1e4, omega.size)
+        iw = 1j * np.arange(n // 2 + 1)[None, :] * omega[:, None]
+        a, _ = isolated_numpy._transfer(body, slope[:, None], iw)
+        spec = a * omega[:, None] * q_hat
+        spec[:, harmonics:] = 0.0
+        ref = np.fft.irfft(spec, n=n, axis=1)
+        for r in range(omega.size):
+            row = np.zeros(ik.N_IROW)
+            for col, arr in ((ik.I_MASS, body.mass), (ik.I_MD, body.md), (ik.I_MH, body.mh), (ik.I_MU, body.mu),
+                             (ik.I_K, body.k), (ik.I_C, body.c)):
+                row[col] = arr[r, 0]
+            row[ik.I_HARMONICS] = harmonics
+            k.turn_ripple(omega[r], slope[r], row, q_hat[r].real.copy(), q_hat[r].imag.copy(), tab, work, w)
+            assert np.allclose(w, ref[r], rtol=0, atol=1e-12 * (1.0 + np.abs(ref[r]).max())), (turn.n, r)
 
 
 def close(a, b, scale):

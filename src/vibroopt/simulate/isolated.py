@@ -64,11 +64,18 @@ MAX_RESONANCES = 8
 #: RK4 stages k1 (always) and k3 (where h <F'>/M is at most this) are taken from the step's
 #: solved stage at the nearest momentum along its <F'> (``isolated_kernels.graded_rk4``): two
 #: or three <F> a step instead of four. Measured on the 2060 runs of the throughput benchmark's
-#: blocks (80, 4096) against 8x finer steps: as many runs off by > 1e-3 (32, all peaks of
-#: harmonics above ``_resonances``' last, that no step rule here resolves) and by > 5e-4
-#: (48) as with four stages, the worst of the others 9.73e-4 (9.74e-4); with k3 taken from k2
-#: at every step, three stiff rows (h <F'>/M ~ 0.5) went from <= 1.5e-4 to <= 1.8e-3
+#: blocks (80, 4096) against 8x finer steps: as many runs off by > 1e-3 (32: 28 peaks of
+#: harmonics above ``_resonances``' last, 4 a crossing just above the hold's speed, that the
+#: step rule does not grade) and by > 5e-4 (48) as with four stages, the worst of the others
+#: 9.73e-4 (9.74e-4); with k3 taken from k2 at every step, three stiff rows (h <F'>/M ~ 0.5)
+#: went from <= 1.5e-4 to <= 1.8e-3
 LINEAR_STEP = 0.15
+#: the most start-up ramp steps whose lengths and ripples are kept for a stop ramp as long
+#: (``isolated_kernels.graded_rk4``: it takes them in reverse, the same speeds: no ripple solved
+#: there but the resonances' own-slope ones), 2 a step. Against 8x finer steps on the runs above:
+#: > 1e-3 32 (32), > 5e-4 47 (48), the worst of the others 9.73e-4; the runs within 1e-5
+#: (1e-4) with the stop ramp's own steps within 6.6e-5 (2.6e-4)
+RAMP_KEPT = 512
 #: harmonics of q below this share of its largest are left out of the transient's ripple
 HARMONIC_FLOOR = 1e-13
 TOL = 1e-7
@@ -665,7 +672,8 @@ def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances):
         rows, table(bp), np.ascontiguousarray(steps, dtype=np.int64), table(q_hat.real), table(q_hat.imag),
         table(curve.velocity), table(np.atleast_2d(curve.force)), _power_form(curve), float(RESLOPE),
         float(RAMP_STEPS_PER_SCALE), float(LINEAR_STEP), np.zeros((2, n // 2, n // 4 + 1)), np.zeros((4, n // 4 + 1)),
-        np.zeros(n), np.zeros(n), np.zeros(1), np.zeros(n, dtype=np.int64), np.zeros((2, crossings)), out)
+        np.zeros(n), np.zeros((2 * RAMP_KEPT + 1, n)), np.zeros(2 * RAMP_KEPT + 1), np.zeros(n, dtype=np.int64),
+        np.zeros((2, crossings)), np.zeros(RAMP_KEPT), out)
     inv = np.argsort(order, axis=1)
     return np.stack([np.take_along_axis(a, inv, axis=1) for a in out])
 

@@ -253,22 +253,24 @@ def drag_pass(v_mean, w, x, f, coef, idx):
     return total, slope
 
 
-def isolated_mean_drag(p, omega, args):
+def isolated_mean_drag(p, omega, slot, args):
     """(<F> [N], <F'> [N s/m]) over a turn at total momentum p: the ripple at the orbit's drag
     slope, or at its own where that is more than ``reslope`` times larger (a resonance passed
     on a ramp); <F'> that of the ripple used (the ripple held: d<F>/dP = <F'>/M).
 
-    args : (row, qre, qim, tab, work, x, f, coef, idx, w, w0, memo, reslope), one tuple (the
-    RK4 stages inline this function). w0 holds the ripple at the orbit's slope for the drive
-    speed memo[0] (the same through the hold: solved once).
+    args : (row, qre, qim, tab, work, x, f, coef, idx, w, store, memo, reslope), one tuple
+    (the RK4 stages inline this function). store[slot] holds the ripple at the orbit's slope
+    for the drive speed memo[slot] (solved again where that is not omega: once through the
+    hold; ``graded_rk4`` keeps the start-up ramp's in slots of their own).
     """
-    row, qre, qim, tab, work, x, f, coef, idx, w, w0, memo, reslope = args
+    row, qre, qim, tab, work, x, f, coef, idx, w, store, memo, reslope = args
     n = w.size
     v_mean = p / row[I_MASS]
     slope = row[I_SLOPE]
-    if memo[0] != omega:
+    w0 = store[slot]
+    if memo[slot] != omega:
         turn_ripple(omega, slope, row, qre, qim, tab, work, w0)
-        memo[0] = omega
+        memo[slot] = omega
     total, local = drag_pass(v_mean, w0, x, f, coef, idx)
     local /= n
     if not local > reslope * slope:
@@ -304,7 +306,7 @@ def resonance_scale(om_a, om_b, cross, count):
     return scale
 
 
-def graded_rk4(row, marks_r, steps_r, bias, out, r, per_scale, linear_step, cross, args):
+def graded_rk4(row, marks_r, steps_r, bias, out, r, per_scale, linear_step, cross, kept, args):
     """``transient_kernels.rk4_pieces`` on isolated_mean_drag with the steps graded around the
     ramps' resonance crossings (``resonance_scale``): steps_r gives each piece's longest step;
     where omega_m changes, a step is shorter near a crossing h omega_m = omega_n.
@@ -314,54 +316,84 @@ def graded_rk4(row, marks_r, steps_r, bias, out, r, per_scale, linear_step, cros
     (an O(h^2) move: an O(h^4) change of k1, of the order RK4 keeps), and so is k3 from k2
     where h <F'>/M <= ``linear_step`` (above, in the stiff rows' hold, k3 is solved). A
     piece's first stage is solved: its dP/dt is the window's.
+
+    The stop ramp, where it is one piece as long as the start-up ramp (one piece of at most
+    kept.size steps, kept: their lengths), takes that ramp's steps in reverse: omega_m(t) is
+    the start-up's mirrored in time, so the steps meet the same speeds, whose ripples (at
+    the orbit's slope) are kept in the store's slots 1.. (``isolated_mean_drag``).
     """
     p = 0.0
     y_int = 0.0
     inv_mass = 1.0 / row[I_MASS]
+    memo = args[11]
     count = resonance_table(row, cross)
     f_e, g_e, p_e = 0.0, 0.0, 0.0  # the last solved stage: <F>, <F'> at momentum p_e
+    ramp = -1  # the start-up ramp's steps kept (-1: none, or more than kept.size)
     for m in range(3):
         out[m, r, 0] = 0.0
     for seg in range(marks_r.size - 1):
         t0, t1 = marks_r[seg], marks_r[seg + 1]
         h_cap = (t1 - t0) / steps_r[seg]
+        keep = t0 == 0.0 and t1 == row[R_UP]
+        mirror = (ramp > 0 and seg == marks_r.size - 2 and t0 == row[R_UP] + row[R_HOLD]
+                  and row[R_DOWN] == row[R_UP])
+        if keep:
+            ramp = 0
         t = t0
         om0, al0 = drive_rate(t, row)
-        f_e, g_e = isolated_mean_drag(p, om0, args)
+        f_e, g_e = isolated_mean_drag(p, om0, 0, args)
         p_e = p
         first = True
+        step = 0
         while True:
-            # the longest step (at most h_cap) over which omega_m changes by at most
-            # 1/per_scale of the local scale of <F>(omega_m)
-            h = h_cap
-            while True:
-                last = t + h >= t1 - 1e-9 * h_cap
+            if mirror:  # the start-up ramp's step ramp - 1 - step, backwards
+                back = ramp - 1 - step
+                h = kept[back]
+                last = back == 0
                 if last:
                     h = t1 - t
-                om2, al2 = drive_rate(t1 if last else t + h, row)
-                change = abs(om2 - om0) * per_scale
-                allowed = resonance_scale(om0, om2, cross, count)
-                if change <= allowed or h <= 1e-3 * h_cap:
-                    break
-                h = h * max(0.1, 0.9 * allowed / change)
+                s1, s2 = 1 + 2 * back, (2 * back if back > 0 else 0)
+                om1, om2 = memo[s1], (memo[s2] if back > 0 else 0.0)
+            else:
+                # the longest step (at most h_cap) over which omega_m changes by at most
+                # 1/per_scale of the local scale of <F>(omega_m)
+                h = h_cap
+                while True:
+                    last = t + h >= t1 - 1e-9 * h_cap
+                    if last:
+                        h = t1 - t
+                    om2, al2 = drive_rate(t1 if last else t + h, row)
+                    change = abs(om2 - om0) * per_scale
+                    allowed = resonance_scale(om0, om2, cross, count)
+                    if change <= allowed or h <= 1e-3 * h_cap:
+                        break
+                    h = h * max(0.1, 0.9 * allowed / change)
+                om1, al1 = drive_rate(t + 0.5 * h, row)
+                s1, s2 = 0, 0
+                if keep and 0 <= ramp < kept.size:
+                    kept[ramp] = h
+                    s1, s2 = 1 + 2 * ramp, 2 + 2 * ramp
+                    ramp += 1
+                elif keep:
+                    ramp = -1
             half = 0.5 * h
-            om1, al1 = drive_rate(t + half, row)
             k1 = -(f_e + g_e * inv_mass * (p - p_e) - bias * om0 * om0)
             if first:
                 out[2, r, seg] = k1
                 first = False
-            f_e, g_e = isolated_mean_drag(p + half * k1, om1, args)
+            f_e, g_e = isolated_mean_drag(p + half * k1, om1, s1, args)
             k2 = -(f_e - bias * om1 * om1)
             if h * g_e * inv_mass > linear_step:
-                k3 = -(isolated_mean_drag(p + half * k2, om1, args)[0] - bias * om1 * om1)
+                k3 = -(isolated_mean_drag(p + half * k2, om1, s1, args)[0] - bias * om1 * om1)
             else:
                 k3 = -(f_e + g_e * inv_mass * (half * (k2 - k1)) - bias * om1 * om1)
             p_e = p + h * k3
-            f_e, g_e = isolated_mean_drag(p_e, om2, args)
+            f_e, g_e = isolated_mean_drag(p_e, om2, s2, args)
             k4 = -(f_e - bias * om2 * om2)
             y_int = y_int + h * (p + h * (k1 + k2 + k3) / 6.0)
             p = p + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
-            om0, al0 = om2, al2
+            om0 = om2
+            step += 1
             if last:
                 break
             t = t + h
@@ -371,7 +403,7 @@ def graded_rk4(row, marks_r, steps_r, bias, out, r, per_scale, linear_step, cros
 
 
 def isolated_transient_run(rows, marks, steps, qre, qim, x, f, coef, reslope, per_scale, linear_step, tab, work,
-                           w, w0, memo, idx, cross, out):
+                           w, store, memo, idx, cross, kept, out):
     """RK4 on dP/dt = -(<F>(P, omega_m(t)) - b omega_m^2) and int P dt through the sorted marks.
 
     rows : (N, N_IROW) the drive, the bodies, the mount, the steady orbit's drag slope and
@@ -384,8 +416,9 @@ def isolated_transient_run(rows, marks, steps, qre, qim, x, f, coef, reslope, pe
     pieces in power form (C = 1 or N). The bias b makes <F>
     vanish at the steady orbit. out : (3, N, M) P, int P dt at each mark and dP/dt at the
     start of the piece from each. Work arrays (the kernels allocate nothing, ``JIT_OPTIONS``):
-    tab (2, n/2, n/4 + 1), work (4, n/4 + 1), w, w0 (n,), memo (1,), idx (n,) int64 and
-    cross (2, >= the most crossings of a row, h_last - h_first + 1).
+    tab (2, n/2, n/4 + 1), work (4, n/4 + 1), w (n,), store (2 K + 1, n), memo (2 K + 1,),
+    idx (n,) int64, cross (2, >= the most crossings of a row, h_last - h_first + 1) and kept
+    (K,): the start-up ramp's steps and ripples kept for the stop ramp (``graded_rk4``).
     """
     nd = rows.shape[0]
     n = w.size
@@ -402,7 +435,7 @@ def isolated_transient_run(rows, marks, steps, qre, qim, x, f, coef, reslope, pe
         qr, qi = qre[r], qim[r]
         omega_s = row[R_SPEED]
         idx[:] = start
-        memo[0] = -1.0  # a new design: no ripple solved yet
-        args = (row, qr, qi, tab, work, x, fr, cr, idx, w, w0, memo, reslope)
-        bias = isolated_mean_drag(row[I_ORBIT_SPEED] * row[I_MASS], omega_s, args)[0] / (omega_s * omega_s)
-        graded_rk4(row, marks[r], steps[r], bias, out, r, per_scale, linear_step, cross, args)
+        memo[:] = -1.0  # a new design: no ripple solved yet
+        args = (row, qr, qi, tab, work, x, fr, cr, idx, w, store, memo, reslope)
+        bias = isolated_mean_drag(row[I_ORBIT_SPEED] * row[I_MASS], omega_s, 0, args)[0] / (omega_s * omega_s)
+        graded_rk4(row, marks[r], steps[r], bias, out, r, per_scale, linear_step, cross, kept, args)
