@@ -72,7 +72,7 @@ MAX_RESONANCES = 8
 LINEAR_STEP = 0.15
 #: the most start-up ramp steps whose lengths and ripples are kept for a stop ramp as long
 #: (``isolated_kernels.graded_rk4``: it takes them in reverse, the same speeds: no ripple solved
-#: there but the resonances' own-slope ones), 2 a step. Against 8x finer steps on the runs above:
+#: there but the resonances' own-slope ones; two ripples of n nodes a step). Against 8x finer steps on the runs above:
 #: > 1e-3 32 (32), > 5e-4 47 (48), the worst of the others 9.73e-4; the runs within 1e-5
 #: (1e-4) with the stop ramp's own steps within 6.6e-5 (2.6e-4)
 RAMP_KEPT = 512
@@ -611,8 +611,8 @@ def _transient_module():
     from . import compiled, isolated_kernels, transient_kernels
 
     roots = (drive_motion, transient_kernels.drive_rate)
-    # the stages' functions inlined into the RK4 loop (a call of a compiled function with a
-    # dozen arrays costs its reference counting: half the transient)
+    # the stages' functions inlined into the RK4 loop, without reference counting
+    # (``isolated_kernels.JIT_OPTIONS``: each stage's dozen arrays cost a fifth of the transient)
     module = compiled._generated_module("isolated_transient", roots,
                                         isolated_kernels, ("resonance_table", "resonance_scale", "drag_pass",
                                                            "turn_ripple", "isolated_mean_drag"),
@@ -666,7 +666,8 @@ def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances):
     rows[:, ik.I_HARMONICS] = n // 2 + 1 - np.argmax(kept[:, ::-1], axis=1)  # 1 + the last kept
     table = lambda a: np.ascontiguousarray(a, dtype=float)
     out = np.zeros((3,) + bp.shape)
-    # the kernel's work arrays (it allocates nothing): ripple tables, ripples, crossings
+    # the kernel's work arrays (it allocates nothing): ripple tables, ripples, the start-up
+    # ramp's ripples and steps kept, crossings
     crossings = max(1, int(np.max(rows[:, ik.I_H_LAST] - rows[:, ik.I_H_FIRST], initial=0.0)) + 1)
     _transient_module().isolated_transient_run(
         rows, table(bp), np.ascontiguousarray(steps, dtype=np.int64), table(q_hat.real), table(q_hat.imag),

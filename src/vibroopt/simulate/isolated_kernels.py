@@ -10,9 +10,8 @@ harmonics on cosine and sine tables, ``turn_ripple``), solved again at its own d
 where that exceeds the orbit's by ``reslope``; RK4 as ``transient_kernels.rk4_pieces`` with
 the steps on the ramps graded around the resonance crossings, and the stages whose momentum
 is close to an evaluated one's taken from its <F> and <F'> (``graded_rk4``). The stages'
-functions are inlined into the RK4 loop (``isolated._transient_module``): a call of a
-separately compiled function with a dozen arrays cost about half the transient in
-reference counting. Compiled with numba's error_model="numpy" (``JIT_OPTIONS``): a float
+functions are inlined into the RK4 loop (``isolated._transient_module``), and nothing is
+reference-counted. Compiled with numba's error_model="numpy" (``JIT_OPTIONS``): a float
 division by zero is inf or nan.
 """
 # ruff: noqa: F821  (names resolved in the generated module)
@@ -21,7 +20,7 @@ import numpy as np
 #: numba options of these kernels (``compiled._generated_module``): IEEE division, inf or NaN
 #: as numpy gives under ``errstate`` (the default model tests every divisor: ~5x a table lookup);
 #: no reference counting (the kernels allocate nothing, the caller passes the work arrays:
-#: with it every inlined stage increfs and decrefs its dozen arrays, a third of the transient)
+#: with it every inlined stage increfs and decrefs its dozen arrays, a fifth of the transient)
 JIT_OPTIONS = {"error_model": "numpy", "_nrt": False}
 
 # columns of the per-design parameter array (the first five are transient_kernels.drive_rate's)
