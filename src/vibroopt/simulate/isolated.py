@@ -58,7 +58,8 @@ from .isolated_reference import ETA_INPUT, ISOLATED_METRIC_NAMES
 #: resonant harmonic amplifies the aliasing). Not fewer: half a band's nodes are off by
 #: 8e-3..7e-2 in the peaks, by up to 1 in eta_P for 0.3 < e <= 0.55 (2 x 1500 of them)
 N_NODES = ((0.3, 64), (0.55, 128), (0.75, 256), (1.0, 512))
-#: nodes per turn of the transient's <F> (its harmonics truncated from N_NODES)
+#: nodes per turn of the transient's <F> (its harmonics truncated from N_NODES; a multiple of 4,
+#: ``isolated_kernels.turn_ripple``'s symmetries)
 N_TRANSIENT = 64
 #: the transient's ripple is solved again at its own drag slope where that exceeds the
 #: orbit's by this factor (a resonance passed on a ramp)
@@ -67,6 +68,21 @@ RESLOPE = 2.0
 #: distance to it, at least the peak's width), and the most crossings a ramp resolves
 RAMP_STEPS_PER_SCALE = 4.0
 MAX_RESONANCES = 8
+#: RK4 stages k1 (always) and k3 (where h <F'>/M is at most this) are taken from the step's
+#: solved stage at the nearest momentum along its <F'> (``isolated_kernels.graded_rk4``): two
+#: or three <F> a step instead of four. Measured on the 2060 runs of the throughput benchmark's
+#: blocks (80, 4096) against 8x finer steps: as many runs off by > 1e-3 (32: 28 peaks of
+#: harmonics above ``_resonances``' last, 4 a crossing just above the hold's speed, that the
+#: step rule does not grade) and by > 5e-4 (48) as with four stages, the worst of the others
+#: 9.73e-4 (9.74e-4); with k3 taken from k2 at every step, three stiff rows (h <F'>/M ~ 0.5)
+#: went from <= 1.5e-4 to <= 1.8e-3
+LINEAR_STEP = 0.15
+#: the most start-up ramp steps whose lengths and ripples are kept for a stop ramp as long
+#: (``isolated_kernels.graded_rk4``: it takes them in reverse, the same speeds: no ripple solved
+#: there but the resonances' own-slope ones; two ripples of n nodes a step). Against 8x finer steps on the runs above:
+#: > 1e-3 32 (32), > 5e-4 47 (48), the worst of the others 9.73e-4; the runs within 1e-5
+#: (1e-4) with the stop ramp's own steps within 6.6e-5 (2.6e-4)
+RAMP_KEPT = 512
 #: harmonics of q below this share of its largest are left out of the transient's ripple
 HARMONIC_FLOOR = 1e-13
 TOL = 1e-7
@@ -669,11 +685,13 @@ def _transient_module():
     from . import compiled, isolated_kernels, transient_kernels
 
     roots = (drive_motion, transient_kernels.drive_rate)
+    # the stages' functions inlined into the RK4 loop, without reference counting
+    # (``isolated_kernels.JIT_OPTIONS``: each stage's dozen arrays cost a fifth of the transient)
     module = compiled._generated_module("isolated_transient", roots,
-                                        isolated_kernels, ("resonance_scale", "drag_pass"),
-                                        ("turn_ripple", "isolated_mean_drag",
-                                         "graded_rk4", "isolated_transient_run", "fft_twiddles", "complex_fft",
-                                         "rfft_row", "irfft_row"),
+                                        isolated_kernels, ("resonance_table", "resonance_scale", "drag_pass",
+                                                           "turn_ripple", "isolated_mean_drag"),
+                                        ("graded_rk4", "isolated_transient_run", "synthesis_tables",
+                                         "fft_twiddles", "complex_fft", "rfft_row", "irfft_row"),
                                         inline_roots=True)
     return module
 
@@ -722,10 +740,15 @@ def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances):
     rows[:, ik.I_HARMONICS] = n // 2 + 1 - np.argmax(kept[:, ::-1], axis=1)  # 1 + the last kept
     table = lambda a: np.ascontiguousarray(a, dtype=float)
     out = np.zeros((3,) + bp.shape)
+    # the kernel's work arrays (it allocates nothing): ripple tables, ripples, the start-up
+    # ramp's ripples and steps kept, crossings
+    crossings = max(1, int(np.max(rows[:, ik.I_H_LAST] - rows[:, ik.I_H_FIRST], initial=0.0)) + 1)
     _transient_module().isolated_transient_run(
         rows, table(bp), np.ascontiguousarray(steps, dtype=np.int64), table(q_hat.real), table(q_hat.imag),
-        n, table(curve.velocity), table(np.atleast_2d(curve.force)), _power_form(curve), float(RESLOPE),
-        float(RAMP_STEPS_PER_SCALE), out)
+        table(curve.velocity), table(np.atleast_2d(curve.force)), _power_form(curve), float(RESLOPE),
+        float(RAMP_STEPS_PER_SCALE), float(LINEAR_STEP), np.zeros((2, n // 2, n // 4 + 1)), np.zeros((4, n // 4 + 1)),
+        np.zeros(n), np.zeros((2 * RAMP_KEPT + 1, n)), np.zeros(2 * RAMP_KEPT + 1), np.zeros(n, dtype=np.int64),
+        np.zeros((2, crossings)), np.zeros(RAMP_KEPT), out)
     inv = np.argsort(order, axis=1)
     return np.stack([np.take_along_axis(a, inv, axis=1) for a in out])
 

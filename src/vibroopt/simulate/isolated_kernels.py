@@ -5,18 +5,23 @@ Plain Python for numba's nopython mode, compiled by ``isolated._transient_module
 ``compiled._generated_module``) with ``transient_kernels.drive_rate`` and the physics'
 ``drive_motion`` as globals. One design a loop pass: <F> over a turn of time-uniform nodes
 (the drag table in power form, ``transient_kernels.power_form``) with the ripple of the
-linear two-body transfer at the frozen omega_m (``isolated``'s docstring, by the real FFT
-``rfft_row``, ``irfft_row``), solved again at its own drag slope where that exceeds the orbit's by
-``reslope``; RK4 as ``transient_kernels.rk4_pieces`` with the steps on the ramps graded around
-the resonance crossings. Compiled with numba's error_model="numpy" (``JIT_OPTIONS``): a float
+linear two-body transfer at the frozen omega_m (``isolated``'s docstring, summed from its
+harmonics on cosine and sine tables, ``turn_ripple``), solved again at its own drag slope
+where that exceeds the orbit's by ``reslope``; RK4 as ``transient_kernels.rk4_pieces`` with
+the steps on the ramps graded around the resonance crossings, and the stages whose momentum
+is close to an evaluated one's taken from its <F> and <F'> (``graded_rk4``). The stages'
+functions are inlined into the RK4 loop (``isolated._transient_module``), and nothing is
+reference-counted. Compiled with numba's error_model="numpy" (``JIT_OPTIONS``): a float
 division by zero is inf or nan.
 """
 # ruff: noqa: F821  (names resolved in the generated module)
 import numpy as np
 
 #: numba options of these kernels (``compiled._generated_module``): IEEE division, inf or NaN
-#: as numpy gives under ``errstate`` (the default model tests every divisor: ~5x a table lookup)
-JIT_OPTIONS = {"error_model": "numpy"}
+#: as numpy gives under ``errstate`` (the default model tests every divisor: ~5x a table lookup);
+#: no reference counting (the kernels allocate nothing, the caller passes the work arrays:
+#: with it every inlined stage increfs and decrefs its dozen arrays, a fifth of the transient)
+JIT_OPTIONS = {"error_model": "numpy", "_nrt": False}
 
 # columns of the per-design parameter array (the first five are transient_kernels.drive_rate's)
 R_SPEED, R_UP, R_HOLD, R_DOWN, R_COSINE = range(5)
@@ -150,23 +155,38 @@ def irfft_row(x_re, x_im, tw, out, zr, zi):
 # ------------------------------------------------------------------------------------------
 # the transient
 
-def turn_ripple(omega, slope, row, qre, qim, tw, work, w):
-    """The hull's speed ripple on the turn's n nodes into w: irfft(a(omega) omega q1_hat).
+def synthesis_tables(n, tab):
+    """cos and sin of 2 pi h j/n into tab (2, n/2, n/4 + 1), harmonic h = 0..n/2 - 1, node
+    j = 0..n/4 (``turn_ripple``'s: the other nodes follow by symmetry)."""
+    for h in range(n // 2):
+        for j in range(n // 4 + 1):
+            tab[0, h, j] = np.cos(2.0 * np.pi * h * j / n)
+            tab[1, h, j] = np.sin(2.0 * np.pi * h * j / n)
+
+
+def turn_ripple(omega, slope, row, qre, qim, tab, work, w):
+    """The hull's speed ripple on the turn's n nodes (n a multiple of 4) into w: irfft(a(omega) omega q1_hat).
 
     a is the M_H-speed response to q at the drag slope ``slope`` (``isolated``'s docstring); the
-    mean and the Nyquist harmonic are zero. work: (4, n/2 + 1).
+    mean and the Nyquist harmonic are zero. Summed over the row's harmonics on the tables of
+    ``synthesis_tables`` (tab) at the nodes j <= n/4, the cosine and sine parts of the even and
+    the odd harmonics apart, the other nodes by the half- and quarter-turn symmetries of cos
+    and sin (n/2 products a harmonic: below an FFT's cost at the <= 30 harmonics kept).
+    work: (4, n/4 + 1).
     """
     n = w.size
+    m = n // 2
+    q = n // 4
     mass, md, mh, mu, k, c = row[I_MASS], row[I_MD], row[I_MH], row[I_MU], row[I_K], row[I_C]
     if omega == 0.0:  # at rest: q = 0
         for j in range(n):
             w[j] = 0.0
         return
-    xr, xi = work[0], work[1]
-    for h in range(qre.size):
-        xr[h], xi[h] = 0.0, 0.0
+    for j in range(q + 1):
+        work[0, j], work[1, j], work[2, j], work[3, j] = 0.0, 0.0, 0.0, 0.0
     # ``isolated_orbit_kernels.transfer_parts``' a in real arithmetic (complex division costs ~10x here)
     dev, both = md * md / mass, md * mh / mass
+    scale = 2.0 / n  # irfft's 1/n, twice for the harmonic and its conjugate
     for h in range(1, min(qre.size - 1, int(row[I_HARMONICS]))):
         big_w = h * omega
         inv_w = 1.0 / big_w
@@ -179,11 +199,28 @@ def turn_ripple(omega, slope, row, qre, qim, tw, work, w):
                 w[j] = np.nan
             return
         num_r, num_i = -dr - big_w * big_w * both, -di
-        inv = omega / (den_r * den_r + den_i * den_i)
+        inv = scale * omega / (den_r * den_r + den_i * den_i)
         tr, ti = (num_r * den_r + num_i * den_i) * inv, (num_i * den_r - num_r * den_i) * inv
         qr, qi = qre[h], qim[h]
-        xr[h], xi[h] = tr * qr - ti * qi, tr * qi + ti * qr
-    irfft_row(xr, xi, tw, w, work[2], work[3])
+        xr, xi = tr * qr - ti * qi, tr * qi + ti * qr
+        odd = h % 2
+        for j in range(q + 1):
+            work[odd, j] += xr * tab[0, h, j]  # the cosine part, of the even or the odd harmonics
+            work[2 + odd, j] += xi * tab[1, h, j]  # the sine part
+    # at node m - j: cos(pi h - x) = (-1)^h cos x, sin(pi h - x) = -(-1)^h sin x; at n - j: w = cos + sin
+    for j in range(q + 1):
+        ce, co, se, so = work[0, j], work[1, j], work[2, j], work[3, j]
+        cos_j, sin_j = ce + co, se + so
+        if j == 0:
+            w[0] = cos_j
+        else:
+            w[j], w[n - j] = cos_j - sin_j, cos_j + sin_j
+        if j < q:
+            cos_k, sin_k = ce - co, so - se  # at node k = m - j
+            if j == 0:
+                w[m] = cos_k
+            else:
+                w[m - j], w[m + j] = cos_k - sin_k, cos_k + sin_k
 
 
 def drag_pass(v_mean, w, x, f, coef, idx):
@@ -215,85 +252,147 @@ def drag_pass(v_mean, w, x, f, coef, idx):
     return total, slope
 
 
-def isolated_mean_drag(p, omega, alpha, row, qre, qim, tw, work, x, f, coef, idx, w, w0, memo, reslope):
-    """<F> [N] over a turn at total momentum p: the ripple at the orbit's drag slope, or at
-    its own where that is more than ``reslope`` times larger (a resonance passed on a ramp).
-    The drive's acceleration ``alpha`` is not used (the ripple is quasi-static).
+def isolated_mean_drag(p, omega, slot, args):
+    """(<F> [N], <F'> [N s/m]) over a turn at total momentum p: the ripple at the orbit's drag
+    slope, or at its own where that is more than ``reslope`` times larger (a resonance passed
+    on a ramp); <F'> that of the ripple used (the ripple held: d<F>/dP = <F'>/M).
 
-    w0 holds the ripple at the orbit's slope for the drive speed memo[0] (the same through
-    the hold: solved once).
+    args : (row, qre, qim, tab, work, x, f, coef, idx, w, store, memo, reslope), one tuple
+    (the RK4 stages inline this function). store[slot] holds the ripple at the orbit's slope
+    for the drive speed memo[slot] (solved again where that is not omega: once through the
+    hold; ``graded_rk4`` keeps the start-up ramp's in slots of their own).
     """
+    row, qre, qim, tab, work, x, f, coef, idx, w, store, memo, reslope = args
     n = w.size
     v_mean = p / row[I_MASS]
     slope = row[I_SLOPE]
-    if memo[0] != omega:
-        turn_ripple(omega, slope, row, qre, qim, tw, work, w0)
-        memo[0] = omega
+    w0 = store[slot]
+    if memo[slot] != omega:
+        turn_ripple(omega, slope, row, qre, qim, tab, work, w0)
+        memo[slot] = omega
     total, local = drag_pass(v_mean, w0, x, f, coef, idx)
     local /= n
     if not local > reslope * slope:
-        return total / n
-    turn_ripple(omega, local, row, qre, qim, tw, work, w)
-    total, _ = drag_pass(v_mean, w, x, f, coef, idx)
-    return total / n
+        return total / n, local
+    turn_ripple(omega, local, row, qre, qim, tab, work, w)
+    total, local = drag_pass(v_mean, w, x, f, coef, idx)
+    return total / n, local / n
 
 
-def resonance_scale(om_a, om_b, row):
-    """The local scale [rad/s] of <F>(omega_m) over a step from om_a to om_b: the distance
-    to the nearest crossing omega_n/h, or that peak's width 2 zeta_eff omega_n/h (a
-    Lorentzian in omega_m) where larger or where the step passes the crossing."""
-    wn, width = row[I_WN], row[I_WIDTH]
-    lo, hi = min(om_a, om_b), max(om_a, om_b)
-    scale = np.inf
+def resonance_table(row, cross):
+    """The crossings omega_n/h [rad/s] and their peaks' widths 2 zeta_eff omega_n/h [rad/s]
+    of h = first..last (``resonance_scale``'s) into cross (2, >= their number); returns the number."""
+    count = 0
     h = row[I_H_FIRST]
     while h <= row[I_H_LAST]:
-        c = wn / h
-        gap = 0.0 if lo <= c <= hi else min(abs(om_a - c), abs(om_b - c))
-        scale = min(scale, max(gap, width / h))
+        cross[0, count], cross[1, count] = row[I_WN] / h, row[I_WIDTH] / h
+        count += 1
         h += 1.0
+    return count
+
+
+def resonance_scale(om_a, om_b, cross, count):
+    """The local scale [rad/s] of <F>(omega_m) over a step from om_a to om_b: the distance
+    to the nearest crossing omega_n/h, or that peak's width 2 zeta_eff omega_n/h (a
+    Lorentzian in omega_m) where larger or where the step passes the crossing
+    (cross, count: ``resonance_table``)."""
+    lo, hi = min(om_a, om_b), max(om_a, om_b)
+    scale = np.inf
+    for i in range(count):
+        c = cross[0, i]
+        gap = 0.0 if lo <= c <= hi else min(abs(om_a - c), abs(om_b - c))
+        scale = min(scale, max(gap, cross[1, i]))
     return scale
 
 
-def graded_rk4(row, marks_r, steps_r, bias, out, r, per_scale, args):
+def graded_rk4(row, marks_r, steps_r, bias, out, r, per_scale, linear_step, cross, kept, args):
     """``transient_kernels.rk4_pieces`` on isolated_mean_drag with the steps graded around the
     ramps' resonance crossings (``resonance_scale``): steps_r gives each piece's longest step;
-    where omega_m changes, a step is shorter near a crossing h omega_m = omega_n."""
+    where omega_m changes, a step is shorter near a crossing h omega_m = omega_n.
+
+    Two of the four stages are solved, k2 and k4 (each at a new omega_m, so a new ripple on a
+    ramp); k1 is the previous step's k4 stage moved to the step's momentum along its <F'>
+    (an O(h^2) move: an O(h^4) change of k1, of the order RK4 keeps), and so is k3 from k2
+    where h <F'>/M <= ``linear_step`` (above, in the stiff rows' hold, k3 is solved). A
+    piece's first stage is solved: its dP/dt is the window's.
+
+    The stop ramp, where it is one piece as long as the start-up ramp (one piece of at most
+    kept.size steps, kept: their lengths), takes that ramp's steps in reverse: omega_m(t) is
+    the start-up's mirrored in time, so the steps meet the same speeds, whose ripples (at
+    the orbit's slope) are kept in the store's slots 1.. (``isolated_mean_drag``).
+    """
     p = 0.0
     y_int = 0.0
+    inv_mass = 1.0 / row[I_MASS]
+    memo = args[11]
+    count = resonance_table(row, cross)
+    f_e, g_e, p_e = 0.0, 0.0, 0.0  # the last solved stage: <F>, <F'> at momentum p_e
+    ramp = -1  # the start-up ramp's steps kept (-1: none, or more than kept.size)
     for m in range(3):
         out[m, r, 0] = 0.0
     for seg in range(marks_r.size - 1):
         t0, t1 = marks_r[seg], marks_r[seg + 1]
         h_cap = (t1 - t0) / steps_r[seg]
+        keep = t0 == 0.0 and t1 == row[R_UP]
+        mirror = (ramp > 0 and seg == marks_r.size - 2 and t0 == row[R_UP] + row[R_HOLD]
+                  and row[R_DOWN] == row[R_UP])
+        if keep:
+            ramp = 0
         t = t0
         om0, al0 = drive_rate(t, row)
+        f_e, g_e = isolated_mean_drag(p, om0, 0, args)
+        p_e = p
         first = True
+        step = 0
         while True:
-            # the longest step (at most h_cap) over which omega_m changes by at most
-            # 1/per_scale of the local scale of <F>(omega_m)
-            h = h_cap
-            while True:
-                last = t + h >= t1 - 1e-9 * h_cap
+            if mirror:  # the start-up ramp's step ramp - 1 - step, backwards
+                back = ramp - 1 - step
+                h = kept[back]
+                last = back == 0
                 if last:
                     h = t1 - t
-                om2, al2 = drive_rate(t1 if last else t + h, row)
-                change = abs(om2 - om0) * per_scale
-                allowed = resonance_scale(om0, om2, row)
-                if change <= allowed or h <= 1e-3 * h_cap:
-                    break
-                h = h * max(0.1, 0.9 * allowed / change)
+                s1, s2 = 1 + 2 * back, (2 * back if back > 0 else 0)
+                om1, om2 = memo[s1], (memo[s2] if back > 0 else 0.0)
+            else:
+                # the longest step (at most h_cap) over which omega_m changes by at most
+                # 1/per_scale of the local scale of <F>(omega_m)
+                h = h_cap
+                while True:
+                    last = t + h >= t1 - 1e-9 * h_cap
+                    if last:
+                        h = t1 - t
+                    om2, al2 = drive_rate(t1 if last else t + h, row)
+                    change = abs(om2 - om0) * per_scale
+                    allowed = resonance_scale(om0, om2, cross, count)
+                    if change <= allowed or h <= 1e-3 * h_cap:
+                        break
+                    h = h * max(0.1, 0.9 * allowed / change)
+                om1, al1 = drive_rate(t + 0.5 * h, row)
+                s1, s2 = 0, 0
+                if keep and 0 <= ramp < kept.size:
+                    kept[ramp] = h
+                    s1, s2 = 1 + 2 * ramp, 2 + 2 * ramp
+                    ramp += 1
+                elif keep:
+                    ramp = -1
             half = 0.5 * h
-            om1, al1 = drive_rate(t + half, row)
-            k1 = -(isolated_mean_drag(p, om0, al0, *args) - bias * om0 * om0)
+            k1 = -(f_e + g_e * inv_mass * (p - p_e) - bias * om0 * om0)
             if first:
                 out[2, r, seg] = k1
                 first = False
-            k2 = -(isolated_mean_drag(p + half * k1, om1, al1, *args) - bias * om1 * om1)
-            k3 = -(isolated_mean_drag(p + half * k2, om1, al1, *args) - bias * om1 * om1)
-            k4 = -(isolated_mean_drag(p + h * k3, om2, al2, *args) - bias * om2 * om2)
+            f_e, g_e = isolated_mean_drag(p + half * k1, om1, s1, args)
+            k2 = -(f_e - bias * om1 * om1)
+            if h * g_e * inv_mass > linear_step:
+                k3 = -(isolated_mean_drag(p + half * k2, om1, s1, args)[0] - bias * om1 * om1)
+            else:
+                k3 = -(f_e + g_e * inv_mass * (half * (k2 - k1)) - bias * om1 * om1)
+            p_e = p + h * k3
+            f_e, g_e = isolated_mean_drag(p_e, om2, s2, args)
+            k4 = -(f_e - bias * om2 * om2)
             y_int = y_int + h * (p + h * (k1 + k2 + k3) / 6.0)
             p = p + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
-            om0, al0 = om2, al2
+            om0 = om2
+            step += 1
             if last:
                 break
             t = t + h
@@ -302,28 +401,28 @@ def graded_rk4(row, marks_r, steps_r, bias, out, r, per_scale, args):
     out[2, r, marks_r.size - 1] = 0.0
 
 
-def isolated_transient_run(rows, marks, steps, qre, qim, n, x, f, coef, reslope, per_scale, out):
+def isolated_transient_run(rows, marks, steps, qre, qim, x, f, coef, reslope, per_scale, linear_step, tab, work,
+                           w, store, memo, idx, cross, kept, out):
     """RK4 on dP/dt = -(<F>(P, omega_m(t)) - b omega_m^2) and int P dt through the sorted marks.
 
     rows : (N, N_IROW) the drive, the bodies, the mount, the steady orbit's drag slope and
     speed, its resonances; marks : (N, M) sorted times [s]; steps : (N, M - 1) RK4 steps of
     each piece at its longest step (``graded_rk4``); reslope : see isolated_mean_drag;
-    per_scale : steps a local scale of <F>(omega_m) near a resonance crossing;
-    qre, qim : (N, n/2 + 1) the rfft of q at unit drive speed on the turn's n time nodes
-    (n a power of 2); x : the table's grid; f : (C, K) its forces, coef : (C, K - 1, 4) its
+    per_scale : steps a local scale of <F>(omega_m) near a resonance crossing; linear_step :
+    h <F'>/M up to which ``graded_rk4`` takes k3 from k2;
+    qre, qim : (N, >= n/2) the rfft of q at unit drive speed on the turn's n time nodes
+    (n a multiple of 4); x : the table's grid; f : (C, K) its forces, coef : (C, K - 1, 4) its
     pieces in power form (C = 1 or N). The bias b makes <F>
     vanish at the steady orbit. out : (3, N, M) P, int P dt at each mark and dP/dt at the
-    start of the piece from each.
+    start of the piece from each. Work arrays (the kernels allocate nothing, ``JIT_OPTIONS``):
+    tab (2, n/2, n/4 + 1), work (4, n/4 + 1), w (n,), store (2 K + 1, n), memo (2 K + 1,),
+    idx (n,) int64, cross (2, >= the most crossings of a row, h_last - h_first + 1) and kept
+    (K,): the start-up ramp's steps and ripples kept for the stop ramp (``graded_rk4``).
     """
     nd = rows.shape[0]
-    tw = np.empty((3, n // 2 + 1))
-    fft_twiddles(n, tw)
-    work = np.empty((4, n // 2 + 1))
+    n = w.size
+    synthesis_tables(n, tab)
     per_curve = f.shape[0] > 1
-    idx = np.empty(n, dtype=np.int64)
-    w = np.empty(n)
-    w0 = np.empty(n)
-    memo = np.empty(1)
     k0 = x.size
     start = 0
     while start < k0 - 2 and x[start + 1] <= 0.0:
@@ -335,7 +434,7 @@ def isolated_transient_run(rows, marks, steps, qre, qim, n, x, f, coef, reslope,
         qr, qi = qre[r], qim[r]
         omega_s = row[R_SPEED]
         idx[:] = start
-        memo[0] = -1.0  # a new design: no ripple solved yet
-        args = (row, qr, qi, tw, work, x, fr, cr, idx, w, w0, memo, reslope)
-        bias = isolated_mean_drag(row[I_ORBIT_SPEED] * row[I_MASS], omega_s, 0.0, *args) / (omega_s * omega_s)
-        graded_rk4(row, marks[r], steps[r], bias, out, r, per_scale, args)
+        memo[:] = -1.0  # a new design: no ripple solved yet
+        args = (row, qr, qi, tab, work, x, fr, cr, idx, w, store, memo, reslope)
+        bias = isolated_mean_drag(row[I_ORBIT_SPEED] * row[I_MASS], omega_s, 0, args)[0] / (omega_s * omega_s)
+        graded_rk4(row, marks[r], steps[r], bias, out, r, per_scale, linear_step, cross, kept, args)
