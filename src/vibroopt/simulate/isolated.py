@@ -65,9 +65,16 @@ N_TRANSIENT = 64
 #: orbit's by this factor (a resonance passed on a ramp)
 RESLOPE = 2.0
 #: RK4 steps a ramp spends on the local scale of <F>(omega_m) near a resonance crossing (the
-#: distance to it, at least the peak's width), and the most crossings a ramp resolves
+#: distance to it, at least the peak's width), the most crossings a ramp resolves, and the
+#: forcing e^(h - 1) of the last one graded. On the 2017 runs of the throughput benchmark's
+#: block of 4096 against steps 16x finer (64 a scale, 64 crossings, floor 1e-8): 1 run off by
+#: more than 1e-3 (1.2e-3, zeta 1.3e-5), 9 by more than 5e-4; the earlier 8 crossings to a
+#: floor of 1e-3, without the one above the hold's speed: 38 and 50, the worst 0.20 (the
+#: ungraded peaks of lightly damped mounts, zeta ~1e-4, Q ~5000, whose forcing is below
+#: 1e-3); the transient's CPU +18 %
 RAMP_STEPS_PER_SCALE = 4.0
-MAX_RESONANCES = 8
+MAX_RESONANCES = 32
+FORCING_FLOOR = 1e-6
 #: RK4 stages k1 (always) and k3 (where h <F'>/M is at most this) are taken from the step's
 #: solved stage at the nearest momentum along its <F'> (``isolated_kernels.graded_rk4``): two
 #: or three <F> a step instead of four. Measured on the 2060 runs of the throughput benchmark's
@@ -650,19 +657,22 @@ def _resonances(design, body, orbit):
 
     Harmonic h meets the mount at omega_m = omega_n/h <= omega; its peak in <F>(omega_m) is
     2 zeta_eff omega_n/h wide (zeta_eff with the drag's damping c + <F'> (M_D/M)^2). From
-    h = ceil(omega_n/omega) on, at most ``MAX_RESONANCES`` of them, while the forcing (the
-    gears' harmonics fall like e^h) is at least 1e-3 of the first's; none at e = 0 but h = 1.
+    h = ceil(omega_n/omega) - 1 on (the first crossing above the hold's speed: the ramp meets
+    its flank), at most ``MAX_RESONANCES`` of them, while the forcing (the gears' harmonics
+    fall like e^h) is at least ``FORCING_FLOOR`` of the first's; none at e = 0 but h = 1.
     """
     c_eff = body.c[:, 0] + orbit.slope * (body.md[:, 0] / body.mass[:, 0]) ** 2
     wn = np.sqrt(body.k[:, 0] / body.mu[:, 0])
     with np.errstate(divide="ignore", invalid="ignore"):
         first = np.maximum(np.ceil(wn / design.speed), 1.0)
         log_e = np.log(np.maximum(design.eccentricity, 1e-300))
-        # the last harmonic forced above 1e-3: (h - 1) ln e > ln 1e-3
-        last = np.where(log_e < 0, np.ceil(np.log(1e-3) / log_e), np.inf)
+        # the last harmonic forced above FORCING_FLOOR: (h - 1) ln e > ln FORCING_FLOOR
+        last = np.where(log_e < 0, np.ceil(np.log(FORCING_FLOOR) / log_e), np.inf)
         last = np.minimum(last, first + MAX_RESONANCES - 1)
         width = c_eff / body.mu[:, 0]
     ok = np.isfinite(width) & np.isfinite(wn) & (width > 0)
+    # and the crossing just above the hold's speed: not passed, but its flank is
+    first = np.maximum(first - 1.0, 1.0)
     last = np.where(ok, last, 0.0)
     return (np.where(ok, wn, 0.0), np.where(ok, width, 1.0), np.where(ok, first, 1.0),
             np.where(ok & (first == 1), np.maximum(last, 1.0), last))
