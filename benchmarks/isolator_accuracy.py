@@ -2,6 +2,7 @@
 
     python benchmarks/isolator_accuracy.py [--n 50] [--n-run 12] [--seed 13] [--processes 2]
                                            [--profile 1 2 1] [--no-cache] [--throughput-n 2000]
+    python benchmarks/isolator_accuracy.py --run-ok 50 --profile 10 20 10
 
 Random designs over the default search space (``accuracy.random_designs``) on random
 isolators over their suggested bounds (``isolated_design.BOUNDS``: k log 1e5..1e10 N/m,
@@ -13,6 +14,10 @@ the window metrics and distance over the first n_run designs (the whole run), ap
 those whose mount's free vibration has decayed by the window (``mount_ringing_at_window``
 < 1e-3) and the others.
 Then the throughput of ``isolated.evaluate`` against ``steady.evaluate`` on the same designs.
+``--run-ok N`` instead: the run (distance, window) and the steady state of the whole run's
+reference on the first N random designs whose run the fast path gives (status "ok": neither
+ringing at the window nor passing a resonance fast), on ``--profile`` (the shipped 10/20/10 s
+takes ~18 s a reference run).
 """
 from __future__ import annotations
 
@@ -94,7 +99,10 @@ def main(argv=None):
     ap.add_argument("--no-cache", action="store_true")
     ap.add_argument("--n-run", type=int, default=12, help="designs also compared over the run")
     ap.add_argument("--throughput-n", type=int, default=2000)
+    ap.add_argument("--run-ok", type=int, default=0, metavar="N", help="only the run, on N designs the fast path runs")
     args = ap.parse_args(argv)
+    if args.run_ok:
+        return run_agreement(args.run_ok, args.seed, args.profile, args.processes, not args.no_cache)
 
     up, hold, down = args.profile
     design = random_designs(args.n, args.seed, ramp_up=up, steady=hold, ramp_down=down)
@@ -156,6 +164,32 @@ def main(argv=None):
         print(f"throughput ({'with the run' if transient else 'steady only'}), {nt} designs: rigid "
               f"{nt / times['rigid']:.0f}/s, isolated {nt / times['isolated']:.0f}/s, ratio "
               f"{times['isolated'] / times['rigid']:.2f}")
+    return 0
+
+
+def run_agreement(n_ok, seed, profile, processes, use_cache):
+    """Worst error of every metric over the first ``n_ok`` designs whose run the fast path gives."""
+    up, hold, down = profile
+    n_draw = 4 * n_ok
+    design = random_designs(n_draw, seed, ramp_up=up, steady=hold, ramp_down=down)
+    mounts = random_isolators(n_draw, seed)
+    fast = isolated.evaluate(design, mounts)
+    rows = np.flatnonzero(fast["status"].to_numpy() == "ok")[:n_ok]
+    counts = ", ".join(f"{k} {v}" for k, v in fast["status"].iloc[: rows[-1] + 1].value_counts().items())
+    d, m = design.take(rows), mounts.take(rows)
+    ref = reference_table(d, m, processes, use_cache)
+    fast = fast.iloc[rows].reset_index(drop=True)
+    both = ((ref["status"] == "ok") & (fast["status"] == "ok")).to_numpy()
+    err = all_errors(fast, ref, d)
+    print(f"run ({up:g}/{hold:g}/{down:g} s, seed {seed}): the first {rows.size} of {rows[-1] + 1} random designs "
+          f"the fast path runs ({counts}); reference ok {int(both.sum())}, {ref['wall_time_s'].sum():.0f} s summed; "
+          f"worst run energy residual {np.nanmax(np.abs(ref['energy_residual'])):.1e} of the input work")
+    print(f"{'metric':34s} {'worst':>9s} {'median':>9s} {'design':>6s}  (the bar 1e-3)")
+    for name in ISOLATED_METRIC_NAMES:
+        e = err[name][both]
+        if e.notna().any():
+            print(f"{name:34s} {e.max():9.1e} {e.median():9.1e} {int(rows[int(e.idxmax())]):6d}"
+                  + ("  over" if e.max() > 1e-3 else ""))
     return 0
 
 

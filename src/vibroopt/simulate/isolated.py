@@ -78,11 +78,10 @@ FORCING_FLOOR = 1e-6
 #: RK4 stages k1 (always) and k3 (where h <F'>/M is at most this) are taken from the step's
 #: solved stage at the nearest momentum along its <F'> (``isolated_kernels.graded_rk4``): two
 #: or three <F> a step instead of four. Measured on the 2060 runs of the throughput benchmark's
-#: blocks (80, 4096) against 8x finer steps: as many runs off by > 1e-3 (32: 28 peaks of
-#: harmonics above ``_resonances``' last, 4 a crossing just above the hold's speed, that the
-#: step rule does not grade) and by > 5e-4 (48) as with four stages, the worst of the others
-#: 9.73e-4 (9.74e-4); with k3 taken from k2 at every step, three stiff rows (h <F'>/M ~ 0.5)
-#: went from <= 1.5e-4 to <= 1.8e-3
+#: blocks (80, 4096) against 8x finer steps (with the earlier grading of 8 crossings): as many
+#: runs off by > 1e-3 (32, all at ungraded peaks) and by > 5e-4 (48) as with four stages, the
+#: worst of the others 9.73e-4 (9.74e-4); with k3 taken from k2 at every step, three stiff rows
+#: (h <F'>/M ~ 0.5) went from <= 1.5e-4 to <= 1.8e-3
 LINEAR_STEP = 0.15
 #: the most start-up ramp steps whose lengths and ripples are kept for a stop ramp as long
 #: (``isolated_kernels.graded_rk4``: it takes them in reverse, the same speeds: no ripple solved
