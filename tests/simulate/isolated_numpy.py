@@ -263,7 +263,7 @@ def _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator):
         "hull_speed_max_m_s": quad.periodic_peak_hermite(mo["v"], mo["acc_h"] / omega, h[:, 0]),
         "time_outside_data_frac": outside,
         "crank_speed_peak_rpm": design.speed / gear_k(design.eccentricity) * metrics.RPM,
-        "motor_torque_peak_Nm": quad.periodic_peak(np.abs(motor)),
+        "motor_torque_peak_Nm": _trigonometric_peak(motor),
         "bearing_load_peak_N": peak,
         "bearing_load_mean_N": np.maximum(*(np.mean(b, axis=1) for b in bearings)),
         "bearing_load_equivalent_N": equivalent,
@@ -282,6 +282,29 @@ def _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator):
                                                  isolator.reduced_mass(design)),
     })
     return out
+
+
+def _trigonometric_peak(s):
+    """max |s(t)| of the trigonometric interpolant of periodic samples s (N, n): Newton steps on
+    s' from the largest and the smallest node, each at most half a node, while s'' < 0
+    (``isolated_orbit_kernels.trigonometric_extremum``)."""
+    nd, n = s.shape
+    spectrum = np.fft.rfft(s, axis=1)
+    h = np.arange(n // 2 + 1)
+    weight = np.where((h > 0) & (h < n // 2), 2.0, 1.0) / n
+    best = np.full(nd, -np.inf)
+    for start, sign in ((np.argmax(s, axis=1), 1.0), (np.argmin(s, axis=1), -1.0)):
+        t = 2.0 * np.pi * start / n
+        going = np.ones(nd, dtype=bool)
+        for _ in range(8):
+            e = np.exp(1j * h * t[:, None]) * spectrum * weight
+            p, d1, d2 = (sign * np.sum(x, axis=1).real for x in (e, 1j * h * e, -(h ** 2) * e))
+            best = np.where(going, np.maximum(best, p), best)
+            going &= d2 < 0.0
+            step = np.clip(-d1 / np.where(going, d2, -1.0), -np.pi / n, np.pi / n)
+            t = np.where(going, t + step, t)
+            going &= np.abs(step) >= 1e-9 * np.pi / n
+    return best
 
 
 def _kink_step(curve, turn, par, body, kinks, orbit):

@@ -376,3 +376,37 @@ def test_ramp_steps_around_the_resonance_converge(monkeypatch):
     fine = isolated.evaluate(d, mount)
     assert np.allclose(coarse["distance_m"], fine["distance_m"], rtol=1e-4)
     assert np.allclose(coarse["speed_mean_m_s"], fine["speed_mean_m_s"], rtol=1e-4)
+
+
+def test_stiff_lightly_damped_mounts_get_the_nodes_they_need(monkeypatch):
+    # rows of benchmarks/isolator_accuracy.py's random designs (seed 13) on stiff mounts
+    # (omega_n/omega_m 2.6..3.0, zeta 2.9e-3..1.7e-2), e 0.2..0.27: on the 64 nodes of e alone
+    # the harmonics near omega_n/omega_m alias (eta_paper 1.4e-2, time outside 1.3e-2, the
+    # motor torque's peak 8e-3, eta_input 6e-3); on node_count's every steady metric is
+    # within 1e-3 of 1024 nodes
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
+    from isolator_accuracy import all_errors, random_designs, random_isolators
+
+    rows = [196, 199, 831, 1731]
+    d, m = random_designs(2000, 13).take(rows), random_isolators(2000, 13).take(rows)
+    ratio = m.natural_frequency(d) / d.speed
+    assert (ratio > isolated.STIFF_RATIO).all() and (ratio < 8.0).all()
+    assert (m.reduced_mass(d) > 0).all() and (iso.damping_ratio(m.stiffness, m.damping, m.reduced_mass(d)) < 0.02).all()
+    by_e = isolated._by_eccentricity(d.eccentricity, isolated.N_NODES)
+    nodes = isolated.node_count(d, m)
+    assert (nodes > by_e).all()
+    steady_names = [k for k in ISOLATED_METRIC_NAMES if k not in isolated.RUN_METRICS]
+    fast = isolated.evaluate(d, m, transient=False)
+    with monkeypatch.context() as patch:
+        patch.setattr(isolated, "node_count", lambda design, isolator: np.full(design.n, 1024))
+        converged = isolated.evaluate(d, m, transient=False)
+        patch.setattr(isolated, "node_count", lambda design, isolator: isolated._by_eccentricity(
+            design.eccentricity, isolated.N_NODES))
+        old = isolated.evaluate(d, m, transient=False)
+    assert (fast["status"] == "ok").all() and (converged["status"] == "ok").all()
+    for name in isolated.RUN_METRICS:  # all_errors' scales want every metric
+        fast[name] = converged[name] = old[name] = 0.0
+    assert (all_errors(old, converged, d)[steady_names].max(axis=1) > 1e-3).all()
+    assert (all_errors(fast, converged, d)[steady_names].max(axis=1) < 1e-3).all()

@@ -27,7 +27,7 @@ def chunks():
     """(turn, par, body, curve) of 300 shipped designs on random mounts, by node count."""
     table = designs_from_table(load_config(BASE), read_designs(DESIGNS))
     d, m = table.take(slice(0, 300)), random_isolators(table.n, 13).take(slice(0, 300))
-    nodes = isolated.node_count(d.eccentricity)
+    nodes = isolated.node_count(d, m)
     out = []
     for n in np.unique(nodes):
         rows = np.flatnonzero(nodes == n)
@@ -134,7 +134,7 @@ def test_steady_state_kernel_is_the_numpy_formulation(monkeypatch):
     from vibroopt.simulate.isolated_reference import ISOLATED_METRIC_NAMES
     table = designs_from_table(load_config(BASE), read_designs(DESIGNS))
     d, m = table.take(slice(0, 300)), random_isolators(table.n, 13).take(slice(0, 300))
-    assert np.unique(isolated.node_count(d.eccentricity)).size == len(isolated.N_NODES)
+    assert np.unique(isolated.node_count(d, m)).size == len(isolated.N_NODES)
     got = isolated.evaluate(d, m, transient=False)
     monkeypatch.setattr(isolated, "_steady_state", isolated_numpy._steady_state)
     ref = isolated.evaluate(d, m, transient=False)

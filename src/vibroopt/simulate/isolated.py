@@ -14,8 +14,8 @@ undamped resonance, and the remainder R iterates as a contraction). The mean spe
 steps, jointly with R, as ``steady._solve_orbit`` does for the rigid drive. The stroke is
 X = (i n w M_H V_H + F) / (k + i n w c). k -> infinity is the rigid model (D -> infinity).
 
-Nodes are uniform in time (the transfer is per time harmonic), ``N_NODES`` a turn (by e); every
-metric uses ``steady``'s quadrature (Hermite roots, kink-corrected drag power, peaks) and
+Nodes are uniform in time (the transfer is per time harmonic), ``node_count`` a turn (by e and
+the mount); every metric uses ``steady``'s quadrature (Hermite roots, kink-corrected drag power, peaks) and
 the formulas of ``physics``. The steady state (orbit, kink step, the bodies' motion, the
 turn's integrals and peaks) runs per design in one compiled pass over a block of any node
 counts (``_steady_state``), the window (its ends' ripples, its nodes and integrals) in another
@@ -51,13 +51,22 @@ from .isolated_design import Isolator
 from .isolated_reference import ETA_INPUT, ISOLATED_METRIC_NAMES
 
 #: time-uniform nodes per turn by gear eccentricity (the gears' harmonics fall like e^n):
-#: (largest e, nodes). Measured against 1024 nodes on 2 x 2000 designs (designs-10k and
-#: accuracy.random_designs, random mounts over the bounds): the steady state metrics within
-#: 2.5e-3 (eta_E; speed 8e-4, 2e-5 at 512), the peaks within 1e-2 (motor torque; time outside
-#: the table 5e-3 absolute), the worst on stiff, lightly damped mounts (zeta ~ 1e-4: a
-#: resonant harmonic amplifies the aliasing). Not fewer: half a band's nodes are off by
-#: 8e-3..7e-2 in the peaks, by up to 1 in eta_P for 0.3 < e <= 0.55 (2 x 1500 of them)
+#: (largest e, nodes); on a stiff mount (omega_n > STIFF_RATIO omega_m) at least N_NODES_STIFF
+#: (``node_count``): there the harmonics near omega_n/omega_m, amplified up to 1/(2 zeta_eff),
+#: carry through the drag's nonlinearity into the harmonics the turn aliases. Measured against
+#: 2048 nodes on 4 x 2000 designs (accuracy.random_designs, random mounts over the bounds,
+#: steady state; 1024 agree with 2048 to 3.4e-5): every steady metric within 1e-3 but one
+#: design's (6.4e-3 in time_outside_data_frac, absolute: e = 0.42 on an overdamped soft mount,
+#: zeta = 4.2, which needs 256); by e alone (and the 3-node parabola's torque peak) 78 of them
+#: were over 1e-3, worst 1.4e-2 (eta_paper at omega_n/omega_m = 2.8, zeta = 3e-3), with the
+#: interpolant's torque peak 46, 44 of those on stiff mounts. The stiff rows (27 % of those
+#: designs) take 1.27x the nodes on average, the others as many as before. Not fewer: half a
+#: band's nodes are off by 8e-3..7e-2 in the peaks. The motor torque's peak is that of its
+#: trigonometric interpolant (``isolated_orbit_kernels.trigonometric_extremum``): the 3-node
+#: parabola's was over 1e-3 on 218 of 2000 designs on 128 nodes, on 5 on 256 (now 2 and 0)
 N_NODES = ((0.3, 64), (0.55, 128), (0.75, 256), (1.0, 512))
+N_NODES_STIFF = ((0.25, 128), (0.5, 256), (1.0, 512))
+STIFF_RATIO = 1.5
 #: nodes per turn of the transient's <F> (its harmonics truncated from N_NODES)
 N_TRANSIENT = 64
 #: the transient's ripple is solved again at its own drag slope where that exceeds the
@@ -131,7 +140,7 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
     ringing = np.full(n, np.nan)
     beyond = np.zeros(n, dtype=bool)
     # blocks of rows by node count (each block's node counts in runs: ``_evaluate_chunk``)
-    order = np.argsort(node_count(design.eccentricity), kind="stable")
+    order = np.argsort(node_count(design, isolator), kind="stable")
     step = max(int(chunk_size), 1)
     blocks = [order[i:i + step] for i in range(0, n, step)]
     tables = {}  # one drag table's kinks serve every block
@@ -189,11 +198,20 @@ def _bodies(design, isolator):
                    col(isolator.stiffness), col(isolator.damping))
 
 
-def node_count(eccentricity):
-    """Time-uniform nodes a turn for each design (``N_NODES``)."""
-    e = np.nan_to_num(np.asarray(eccentricity, dtype=float), nan=0.0)
-    out = np.full(e.shape, N_NODES[-1][1])
-    for top, n in reversed(N_NODES):
+def node_count(design, isolator):
+    """Time-uniform nodes a turn for each design on its mount: ``N_NODES`` by e, at least
+    ``N_NODES_STIFF`` where omega_n > ``STIFF_RATIO`` omega_m."""
+    e = np.nan_to_num(np.asarray(design.eccentricity, dtype=float), nan=0.0)
+    with np.errstate(all="ignore"):
+        stiff = isolator.natural_frequency(design) > STIFF_RATIO * np.asarray(design.speed, dtype=float)
+    return np.where(stiff, np.maximum(_by_eccentricity(e, N_NODES), _by_eccentricity(e, N_NODES_STIFF)),
+                    _by_eccentricity(e, N_NODES))
+
+
+def _by_eccentricity(e, table):
+    """The nodes of a (largest e, nodes) table for each e."""
+    out = np.full(e.shape, table[-1][1])
+    for top, n in reversed(table):
         out = np.where(e <= top, n, out)
     return out
 
@@ -211,7 +229,7 @@ def _evaluate_chunk(design, isolator, transient, tables=None, checked=None):
     met so far (a dict by table, filled here); ``checked``: the rows' ``_checked`` status
     (computed when not given)."""
     status = _checked(design, isolator) if checked is None else np.array(checked, dtype=object)
-    nodes = node_count(design.eccentricity)
+    nodes = node_count(design, isolator)
     order = np.argsort(nodes, kind="stable")
     if np.any(np.diff(nodes) < 0):  # sorted, then back in the caller's order
         values, st = _evaluate_chunk(design.take(order), isolator.take(order), transient, tables, status[order])
@@ -380,7 +398,8 @@ def _orbit_module():
                                       ("nan_max", "nan_min", "transfer_parts", "drag_nodes", "ripple_update",
                                        "table_start", "twiddle_level"),
                                       ("fixed_point", "orbit_row", "orbit_rows", "motion_row", "motion_rows",
-                                       "steady_row", "kink_row", "steady_turn_rows", "window_state_rows"),
+                                       "steady_row", "kink_row", "trigonometric_extremum", "steady_turn_rows",
+                                       "window_state_rows"),
                                       inline_roots=False)
 
 

@@ -442,6 +442,39 @@ def kink_row(y, acc_h, weight, om, levels, j1, j2, below):
 # ------------------------------------------------------------------------------------------
 # the steady turn in one pass: orbit, kink step, motion, state metrics, peaks
 
+def trigonometric_extremum(re, im, n, j, sign):
+    """The largest sign * s(t) met by Newton steps on s' from node j (t_j = 2 pi j/n), each at
+    most half a node, while s'' < 0, on the trigonometric interpolant of n periodic samples s
+    (re, im its ``np.fft.rfft``; the Nyquist term counted once): a peak between the nodes to
+    the samples' own spectral accuracy."""
+    m = n // 2
+    t = 2.0 * math.pi * j / n
+    best = -math.inf
+    for it in range(8):
+        c1, s1 = math.cos(t), math.sin(t)
+        ch, sh = 1.0, 0.0
+        p, d1, d2 = re[0] / n, 0.0, 0.0
+        for h in range(1, m + 1):
+            ch, sh = ch * c1 - sh * s1, sh * c1 + ch * s1  # cos(h t), sin(h t)
+            w = 2.0 / n if h < m else 1.0 / n  # the Nyquist term once
+            a = w * (re[h] * ch - im[h] * sh)
+            b = w * (re[h] * sh + im[h] * ch)
+            p += a
+            d1 -= h * b
+            d2 -= h * h * a
+        p, d1, d2 = sign * p, sign * d1, sign * d2
+        best = nan_max(best, p)
+        if not d2 < 0.0:
+            break
+        step = -d1 / d2
+        half = math.pi / n
+        step = nan_min(nan_max(step, -half), half)
+        t += step
+        if abs(step) < 1e-9 * half:
+            break
+    return best
+
+
 def twiddle_level(n):
     """log2(n) for n = 2^k: the row of n's tables in ``steady_turn_rows``' twiddle stack."""
     level = 0
@@ -464,7 +497,8 @@ def steady_turn_rows(offset, nodes, n_coarse, q1, theta_m, weight, theta, rho, d
     theta_dot. Drag table: grid x, forces f, slopes d (C, K), spacings hw, its pieces in power
     form coef (C, K - 1, 4), which (N,) its row; its kinks knots and jumps p1..w3 (C' = 1 or N,
     ``steady._kink_tables``); whole, gauss_x, gauss_w ``steady._RULES``. Outputs per row: speed,
-    slope (<F'>), converged, iterations (N,), powers (N, 3) P_av, P_in, P_md [W], res (N, N_STEADY).
+    slope (<F'>), converged, iterations (N,), powers (N, 3) P_av, P_in, P_md [W], res (N, N_STEADY)
+    (the motor torque's peak that of its trigonometric interpolant: ``trigonometric_extremum``).
     """
     nd = nodes.size
     n_max = 2
@@ -551,6 +585,20 @@ def steady_turn_rows(offset, nodes, n_coarse, q1, theta_m, weight, theta, rho, d
             bearings[0, o + j] = motion[M_BEARING_1, j]
             bearings[1, o + j] = motion[M_BEARING_2, j]
             theta_dot[o + j] = motion[M_THETA_DOT, j]
+        # the motor torque's peak between the nodes from its harmonics: sharp at large e, where
+        # the 3-node parabola of turn_peak is off by 1e-3 on 256 nodes a turn
+        j_hi, j_lo = 0, 0
+        for j in range(n):
+            f_s[j] = motor_torque(motion[M_TORQUE, j], rho[o + j])
+            if f_s[j] > f_s[j_hi]:
+                j_hi = j
+            if f_s[j] < f_s[j_lo]:
+                j_lo = j
+        rfft_row(f_s[:n], tw, work[4], work[5], work[8], work[9])
+        peak = nan_max(trigonometric_extremum(work[4], work[5], n, j_hi, 1.0),
+                       trigonometric_extremum(work[4], work[5], n, j_lo, -1.0))
+        if math.isfinite(peak):
+            res[r, S_TORQUE_PEAK] = peak
 
 
 # ------------------------------------------------------------------------------------------
