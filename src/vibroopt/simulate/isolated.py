@@ -58,10 +58,11 @@ from .isolated_reference import ETA_INPUT, ISOLATED_METRIC_NAMES
 #: steady state; 1024 agree with 2048 to 3.4e-5): every steady metric within 1e-3 but one
 #: design's (6.4e-3 in time_outside_data_frac, absolute: e = 0.42 on an overdamped soft mount,
 #: zeta = 4.2, which needs 256); by e alone (and the 3-node parabola's torque peak) 78 of them
-#: were over 1e-3, worst 1.4e-2 (eta_paper at omega_n/omega_m = 2.8, zeta = 3e-3), with the
-#: interpolant's torque peak 46, 44 of those on stiff mounts. The stiff rows (27 % of those
-#: designs) take 1.27x the nodes on average, the others as many as before. Not fewer: half a
-#: band's nodes are off by 8e-3..7e-2 in the peaks. The motor torque's peak is that of its
+#: were over 1e-3, worst 1.4e-2 (eta_paper at omega_n/omega_m = 2.8, zeta = 3e-3), 55 of them
+#: on stiff mounts; with the interpolant's torque peak 46, all but that one on stiff mounts.
+#: The stiff rows (29 % of those designs) take 1.9x their nodes (1.27x on all), the others as
+#: many as before. Not fewer: half a band's nodes are off by 8e-3..7e-2 in the peaks. The
+#: window's nodes follow the steady state's. The motor torque's peak is that of its
 #: trigonometric interpolant (``isolated_orbit_kernels.trigonometric_extremum``): the 3-node
 #: parabola's was over 1e-3 on 218 of 2000 designs on 128 nodes, on 5 on 256 (now 2 and 0)
 N_NODES = ((0.3, 64), (0.55, 128), (0.75, 256), (1.0, 512))
