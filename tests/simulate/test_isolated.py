@@ -366,10 +366,12 @@ def test_slowly_contracting_orbit_converges(monkeypatch):
 
 
 def test_ramp_steps_around_the_resonance_converge(monkeypatch):
-    # f_n 64 Hz, zeta 0.02: harmonic 2 crosses the mount at 0.64 omega on each 10 s ramp,
-    # slowly enough for the quasi-static run; 8x finer steps change the run by < 1e-4
+    # f_n 64 Hz, zeta 0.05: harmonic 2 crosses the mount at 0.64 omega on each 10 s ramp,
+    # slowly enough for the quasi-static run; 8x finer steps change the run by < 1e-4 (at
+    # zeta 0.02 the passage is too fast: distance off by up to 1.7e-2 against the reference)
     d = design(ramp_up=10.0, steady=20.0, ramp_down=10.0, eccentricity=np.array([0.1, 0.3, 0.5]))
-    mount = Isolator(2e8, 2e4, 500.0)
+    assert (isolated.evaluate(d, Isolator(2e8, 2e4, 500.0))["status"] == isolated.FAST_PASSAGE).all()
+    mount = Isolator(2e8, 5e4, 500.0)
     coarse = isolated.evaluate(d, mount)
     assert (coarse["status"] == "ok").all()
     monkeypatch.setattr(isolated, "RAMP_STEPS_PER_SCALE", 8.0 * isolated.RAMP_STEPS_PER_SCALE)
@@ -382,8 +384,9 @@ def test_rk4_stages_taken_along_the_drag_slope_keep_the_run(monkeypatch):
     # k3 from k2 along <F'> (``LINEAR_STEP``) against k3 solved at every step: the same run
     # to ~1e-6 on a mount whose second harmonic crosses it on the ramps
     d = design(ramp_up=10.0, steady=20.0, ramp_down=10.0, eccentricity=np.array([0.1, 0.3, 0.5]))
-    mount = Isolator(2e8, 2e4, 500.0)
+    mount = Isolator(2e8, 5e4, 500.0)
     linear = isolated.evaluate(d, mount)
+    assert (linear["status"] == "ok").all()
     monkeypatch.setattr(isolated, "LINEAR_STEP", 0.0)
     solved = isolated.evaluate(d, mount)
     for name in isolated.RUN_METRICS:

@@ -68,8 +68,10 @@ from .isolated_reference import ETA_INPUT, ISOLATED_METRIC_NAMES
 N_NODES = ((0.3, 64), (0.55, 128), (0.75, 256), (1.0, 512))
 N_NODES_STIFF = ((0.25, 128), (0.5, 256), (1.0, 512))
 STIFF_RATIO = 1.5
-#: nodes per turn of the transient's <F> (its harmonics truncated from N_NODES; a multiple of 4,
-#: ``isolated_kernels.turn_ripple``'s symmetries)
+#: nodes per turn of the transient's <F> (its harmonics truncated from the steady state's; a
+#: multiple of 4, ``isolated_kernels.turn_ripple``'s symmetries), at least; half the steady
+#: state's where those are more (e > 0.55: the gears' harmonics fall like e^h, e^32 = 8e-5 at
+#: e = 0.74; on 64 one such design's window speed was off by 2.2e-3 against the reference)
 N_TRANSIENT = 64
 #: the transient's ripple is solved again at its own drag slope where that exceeds the
 #: orbit's by this factor (a resonance passed on a ramp)
@@ -120,9 +122,13 @@ RINGING = "mount_ringing"
 RINGING_MAX = 1e-3
 #: status of a design whose start-up ramp passes a forced resonance too fast for the
 #: quasi-static run (``_quasi_static``): measured on 10 s ramps, passage 0.02-0.04 gave
-#: distance errors of -39 %, -25 %, +0.4 %; 41 (zeta 0.2, 1 s ramp) 2e-3
+#: distance errors of -39 %, -25 %, +0.4 %; 41 (zeta 0.2, 1 s ramp) 2e-3. Against the whole
+#: run's reference on 50 random designs and mounts of the shipped 40 s profile
+#: (``benchmarks/isolator_accuracy.py --run-ok 50 --profile 10 20 10``) with 1: the mean speed
+#: or the distance over 1e-3 on 5 (up to 1.9e-2, passages ~5-7); with 10: 39 run, 1 over
+#: (1.2e-3); 30 and 100 refuse 20 and 28 of them for no better
 FAST_PASSAGE = "mount_fast_passage"
-PASSAGE_MIN = 1.0
+PASSAGE_MIN = 10.0
 #: the metrics of the run (NaN where it is refused)
 RUN_METRICS = ("distance_m",) + metrics.STATE_METRICS
 
@@ -653,7 +659,8 @@ def _transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes, re
     marks, end = steady.run_marks(design)
     level = steady.step_level(orbit.slope, par.inertia[:, 0])
     steps = _rk_steps(marks, drive, steady.MAX_STEP_S / 2.0**level, np.full(design.n, steady.RAMP_STEPS))
-    at = _run(curve, turn, body, orbit, drive, marks, steps, _resonances(design, body, orbit))
+    at = _run(curve, turn, body, orbit, drive, marks, steps, _resonances(design, body, orbit),
+              max(N_TRANSIENT, n_nodes // 2))
     p_at, y_at, r_at = at
 
     # distance: y_H = [int P dt - (s(t) - s(0)) - M_D x(t)]/M, the stroke at rest holding
@@ -745,13 +752,13 @@ def _power_form(curve):
     return _POWER_FORMS[id(curve)][1]
 
 
-def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances):
+def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances, n=N_TRANSIENT):
     """RK4 on dP/dt = -<F>(P, omega_m(t)) and int P dt over the marks' pieces, per row in
-    compiled code (``isolated_kernels``): P, int P dt and dP/dt at the marks, (3, N, n_marks)."""
+    compiled code (``isolated_kernels``), <F> on n nodes a turn: P, int P dt and dP/dt at the
+    marks, (3, N, n_marks)."""
     from . import isolated_kernels as ik
 
     nd = marks.shape[0]
-    n = N_TRANSIENT
     order = np.argsort(marks, axis=1, kind="stable")
     bp = np.take_along_axis(marks, order, axis=1)
     rows = np.zeros((nd, ik.N_IROW))
