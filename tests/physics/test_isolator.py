@@ -46,3 +46,17 @@ def test_bearing_load_on_a_resting_device_is_the_papers():
     ay = 700.0
     assert iso.bearing_load_on_device(0.0, 300.0, 0.0, ay, 50.0, 0.1) == pytest.approx(
         50.0 * np.hypot(0.1 * 300.0**2, ay))
+
+
+def test_bearing_load_of_sincos_is_the_direct_formula():
+    rng = np.random.default_rng(5)
+    th, w, a, ay = rng.uniform(-7, 7, 40), rng.uniform(100, 400, 40), rng.uniform(-5e3, 5e3, 40), rng.normal(0, 500, 40)
+    r, mp = 0.1, 50.0
+    direct = mp * np.hypot(ay + r * (a * np.cos(th) - w**2 * np.sin(th)), r * (a * np.sin(th) + w**2 * np.cos(th)))
+    assert np.allclose(iso.bearing_load_on_device_of_sincos(np.cos(th), np.sin(th), w, a, ay, mp, r), direct,
+                       rtol=1e-14)
+    # the second crank's from the first's sine and cosine by angle addition
+    d = 2.1
+    c1, s1 = np.cos(th) * np.cos(d) - np.sin(th) * np.sin(d), np.sin(th) * np.cos(d) + np.cos(th) * np.sin(d)
+    assert np.allclose(iso.bearing_load_on_device_of_sincos(c1, s1, w, a, ay, mp, r),
+                       iso.bearing_load_on_device(th + d, w, a, ay, mp, r), rtol=1e-13)

@@ -19,6 +19,14 @@ def test_motor_torque_and_paper_power():
     assert loads.crank_torque(0.3, 5.0, 0.0, 2.0, 0.5, 0.0) == pytest.approx(2 * 2.0 * 0.25 * 5.0)
 
 
+def test_crank_torque_of_sum_is_paper_eq2():
+    th, d, acc, a, m, r = np.linspace(-4, 4, 17), 1.3, 30.0 * np.cos(np.linspace(0, 9, 17)), 2e3, 40.0, 0.12
+    direct = m * r * (acc * (np.cos(th) + np.cos(th + d)) + 2 * r * a)
+    assert np.allclose(loads.crank_torque_of_sum(np.cos(th) + np.cos(th + d), a, acc, m, r), direct, rtol=1e-13,
+                       atol=1e-12)
+    assert np.allclose(loads.crank_torque(th, a, acc, m, r, d), direct, rtol=1e-13, atol=1e-12)
+
+
 def test_forward_pieces_window_and_periodic():
     # y' > 0 on (0,1), (2,3), (4,5) of [0, 5]
     roots = [1.0, 2.0, 3.0, 4.0]

@@ -92,6 +92,28 @@ def bearing_load_on_device(theta, theta_dot, theta_ddot, device_accel, part_mass
     y: r (theta'' cos theta - theta'^2 sin theta), across: -r (theta'' sin theta +
     theta'^2 cos theta). With y_D'' = 0 this is ``loads.bearing_load`` (paper Fig. 18).
     """
-    ay = device_accel + radius * (theta_ddot * xp.cos(theta) - theta_dot * theta_dot * xp.sin(theta))
-    ax = radius * (theta_ddot * xp.sin(theta) + theta_dot * theta_dot * xp.cos(theta))
+    return bearing_load_on_device_of_sincos(xp.cos(theta), xp.sin(theta), theta_dot, theta_ddot, device_accel,
+                                            part_mass, radius, xp)
+
+
+def bearing_load_on_device_of_sincos(cos_theta, sin_theta, theta_dot, theta_ddot, device_accel, part_mass, radius,
+                                     xp=NUMPY):
+    """``bearing_load_on_device`` from cos theta and sin theta [N] (no trigonometry: the second
+    crank's by angle addition from the first's).
+
+    Parameters
+    ----------
+    cos_theta, sin_theta : array_like
+        Cosine and sine of the crank angle theta [-].
+    theta_dot, theta_ddot : array_like
+        Crank angular speed theta' [rad/s] and acceleration theta'' [rad/s^2].
+    device_accel : array_like
+        The device's acceleration y_D'' [m/s^2].
+    part_mass : array_like
+        Reduced mass m_p on the crank pin [kg].
+    radius : array_like
+        Crank radius r [m].
+    """
+    ay = device_accel + radius * (theta_ddot * cos_theta - theta_dot * theta_dot * sin_theta)
+    ax = radius * (theta_ddot * sin_theta + theta_dot * theta_dot * cos_theta)
     return part_mass * xp.sqrt(ay * ay + ax * ax)

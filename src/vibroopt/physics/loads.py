@@ -13,7 +13,27 @@ from .motion import rotor_cos_sum
 
 def crank_torque(theta, theta_ddot, hull_accel, rotor_mass, radius, phase_delta, xp=NUMPY):
     """M_v = m r [y'' (cos theta + cos(theta + Delta)) + 2 r theta''] [N m] (paper Eq. 2)."""
-    return rotor_mass * radius * (hull_accel * rotor_cos_sum(theta, phase_delta, xp) + 2.0 * radius * theta_ddot)
+    return crank_torque_of_sum(rotor_cos_sum(theta, phase_delta, xp), theta_ddot, hull_accel, rotor_mass, radius)
+
+
+def crank_torque_of_sum(cos_sum, theta_ddot, hull_accel, rotor_mass, radius):
+    """``crank_torque`` from the rotor sum cos theta + cos(theta + Delta) [N m].
+
+    Parameters
+    ----------
+    cos_sum : array_like
+        cos theta + cos(theta + Delta) [-] (``motion.rotor_cos_sum``, or by angle addition
+        from cos theta and sin theta without trigonometry).
+    theta_ddot : array_like
+        Crank angular acceleration theta'' [rad/s^2].
+    hull_accel : array_like
+        Acceleration y'' of the body carrying the cranks [m/s^2].
+    rotor_mass : array_like
+        Rotating mass m of one rotor [kg].
+    radius : array_like
+        Crank radius r [m].
+    """
+    return rotor_mass * radius * (hull_accel * cos_sum + 2.0 * radius * theta_ddot)
 
 
 def input_power(crank_torque_nm, theta_dot):

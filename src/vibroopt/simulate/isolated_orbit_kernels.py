@@ -273,6 +273,7 @@ def motion_row(theta, rho, drho, dq2, om, body, rotor_mass, radius, delta, part_
     m = n // 2
     mh, md, k, c = body[B_MH], body[B_MD], body[B_K], body[B_C]
     force, xs, x_dot = out[M_FORCE, :n], out[M_X, :n], out[M_X_DOT, :n]
+    cos_delta, sin_delta = math.cos(delta), math.sin(delta)
     idx[:n] = min(max(np.searchsorted(x, v[0]) - 1, 0), x.size - 2)
     drag_nodes(v, x, fr, cr, idx, force, slope)
     if not v_hat:
@@ -302,15 +303,18 @@ def motion_row(theta, rho, drho, dq2, om, body, rotor_mass, radius, delta, part_
             continue
         theta_dot = rho[i] * om
         theta_ddot = drho[i] * om * om
-        torque = crank_torque(theta[i], theta_ddot, acc_d, rotor_mass, radius, delta, XP)
+        # one sine and cosine a node: the second crank's (theta + Delta) by angle addition
+        cos_1, sin_1 = math.cos(theta[i]), math.sin(theta[i])
+        cos_2, sin_2 = cos_1 * cos_delta - sin_1 * sin_delta, sin_1 * cos_delta + cos_1 * sin_delta
+        torque = crank_torque_of_sum(cos_1 + cos_2, theta_ddot, acc_d, rotor_mass, radius)
         out[M_THETA_DOT, i], out[M_THETA_DDOT, i] = theta_dot, theta_ddot
         out[M_TORQUE, i] = torque
         out[M_POWER_IN, i] = input_power(torque, theta_dot)
         if level > 1:
-            out[M_BEARING_1, i] = bearing_load_on_device(theta[i], theta_dot, theta_ddot, acc_d, part_mass, radius,
-                                                         XP)
-            out[M_BEARING_2, i] = bearing_load_on_device(theta[i] + delta, theta_dot, theta_ddot, acc_d,
-                                                         part_mass, radius, XP)
+            out[M_BEARING_1, i] = bearing_load_on_device_of_sincos(cos_1, sin_1, theta_dot, theta_ddot, acc_d,
+                                                                   part_mass, radius, XP)
+            out[M_BEARING_2, i] = bearing_load_on_device_of_sincos(cos_2, sin_2, theta_dot, theta_ddot, acc_d,
+                                                                   part_mass, radius, XP)
 
 
 def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius, delta, part_mass, x, f, coef,
