@@ -42,8 +42,10 @@ import pandas as pd
 from ..physics import isolator as iso
 from ..physics import loads, metrics
 from ..physics.drive import drive_motion
-from ..physics.gears import crank_kinematics, gear_k
-from ..physics.motion import hull_displacement
+from ..physics.gears import (crank_angle_of_half, crank_half_angle, crank_kinematics, crank_kinematics_of_half,
+                             crank_sincos, gear_k, gear_ratio_of_cos)
+from ..physics.motion import (hull_displacement, relative_momentum_of_sums, relative_momentum_rate_of_sums,
+                              rotor_shift, rotor_sums_of_crank)
 from . import _quadrature as quad
 from . import steady
 from .design import Design
@@ -392,12 +394,15 @@ def _orbit_module():
              loads.input_power, loads.motor_torque, orbit_kernels.turn_peak, orbit_kernels.turn_peak_hermite,
              orbit_kernels.positive_time, orbit_kernels.positive_share, transient_kernels.bisect, quad._bernoulli4,
              _drag._hermite, transient_kernels.table_drag, orbit_kernels.knot_count, orbit_kernels.kink_term, orbit_kernels.wrap_index,
-             orbit_kernels.cell_whole, orbit_kernels.partial_energy, orbit_kernels.piece_mean, orbit_kernels.state_row)
+             orbit_kernels.cell_whole, orbit_kernels.partial_energy, orbit_kernels.piece_mean, orbit_kernels.state_row,
+             crank_angle_of_half, gear_ratio_of_cos, crank_half_angle, crank_sincos, crank_kinematics_of_half,
+             rotor_shift, rotor_sums_of_crank, relative_momentum_of_sums, relative_momentum_rate_of_sums)
     return compiled._generated_module("isolated_orbit", roots, isolated_orbit_kernels,
                                       ("nan_max", "nan_min", "transfer_parts", "drag_nodes", "ripple_update",
                                        "table_start", "twiddle_level"),
                                       ("fixed_point", "orbit_row", "orbit_rows", "motion_row", "motion_rows",
-                                       "steady_row", "kink_row", "steady_turn_rows", "window_state_rows"),
+                                       "steady_row", "kink_row", "steady_turn_rows", "window_state_rows",
+                                       "uniform_turn_rows"),
                                       inline_roots=False)
 
 
@@ -422,8 +427,12 @@ class _FlatTurn:
         for g, rows in turn.runs():
             sl, span = slice(rows[0], rows[-1] + 1), turn._span(rows)
             fields = [turn.fields[k, span].reshape(rows.size, g) for k in range(8)]
-            steady.orbit_module().turn_rows(np.zeros(rows.size), True, *(col(getattr(par, a)[sl]) for a in (
-                "e_node", "e", "psi", "m", "r", "delta")), *fields)
+            if np.any(par.e_node[sl] != 0.0):  # not uniform in time
+                steady.orbit_module().turn_rows(np.zeros(rows.size), True, *(col(getattr(par, a)[sl]) for a in (
+                    "e_node", "e", "psi", "m", "r", "delta")), *fields)
+            else:
+                _orbit_module().uniform_turn_rows(*(col(getattr(par, a)[sl]) for a in ("e", "psi", "m", "r", "delta")),
+                                                  *fields)
         return turn
 
     def runs(self):

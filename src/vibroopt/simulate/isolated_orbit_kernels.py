@@ -255,6 +255,38 @@ def orbit_rows(q1, omega, bodies, which, x, f, coef, stride, fixed_speed, tol, c
 
 
 # ------------------------------------------------------------------------------------------
+# the turn's node kinematics on time-uniform nodes
+
+def uniform_turn_rows(e, psi, m, r, delta, theta_m, dthm, weight, theta, rho, drho, q1, dq2):
+    """``orbit_kernels.turn_rows`` on the nodes u = 2 pi j/n shared by all rows, uniform in time
+    (e_node = 0: theta_m = u, d theta_m/du = 1), value for value: the drive angle's half-angle
+    sines and cosines, its arctangent and gear ratio are the same for every design and are
+    computed once a node, not once a node and design (one arctangent a node and design left,
+    theta's). e, psi, m, r, delta (N,) the designs' columns; outputs (N, n)."""
+    nd, n = theta_m.shape
+    tm, w, sm, cm = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    total = 0.0
+    for j in range(n):
+        u = 2.0 * math.pi * j / n
+        su, cu = math.sin(0.5 * u), math.cos(0.5 * u)
+        # drive_angle(u, 0) = crank_angle(u, -0), drive_angle_rate = gear_ratio(u, -0), as turn_rows
+        tm[j] = crank_angle_of_half(u, su, cu, -0.0, XP)
+        w[j] = gear_ratio_of_cos(math.cos(u), -0.0)
+        sm[j], cm[j] = crank_half_angle(su, cu, -0.0, XP)
+        total += w[j]
+    for i in range(nd):
+        cos_shift, sin_shift, amplitude = rotor_shift(psi[i], delta[i], XP)
+        for j in range(n):
+            th, rh, drh = crank_kinematics_of_half(tm[j], sm[j], cm[j], 1.0, 0.0, e[i], psi[i], XP)
+            cos_v, sin_v = crank_sincos(sm[j], cm[j], e[i])
+            cos_sum, sin_sum = rotor_sums_of_crank(cos_v, sin_v, cos_shift, sin_shift, amplitude)
+            theta_m[i, j], dthm[i, j], theta[i, j], rho[i, j], drho[i, j] = tm[j], w[j], th, rh, drh
+            q1[i, j] = relative_momentum_of_sums(cos_sum, rh, m[i], r[i])
+            dq2[i, j] = relative_momentum_rate_of_sums(cos_sum, sin_sum, rh, drh, m[i], r[i])
+            weight[i, j] = w[j] / total
+
+
+# ------------------------------------------------------------------------------------------
 # the motion of both bodies on the nodes
 
 # rows of ``motion_rows``' output
