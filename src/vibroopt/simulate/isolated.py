@@ -382,8 +382,11 @@ def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False,
 
 def _orbit_module():
     """The compiled orbit (``isolated_orbit_kernels``), generated and cached as the rigid path's."""
+    from . import compiled
+    if "isolated_orbit" in compiled._modules:  # built: five calls a block, ~20 us each to rebuild the lists below
+        return compiled._modules["isolated_orbit"]
     from ..physics import drag as _drag
-    from . import compiled, isolated_kernels as ik, isolated_orbit_kernels, orbit_kernels, transient_kernels
+    from . import isolated_kernels as ik, isolated_orbit_kernels, orbit_kernels, transient_kernels
 
     roots = (quad.hermite_value, quad.hermite_slope, quad.hermite_curvature, quad._bernoulli2, quad._bernoulli3,
              transient_kernels.scalar_hermite_root, orbit_kernels.ieee_div,

@@ -56,13 +56,9 @@ def fft_twiddles(n, tw):
 
 
 def complex_fft(re, im, m, tw):
-    """In-place forward FFT (e^(-i)) of m = 2^j points re + i im, m half the real FFT's n
+    """In-place forward FFT (e^(-i)) of m = 2^j points re + i im given in bit-reversed order
+    (``rfft_row`` and ``irfft_row`` store them so: no permutation pass), m half the real FFT's n
     (``fft_twiddles``' tables tw: its twiddles e^(-2 pi i k/m) are tw[:2, 2 k])."""
-    for i in range(m):  # bit-reversed order
-        j = int(tw[2, i])
-        if i < j:
-            re[i], re[j] = re[j], re[i]
-            im[i], im[j] = im[j], im[i]
     if m < 4:
         if m == 2:
             re[0], re[1], im[0], im[1] = re[0] + re[1], re[0] - re[1], im[0] + im[1], im[0] - im[1]
@@ -115,39 +111,62 @@ def complex_fft(re, im, m, tw):
 
 
 def rfft_row(x, tw, out_re, out_im, zr, zi):
-    """``np.fft.rfft`` of the n real samples x into out_re, out_im (n/2 + 1); zr, zi (n/2) work."""
+    """``np.fft.rfft`` of the n real samples x into out_re, out_im (n/2 + 1); zr, zi (n/2) work.
+    Harmonics k and n/2 - k from one pass over their pair of complex terms (their even and odd
+    parts are the same up to signs), the 1/2 of the split applied once at the end (exact)."""
     n = x.size
     m = n // 2
-    for j in range(m):
-        zr[j], zi[j] = x[2 * j], x[2 * j + 1]
+    for j in range(m):  # packed into the complex transform's bit-reversed order
+        i = int(tw[2, j])
+        zr[i], zi[i] = x[2 * j], x[2 * j + 1]
     complex_fft(zr, zi, m, tw)
-    for k in range(m + 1):
+    half = m // 2
+    for k in range(half + 1):
         a, b = (k if k < m else 0), (m - k if k > 0 else 0)  # k mod m, (m - k) mod m
-        er, ei = 0.5 * (zr[a] + zr[b]), 0.5 * (zi[a] - zi[b])  # the even samples' transform
-        orr, oi = 0.5 * (zi[a] + zi[b]), -0.5 * (zr[a] - zr[b])  # the odd samples'
+        er, ei = zr[a] + zr[b], zi[a] - zi[b]  # twice the even samples' transform
+        orr, oi = zi[a] + zi[b], -(zr[a] - zr[b])  # twice the odd samples'
         wr, wi = tw[0, k], tw[1, k]
-        out_re[k] = er + wr * orr - wi * oi
-        out_im[k] = ei + wr * oi + wi * orr
+        out_re[k] = 0.5 * (er + wr * orr - wi * oi)
+        out_im[k] = 0.5 * (ei + wr * oi + wi * orr)
+        if k == 0:  # the Nyquist harmonic from the mean's terms
+            wr, wi = tw[0, m], tw[1, m]
+            out_re[m] = 0.5 * (er + wr * orr - wi * oi)
+            out_im[m] = 0.5 * (ei + wr * oi + wi * orr)
+        elif k < half:  # harmonic m - k: even part (er, -ei), odd part (orr, -oi)
+            kk = m - k
+            wr, wi = tw[0, kk], tw[1, kk]
+            out_re[kk] = 0.5 * (er + wr * orr + wi * oi)
+            out_im[kk] = 0.5 * (-ei - wr * oi + wi * orr)
 
 
 def irfft_row(x_re, x_im, tw, out, zr, zi):
     """``np.fft.irfft`` of the n/2 + 1 harmonics x_re + i x_im into the n samples out (the
-    imaginary parts of the mean and the Nyquist term ignored, as numpy does); zr, zi (n/2) work."""
+    imaginary parts of the mean and the Nyquist term ignored, as numpy does); zr, zi (n/2) work.
+    Terms k and n/2 - k from one pass over their pair of harmonics, the 1/2 of the split in the
+    final scale (exact)."""
     n = out.size
     m = n // 2
-    for k in range(m):
+    half = m // 2
+    for k in range(half + 1):
         br, bi = x_re[m - k], -x_im[m - k]  # conj(X_(m-k))
         ar, ai = x_re[k], x_im[k]
         if k == 0:  # numpy ignores the imaginary parts of the mean and the Nyquist term
             ai, bi = 0.0, 0.0
-        er, ei = 0.5 * (ar + br), 0.5 * (ai + bi)
-        dr, di = 0.5 * (ar - br), 0.5 * (ai - bi)
+        er, ei = ar + br, ai + bi  # twice the even and odd parts
+        dr, di = ar - br, ai - bi
         wr, wi = tw[0, k], -tw[1, k]  # e^(+2 pi i k/n)
         orr, oi = dr * wr - di * wi, dr * wi + di * wr
-        # Z = E + i O, conjugated for the inverse by the forward transform
-        zr[k], zi[k] = er - oi, -(ei + orr)
+        # Z = E + i O, conjugated for the inverse by the forward transform, in bit-reversed order
+        i = int(tw[2, k])
+        zr[i], zi[i] = er - oi, -(ei + orr)
+        if 0 < k < half:  # term m - k: even part (er, -ei), odd part (-dr, di)
+            kk = m - k
+            wr, wi = tw[0, kk], -tw[1, kk]
+            orr, oi = -dr * wr - di * wi, -dr * wi + di * wr
+            i = int(tw[2, kk])
+            zr[i], zi[i] = er - oi, -(-ei + orr)
     complex_fft(zr, zi, m, tw)
-    scale = 1.0 / m
+    scale = 0.5 / m
     for j in range(m):
         out[2 * j], out[2 * j + 1] = zr[j] * scale, -zi[j] * scale
 

@@ -385,17 +385,17 @@ N_END = 4
 N_STEADY = 10
 
 
-def steady_row(motion, theta_m, rho, om, damping, lo_v, hi_v, v, out, f, g, vc, dvc, t, dt_du, h):
+def steady_row(motion, rho, om, damping, lo_v, hi_v, v, out, f, g, vc, dvc, t, dt_du, h):
     """The steady turn's peaks and means of one row on its n = v.size time-uniform nodes from the
-    motion with the bearings (``motion_row``'s out, (N_MOTION, >= n); theta_m, rho (>= n) the
-    nodes' drive angle and gear ratio, v y_H'): ``orbit_kernels.turn_peak`` (``quad.periodic_peak``),
-    ``turn_peak_hermite`` and ``positive_share`` (``quad.positive_fraction``, on the closed turn)
-    of the quantities, into out (N_STEADY,); lo_v, hi_v the drag table's range [m/s]; f, g (>= n),
-    vc, dvc, t, dt_du (>= n + 1) and h (>= n) work."""
+    motion with the bearings (``motion_row``'s out, (N_MOTION, >= n); rho (>= n) the nodes' gear
+    ratio, v y_H'): ``orbit_kernels.turn_peak`` (``quad.periodic_peak``), ``turn_peak_hermite``
+    and ``positive_share`` (``quad.positive_fraction``, on the closed turn) of the quantities,
+    into out (N_STEADY,); lo_v, hi_v the drag table's range [m/s]; the closed turn (n + 1
+    nodes) as ``state_row`` takes it: vc y_H', dvc dy_H'/du, t, dt_du, h the steps (n); f, g
+    (>= n) work."""
     n = v.size
     acc, torque = motion[M_ACC_H], motion[M_TORQUE]
     for i in range(n):
-        h[i] = 2.0 * math.pi / n
         f[i] = abs(acc[i])
     out[S_ACCEL_PEAK] = turn_peak(f, n)
     for i in range(n):
@@ -404,9 +404,6 @@ def steady_row(motion, theta_m, rho, om, damping, lo_v, hi_v, v, out, f, g, vc, 
     for i in range(n):
         g[i] = acc[i] / om
     out[S_SPEED_MAX] = turn_peak_hermite(v, g, n, h[0])
-    for i in range(n):
-        vc[i], dvc[i], t[i], dt_du[i] = v[i], acc[i] / om, theta_m[i] / om, 1.0 / om
-    vc[n], dvc[n], t[n], dt_du[n] = vc[0], dvc[0], t[0] + 2.0 * math.pi / om, dt_du[0]
     out[S_OUTSIDE] = (positive_share(vc, dvc, t, dt_du, h, n, 1.0, hi_v)
                       + positive_share(vc, dvc, t, dt_du, h, n, -1.0, lo_v))
     for i in range(n):
@@ -581,8 +578,8 @@ def steady_turn_rows(offset, nodes, n_coarse, q1, theta_m, weight, theta, rho, d
             closed[0], closed[1], closed[2], closed[3], closed[4], closed[5], closed[6], h_s, n, n, True, True,
             body[B_MH], x, fr, d[c], hw, knots, p1[k], p2[k], p3[k], f1[k], f2[k], f3[k], w1[k], w2[k], w3[k],
             whole, gauss_x, gauss_w, state_work)
-        steady_row(motion, theta_m[o:o + n], rho[o:o + n], om, body[B_C], lo_v, hi_v, vr, res[r], f_s, g_s,
-                   closed[0], closed[1], closed[5], closed[6], h_s)
+        steady_row(motion, rho[o:o + n], om, body[B_C], lo_v, hi_v, vr, res[r], f_s, g_s, closed[0], closed[1],
+                   closed[5], closed[6], h_s)  # state_row leaves the closed turn as it was
         for j in range(n):
             bearings[0, o + j] = motion[M_BEARING_1, j]
             bearings[1, o + j] = motion[M_BEARING_2, j]
