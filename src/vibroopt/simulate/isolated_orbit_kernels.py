@@ -295,10 +295,10 @@ def uniform_turn_rows(e, psi, m, r, delta, theta_m, dthm, weight, theta, rho, dr
 N_MOTION = 12
 
 
-def motion_row(theta, rho, drho, dq2, om, body, rotor_mass, radius, delta, part_mass, x, fr, cr, v, level, out,
+def motion_row(crank, rho, drho, dq2, om, body, rotor_mass, radius, delta, part_mass, x, fr, cr, v, level, out,
                tw, work, idx, slope, v_hat):
     """``motion_rows`` of one row on its n = v.size nodes: into out (N_MOTION, >= n) from the
-    nodes' theta, rho, drho, dq2 (>= n); tw this n's ``fft_twiddles``, work (10, >= n/2 + 1),
+    nodes' cos theta and sin theta (crank (2, >= n), read from ``level`` 1 on), rho, drho, dq2 (>= n); tw this n's ``fft_twiddles``, work (10, >= n/2 + 1),
     idx and slope (>= n) work; with ``v_hat`` work[0], work[1] hold v's harmonics 1..n/2
     (a solve's ripple: v's transform is not taken again)."""
     n = v.size
@@ -335,8 +335,8 @@ def motion_row(theta, rho, drho, dq2, om, body, rotor_mass, radius, delta, part_
             continue
         theta_dot = rho[i] * om
         theta_ddot = drho[i] * om * om
-        # one sine and cosine a node: the second crank's (theta + Delta) by angle addition
-        cos_1, sin_1 = math.cos(theta[i]), math.sin(theta[i])
+        # the second crank's (theta + Delta) by angle addition
+        cos_1, sin_1 = crank[0, i], crank[1, i]
         cos_2, sin_2 = cos_1 * cos_delta - sin_1 * sin_delta, sin_1 * cos_delta + cos_1 * sin_delta
         torque = crank_torque_of_sum(cos_1 + cos_2, theta_ddot, acc_d, rotor_mass, radius)
         out[M_THETA_DOT, i], out[M_THETA_DDOT, i] = theta_dot, theta_ddot
@@ -363,8 +363,11 @@ def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius,
     fft_twiddles(n, tw)
     work = np.empty((10, m + 1))
     idx, slope = np.empty(n, dtype=np.int64), np.empty(n)
+    crank = np.empty((2, n))
     for r in range(nd):
-        motion_row(theta[r], rho[r], drho[r], dq2[r], omega[r], bodies[r], rotor_mass[r], radius[r], delta[r],
+        for j in range(n):
+            crank[0, j], crank[1, j] = math.cos(theta[r, j]), math.sin(theta[r, j])
+        motion_row(crank, rho[r], drho[r], dq2[r], omega[r], bodies[r], rotor_mass[r], radius[r], delta[r],
                    part_mass[r], x, f[which[r]], coef[which[r]], v[r], level, out[:, r], tw, work, idx, slope, False)
 
 
@@ -506,6 +509,8 @@ def steady_turn_rows(offset, nodes, n_coarse, q1, theta_m, weight, theta, rho, d
     m_max = n_max // 2
     mc = n_coarse
     tw_all = np.empty((twiddle_level(n_max) + 1, 3, m_max + 1))
+    half_all = np.empty((tw_all.shape[0], 2, n_max))  # sin and cos of theta_v/2 at e = 0 on each n's nodes
+    crank = np.empty((2, n_max))
     built = np.zeros(tw_all.shape[0], dtype=np.bool_)
     tw_c = np.empty((3, mc // 2 + 1))
     fft_twiddles(mc, tw_c)
@@ -528,8 +533,12 @@ def steady_turn_rows(offset, nodes, n_coarse, q1, theta_m, weight, theta, rho, d
         m = n // 2
         level = twiddle_level(n)
         tw = tw_all[level]
+        half = half_all[level]
         if not built[level]:
             fft_twiddles(n, tw)
+            for j in range(n):  # as uniform_turn_rows
+                u = 2.0 * math.pi * j / n
+                half[0, j], half[1, j] = crank_half_angle(math.sin(0.5 * u), math.cos(0.5 * u), -0.0, XP)
             built[level] = True
         c = which[r] if per_curve else 0
         k = r if per_kinks else 0
@@ -560,7 +569,14 @@ def steady_turn_rows(offset, nodes, n_coarse, q1, theta_m, weight, theta, rho, d
 
         for h in range(m + 1):  # y_H' harmonics for the motion: the ripple's (its mean moves no stroke)
             work[0, h], work[1, h] = work[2, h], work[3, h]
-        motion_row(theta[o:o + n], rho[o:o + n], drho[o:o + n], dq2[o:o + n], om, body, rotor_mass[r], radius[r],
+        # cos theta, sin theta without trigonometry (``uniform_turn_rows``' chain): node 0 is u = 0,
+        # where theta = psi and rho = k, and e = gear_k(k) (the map is its own inverse)
+        gear_e = gear_k(rho[o])
+        cos_psi, sin_psi = math.cos(theta[o]), math.sin(theta[o])
+        for j in range(n):
+            cos_v, sin_v = crank_sincos(half[0, j], half[1, j], gear_e)
+            crank[0, j], crank[1, j] = rotor_sums_of_crank(cos_v, sin_v, cos_psi, sin_psi, 1.0)
+        motion_row(crank, rho[o:o + n], drho[o:o + n], dq2[o:o + n], om, body, rotor_mass[r], radius[r],
                    delta[r], part_mass[r], x, fr, cr, vr, 2, motion, tw, work, idx, slope_nodes, True)
         # the closed turn (node n the first again, a period later) for the state integrals
         for j in range(n + 1):
@@ -655,8 +671,8 @@ def window_state_rows(cells, t_a, span, omega, phase, ripple, p_ab, r_ab, q1, th
                             True, tol, max_iter, slow_check, max_iter_slow)
             for j in range(n):
                 buf[j] = v_end + w[j]
-            motion_row(theta[r], rho[r], drho[r], dq2[r], om, body, rotor_mass[r], radius[r], delta[r],
-                       part_mass[r], x, fr, cr, buf, 0, motion, tw, work, idx, slope_nodes, False)
+            motion_row(motion, rho[r], drho[r], dq2[r], om, body, rotor_mass[r], radius[r], delta[r],
+                       part_mass[r], x, fr, cr, buf, 0, motion, tw, work, idx, slope_nodes, False)  # level 0: no crank
             for j in range(n):
                 ends[e, E_RIPPLE, j] = w[j]
                 ends[e, E_X_DOT, j] = motion[M_X_DOT, j]
