@@ -546,9 +546,10 @@ def steady_turn_rows(offset, nodes, n_coarse, q1, theta_m, weight, theta, rho, d
         body = bodies[r]
         om = omega[r]
         q1r, vr = q1[o:o + n], v[o:o + n]
-        for j in range(n):
-            vr[j] = -om * q1r[j] / body[B_MASS]  # the start of a turn without the coarse solve
         stride = n // mc if n > mc and n % mc == 0 else 0
+        if stride == 0:  # the start of a turn without the coarse solve (else the coarse ripple's)
+            for j in range(n):
+                vr[j] = -om * q1r[j] / body[B_MASS]
         vm, s, done, it = orbit_row(q1r, om, body, x, fr, cr, start, stride, False, tol, coarse_tol, max_iter,
                                     slow_check, max_iter_slow, 0.0, vr, tw, tw_c, parts, parts_c, work, work_c,
                                     q_re, q_im, qc_re, qc_im, buf, w_new, slope_nodes, force, wc, qc, idx)
