@@ -255,6 +255,38 @@ def orbit_rows(q1, omega, bodies, which, x, f, coef, stride, fixed_speed, tol, c
 
 
 # ------------------------------------------------------------------------------------------
+# the turn's node kinematics on time-uniform nodes
+
+def uniform_turn_rows(e, psi, m, r, delta, theta_m, dthm, weight, theta, rho, drho, q1, dq2):
+    """``orbit_kernels.turn_rows`` on the nodes u = 2 pi j/n shared by all rows, uniform in time
+    (e_node = 0: theta_m = u, d theta_m/du = 1), value for value: the drive angle's half-angle
+    sines and cosines, its arctangent and gear ratio are the same for every design and are
+    computed once a node, not once a node and design (one arctangent a node and design left,
+    theta's). e, psi, m, r, delta (N,) the designs' columns; outputs (N, n)."""
+    nd, n = theta_m.shape
+    tm, w, sm, cm = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    total = 0.0
+    for j in range(n):
+        u = 2.0 * math.pi * j / n
+        su, cu = math.sin(0.5 * u), math.cos(0.5 * u)
+        # drive_angle(u, 0) = crank_angle(u, -0), drive_angle_rate = gear_ratio(u, -0), as turn_rows
+        tm[j] = crank_angle_of_half(u, su, cu, -0.0, XP)
+        w[j] = gear_ratio_of_cos(math.cos(u), -0.0)
+        sm[j], cm[j] = crank_half_angle(su, cu, -0.0, XP)
+        total += w[j]
+    for i in range(nd):
+        cos_shift, sin_shift, amplitude = rotor_shift(psi[i], delta[i], XP)
+        for j in range(n):
+            th, rh, drh = crank_kinematics_of_half(tm[j], sm[j], cm[j], 1.0, 0.0, e[i], psi[i], XP)
+            cos_v, sin_v = crank_sincos(sm[j], cm[j], e[i])
+            cos_sum, sin_sum = rotor_sums_of_crank(cos_v, sin_v, cos_shift, sin_shift, amplitude)
+            theta_m[i, j], dthm[i, j], theta[i, j], rho[i, j], drho[i, j] = tm[j], w[j], th, rh, drh
+            q1[i, j] = relative_momentum_of_sums(cos_sum, rh, m[i], r[i])
+            dq2[i, j] = relative_momentum_rate_of_sums(cos_sum, sin_sum, rh, drh, m[i], r[i])
+            weight[i, j] = w[j] / total
+
+
+# ------------------------------------------------------------------------------------------
 # the motion of both bodies on the nodes
 
 # rows of ``motion_rows``' output
@@ -263,16 +295,17 @@ def orbit_rows(q1, omega, bodies, which, x, f, coef, stride, fixed_speed, tol, c
 N_MOTION = 12
 
 
-def motion_row(theta, rho, drho, dq2, om, body, rotor_mass, radius, delta, part_mass, x, fr, cr, v, level, out,
+def motion_row(crank, rho, drho, dq2, om, body, rotor_mass, radius, delta, part_mass, x, fr, cr, v, level, out,
                tw, work, idx, slope, v_hat):
     """``motion_rows`` of one row on its n = v.size nodes: into out (N_MOTION, >= n) from the
-    nodes' theta, rho, drho, dq2 (>= n); tw this n's ``fft_twiddles``, work (10, >= n/2 + 1),
+    nodes' cos theta and sin theta (crank (2, >= n), read from ``level`` 1 on), rho, drho, dq2 (>= n); tw this n's ``fft_twiddles``, work (10, >= n/2 + 1),
     idx and slope (>= n) work; with ``v_hat`` work[0], work[1] hold v's harmonics 1..n/2
     (a solve's ripple: v's transform is not taken again)."""
     n = v.size
     m = n // 2
     mh, md, k, c = body[B_MH], body[B_MD], body[B_K], body[B_C]
     force, xs, x_dot = out[M_FORCE, :n], out[M_X, :n], out[M_X_DOT, :n]
+    cos_delta, sin_delta = math.cos(delta), math.sin(delta)
     idx[:n] = min(max(np.searchsorted(x, v[0]) - 1, 0), x.size - 2)
     drag_nodes(v, x, fr, cr, idx, force, slope)
     if not v_hat:
@@ -302,15 +335,18 @@ def motion_row(theta, rho, drho, dq2, om, body, rotor_mass, radius, delta, part_
             continue
         theta_dot = rho[i] * om
         theta_ddot = drho[i] * om * om
-        torque = crank_torque(theta[i], theta_ddot, acc_d, rotor_mass, radius, delta, XP)
+        # the second crank's (theta + Delta) by angle addition
+        cos_1, sin_1 = crank[0, i], crank[1, i]
+        cos_2, sin_2 = cos_1 * cos_delta - sin_1 * sin_delta, sin_1 * cos_delta + cos_1 * sin_delta
+        torque = crank_torque_of_sum(cos_1 + cos_2, theta_ddot, acc_d, rotor_mass, radius)
         out[M_THETA_DOT, i], out[M_THETA_DDOT, i] = theta_dot, theta_ddot
         out[M_TORQUE, i] = torque
         out[M_POWER_IN, i] = input_power(torque, theta_dot)
         if level > 1:
-            out[M_BEARING_1, i] = bearing_load_on_device(theta[i], theta_dot, theta_ddot, acc_d, part_mass, radius,
-                                                         XP)
-            out[M_BEARING_2, i] = bearing_load_on_device(theta[i] + delta, theta_dot, theta_ddot, acc_d,
-                                                         part_mass, radius, XP)
+            out[M_BEARING_1, i] = bearing_load_on_device_of_sincos(cos_1, sin_1, theta_dot, theta_ddot, acc_d,
+                                                                   part_mass, radius, XP)
+            out[M_BEARING_2, i] = bearing_load_on_device_of_sincos(cos_2, sin_2, theta_dot, theta_ddot, acc_d,
+                                                                   part_mass, radius, XP)
 
 
 def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius, delta, part_mass, x, f, coef,
@@ -327,8 +363,11 @@ def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius,
     fft_twiddles(n, tw)
     work = np.empty((10, m + 1))
     idx, slope = np.empty(n, dtype=np.int64), np.empty(n)
+    crank = np.empty((2, n))
     for r in range(nd):
-        motion_row(theta[r], rho[r], drho[r], dq2[r], omega[r], bodies[r], rotor_mass[r], radius[r], delta[r],
+        for j in range(n):
+            crank[0, j], crank[1, j] = math.cos(theta[r, j]), math.sin(theta[r, j])
+        motion_row(crank, rho[r], drho[r], dq2[r], omega[r], bodies[r], rotor_mass[r], radius[r], delta[r],
                    part_mass[r], x, f[which[r]], coef[which[r]], v[r], level, out[:, r], tw, work, idx, slope, False)
 
 
@@ -349,17 +388,17 @@ N_END = 4
 N_STEADY = 10
 
 
-def steady_row(motion, theta_m, rho, om, damping, lo_v, hi_v, v, out, f, g, vc, dvc, t, dt_du, h):
+def steady_row(motion, rho, om, damping, lo_v, hi_v, v, out, f, g, vc, dvc, t, dt_du, h):
     """The steady turn's peaks and means of one row on its n = v.size time-uniform nodes from the
-    motion with the bearings (``motion_row``'s out, (N_MOTION, >= n); theta_m, rho (>= n) the
-    nodes' drive angle and gear ratio, v y_H'): ``orbit_kernels.turn_peak`` (``quad.periodic_peak``),
-    ``turn_peak_hermite`` and ``positive_share`` (``quad.positive_fraction``, on the closed turn)
-    of the quantities, into out (N_STEADY,); lo_v, hi_v the drag table's range [m/s]; f, g (>= n),
-    vc, dvc, t, dt_du (>= n + 1) and h (>= n) work."""
+    motion with the bearings (``motion_row``'s out, (N_MOTION, >= n); rho (>= n) the nodes' gear
+    ratio, v y_H'): ``orbit_kernels.turn_peak`` (``quad.periodic_peak``), ``turn_peak_hermite``
+    and ``positive_share`` (``quad.positive_fraction``, on the closed turn) of the quantities,
+    into out (N_STEADY,); lo_v, hi_v the drag table's range [m/s]; the closed turn (n + 1
+    nodes) as ``state_row`` takes it: vc y_H', dvc dy_H'/du, t, dt_du, h the steps (n); f, g
+    (>= n) work."""
     n = v.size
     acc, torque = motion[M_ACC_H], motion[M_TORQUE]
     for i in range(n):
-        h[i] = 2.0 * math.pi / n
         f[i] = abs(acc[i])
     out[S_ACCEL_PEAK] = turn_peak(f, n)
     for i in range(n):
@@ -368,9 +407,6 @@ def steady_row(motion, theta_m, rho, om, damping, lo_v, hi_v, v, out, f, g, vc, 
     for i in range(n):
         g[i] = acc[i] / om
     out[S_SPEED_MAX] = turn_peak_hermite(v, g, n, h[0])
-    for i in range(n):
-        vc[i], dvc[i], t[i], dt_du[i] = v[i], acc[i] / om, theta_m[i] / om, 1.0 / om
-    vc[n], dvc[n], t[n], dt_du[n] = vc[0], dvc[0], t[0] + 2.0 * math.pi / om, dt_du[0]
     out[S_OUTSIDE] = (positive_share(vc, dvc, t, dt_du, h, n, 1.0, hi_v)
                       + positive_share(vc, dvc, t, dt_du, h, n, -1.0, lo_v))
     for i in range(n):
@@ -507,6 +543,8 @@ def steady_turn_rows(offset, nodes, n_coarse, q1, theta_m, weight, theta, rho, d
     m_max = n_max // 2
     mc = n_coarse
     tw_all = np.empty((twiddle_level(n_max) + 1, 3, m_max + 1))
+    half_all = np.empty((tw_all.shape[0], 2, n_max))  # sin and cos of theta_v/2 at e = 0 on each n's nodes
+    crank = np.empty((2, n_max))
     built = np.zeros(tw_all.shape[0], dtype=np.bool_)
     tw_c = np.empty((3, mc // 2 + 1))
     fft_twiddles(mc, tw_c)
@@ -529,8 +567,12 @@ def steady_turn_rows(offset, nodes, n_coarse, q1, theta_m, weight, theta, rho, d
         m = n // 2
         level = twiddle_level(n)
         tw = tw_all[level]
+        half = half_all[level]
         if not built[level]:
             fft_twiddles(n, tw)
+            for j in range(n):  # as uniform_turn_rows
+                u = 2.0 * math.pi * j / n
+                half[0, j], half[1, j] = crank_half_angle(math.sin(0.5 * u), math.cos(0.5 * u), -0.0, XP)
             built[level] = True
         c = which[r] if per_curve else 0
         k = r if per_kinks else 0
@@ -538,9 +580,10 @@ def steady_turn_rows(offset, nodes, n_coarse, q1, theta_m, weight, theta, rho, d
         body = bodies[r]
         om = omega[r]
         q1r, vr = q1[o:o + n], v[o:o + n]
-        for j in range(n):
-            vr[j] = -om * q1r[j] / body[B_MASS]  # the start of a turn without the coarse solve
         stride = n // mc if n > mc and n % mc == 0 else 0
+        if stride == 0:  # the start of a turn without the coarse solve (else the coarse ripple's)
+            for j in range(n):
+                vr[j] = -om * q1r[j] / body[B_MASS]
         vm, s, done, it = orbit_row(q1r, om, body, x, fr, cr, start, stride, False, tol, coarse_tol, max_iter,
                                     slow_check, max_iter_slow, 0.0, vr, tw, tw_c, parts, parts_c, work, work_c,
                                     q_re, q_im, qc_re, qc_im, buf, w_new, slope_nodes, force, wc, qc, idx)
@@ -561,7 +604,14 @@ def steady_turn_rows(offset, nodes, n_coarse, q1, theta_m, weight, theta, rho, d
 
         for h in range(m + 1):  # y_H' harmonics for the motion: the ripple's (its mean moves no stroke)
             work[0, h], work[1, h] = work[2, h], work[3, h]
-        motion_row(theta[o:o + n], rho[o:o + n], drho[o:o + n], dq2[o:o + n], om, body, rotor_mass[r], radius[r],
+        # cos theta, sin theta without trigonometry (``uniform_turn_rows``' chain): node 0 is u = 0,
+        # where theta = psi and rho = k, and e = gear_k(k) (the map is its own inverse)
+        gear_e = gear_k(rho[o])
+        cos_psi, sin_psi = math.cos(theta[o]), math.sin(theta[o])
+        for j in range(n):
+            cos_v, sin_v = crank_sincos(half[0, j], half[1, j], gear_e)
+            crank[0, j], crank[1, j] = rotor_sums_of_crank(cos_v, sin_v, cos_psi, sin_psi, 1.0)
+        motion_row(crank, rho[o:o + n], drho[o:o + n], dq2[o:o + n], om, body, rotor_mass[r], radius[r],
                    delta[r], part_mass[r], x, fr, cr, vr, 2, motion, tw, work, idx, slope_nodes, True)
         # the closed turn (node n the first again, a period later) for the state integrals
         for j in range(n + 1):
@@ -579,8 +629,8 @@ def steady_turn_rows(offset, nodes, n_coarse, q1, theta_m, weight, theta, rho, d
             closed[0], closed[1], closed[2], closed[3], closed[4], closed[5], closed[6], h_s, n, n, True, True,
             body[B_MH], x, fr, d[c], hw, knots, p1[k], p2[k], p3[k], f1[k], f2[k], f3[k], w1[k], w2[k], w3[k],
             whole, gauss_x, gauss_w, state_work)
-        steady_row(motion, theta_m[o:o + n], rho[o:o + n], om, body[B_C], lo_v, hi_v, vr, res[r], f_s, g_s,
-                   closed[0], closed[1], closed[5], closed[6], h_s)
+        steady_row(motion, rho[o:o + n], om, body[B_C], lo_v, hi_v, vr, res[r], f_s, g_s, closed[0], closed[1],
+                   closed[5], closed[6], h_s)  # state_row leaves the closed turn as it was
         for j in range(n):
             bearings[0, o + j] = motion[M_BEARING_1, j]
             bearings[1, o + j] = motion[M_BEARING_2, j]
@@ -670,8 +720,8 @@ def window_state_rows(cells, t_a, span, omega, phase, ripple, p_ab, r_ab, q1, th
                             True, tol, max_iter, slow_check, max_iter_slow)
             for j in range(n):
                 buf[j] = v_end + w[j]
-            motion_row(theta[r], rho[r], drho[r], dq2[r], om, body, rotor_mass[r], radius[r], delta[r],
-                       part_mass[r], x, fr, cr, buf, 0, motion, tw, work, idx, slope_nodes, False)
+            motion_row(motion, rho[r], drho[r], dq2[r], om, body, rotor_mass[r], radius[r], delta[r],
+                       part_mass[r], x, fr, cr, buf, 0, motion, tw, work, idx, slope_nodes, False)  # level 0: no crank
             for j in range(n):
                 ends[e, E_RIPPLE, j] = w[j]
                 ends[e, E_X_DOT, j] = motion[M_X_DOT, j]
