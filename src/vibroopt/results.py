@@ -141,17 +141,26 @@ def atomic_path(path: Path | str) -> Iterator[Path]:
     ``path`` is left as it was.
     """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    tmp = Path(tmp)
-    _LIVE.add(tmp)
+    with _WRITES:
+        # after an interrupt no new file is begun: a search thread's checkpoint would
+        # otherwise outlive the command's cleanup (``abandon``)
+        if INTERRUPTED.is_set():
+            raise Interrupted(signal.SIGINT)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        os.close(fd)
+        tmp = Path(tmp)
+        _LIVE.add(tmp)
+        _WRITING[0] += 1
     try:
         yield tmp
         os.chmod(tmp, 0o644)  # mkstemp makes 0600; results are meant to be read
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
-        _LIVE.discard(tmp)
+        with _WRITES:
+            _LIVE.discard(tmp)
+            _WRITING[0] -= 1
+            _WRITES.notify_all()
 
 
 def _plain(obj):
@@ -459,6 +468,8 @@ class Interrupted(BaseException):
 #: set by the command's SIGINT/SIGTERM handler; long loops call ``check_interrupted``
 INTERRUPTED = threading.Event()
 _LIVE: set = set()  # partial run folders and temporary files being written
+_WRITES = threading.Condition()  # guards _LIVE's files and the count of writes under way
+_WRITING = [0]
 _KEPT = {"what": None, "resume": None}
 
 
@@ -479,8 +490,15 @@ def kept() -> tuple[str | None, list[str] | None]:
     return _KEPT["what"], _KEPT["resume"]
 
 
-def abandon() -> None:
-    """Remove every partial run folder and temporary file this process is writing."""
+def abandon(wait_s: float = 2.0) -> None:
+    """Remove every partial run folder and temporary file this process is writing, after
+    the files other threads are writing now are done (up to ``wait_s``: a checkpoint takes
+    milliseconds; an interrupt set before keeps them from beginning new ones)."""
+    with _WRITES:
+        _WRITES.wait_for(lambda: _WRITING[0] <= 0, timeout=wait_s)
+    search_run = sys.modules.get(f"{__package__}.search.run")  # a search's checkpoints, if one ran
+    if search_run is not None:
+        search_run.stop_checkpoints(wait_s)
     for p in list(_LIVE):
         p = Path(p)
         if p.is_dir():

@@ -91,6 +91,10 @@ def work(tmp_path_factory) -> Path:
     long["drive"].update(ramp_up_s=10.0, steady_s=200.0, ramp_down_s=10.0)
     long["window"] = {"start_s": 15.0, "end_s": 15.1}
     write_yaml(root / "long.yaml", long)
+    # a search whose picks' reference runs take seconds (the 220 s profile): still verifying
+    # a second after the verification's progress line
+    write_yaml(root / "longsearch.yaml", dict(long, search=SEARCH,
+                                              algorithm={"population": 8, "generations": 3, "seed": 1}))
     write_yaml(root / "search.yaml", tiny(search=SEARCH, algorithm={"population": 8, "generations": 3, "seed": 1}))
     write_yaml(root / "bigsearch.yaml", tiny(search=dict(SEARCH, decision={"verify": False}),
                                              algorithm={"population": 400, "generations": 60, "seed": 1}))

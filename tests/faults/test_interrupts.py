@@ -77,14 +77,14 @@ def test_optimise_stops_within_2_s_and_says_how_to_resume(cwd, running):
 
 
 def test_optimise_stops_within_2_s_during_the_verification(cwd, running):
-    run = running("optimise", "search.yaml", "--out", "opt", cwd=cwd)
-    # the verification's own progress line; today there is none: then interrupt when the
-    # search is over and the reference runs have started
+    run = running("optimise", "longsearch.yaml", "--out", "opt", cwd=cwd)
+    # the verification's own progress line: interrupt when the search is over and the
+    # reference runs (seconds each on the 220 s profile) have started
     if not run.wait_for(r"(?i)verif", 150):
         pytest.fail("no progress line for the verification stage:\n" + run.err[-1000:])
     time.sleep(1.0)
     run.send(signal.SIGINT)
-    last = interrupted(run, cwd, signal.SIGINT, command_prefix="vibroopt optimise search.yaml")
+    last = interrupted(run, cwd, signal.SIGINT, command_prefix="vibroopt optimise longsearch.yaml")
     assert "--resume" in last
     assert not (cwd / "opt").exists()
 

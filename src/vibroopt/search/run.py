@@ -23,6 +23,7 @@ import json
 import os
 import pickle
 import tempfile
+import threading
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -151,7 +152,11 @@ def save_checkpoint(path, state: SearchState) -> None:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     frames = _frame_pickles(state)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    with _CHECKPOINTS:
+        if _CHECKPOINTS_STOPPED.is_set():  # the command is stopping (``stop_checkpoints``)
+            return
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        _CHECKPOINT_TEMPS.add(tmp)
     try:
         with os.fdopen(fd, "wb") as fh:
             pickle.dump((replace(state, history=[]), frames), fh, protocol=pickle.HIGHEST_PROTOCOL)
@@ -161,6 +166,32 @@ def save_checkpoint(path, state: SearchState) -> None:
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+        with _CHECKPOINTS:
+            _CHECKPOINT_TEMPS.discard(tmp)
+            _CHECKPOINTS.notify_all()
+
+
+#: checkpoints being written now (their temporary files), and whether new ones may begin: a
+#: search thread (``vibroopt batch``) may be writing one when the command stops
+_CHECKPOINTS = threading.Condition()
+_CHECKPOINT_TEMPS: set = set()
+_CHECKPOINTS_STOPPED = threading.Event()
+
+
+def stop_checkpoints(wait_s: float = 2.0) -> None:
+    """Begin no new checkpoint, wait up to ``wait_s`` for those being written (a few ms
+    each), then remove any temporary file left (the command exits without its threads)."""
+    _CHECKPOINTS_STOPPED.set()
+    with _CHECKPOINTS:
+        _CHECKPOINTS.wait_for(lambda: not _CHECKPOINT_TEMPS, timeout=wait_s)
+        for tmp in list(_CHECKPOINT_TEMPS):
+            Path(tmp).unlink(missing_ok=True)
+            _CHECKPOINT_TEMPS.discard(tmp)
+
+
+def allow_checkpoints() -> None:
+    """Checkpoints may be written again (a new command in this process)."""
+    _CHECKPOINTS_STOPPED.clear()
 
 
 def load_checkpoint(path, digest: str | None = None) -> SearchState:
