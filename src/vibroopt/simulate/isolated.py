@@ -537,24 +537,10 @@ def _steady_figures(curve, design, isolator, out, res, equivalent, speed):
     ``res`` (N, N_STEADY) and the bearing's equivalent load [N]."""
     from . import isolated_orbit_kernels as iok
 
-    exponent = design.bearing_life_exponent
-    peak = res[:, iok.S_BEARING_PEAK]
-    safety = loads.static_safety(design.static_load_rating, peak)
     dissipation = res[:, iok.S_DISSIPATION]
     wn = isolator.natural_frequency(design)
+    out.update(steady.load_metrics(design, res, iok, equivalent))  # the bearings ride on the device
     out.update({
-        "hull_accel_peak_m_s2": res[:, iok.S_ACCEL_PEAK],
-        "hull_speed_min_m_s": res[:, iok.S_SPEED_MIN],
-        "hull_speed_max_m_s": res[:, iok.S_SPEED_MAX],
-        "time_outside_data_frac": res[:, iok.S_OUTSIDE],
-        "crank_speed_peak_rpm": design.speed / gear_k(design.eccentricity) * metrics.RPM,
-        "motor_torque_peak_Nm": res[:, iok.S_TORQUE_PEAK],
-        "bearing_load_peak_N": peak,
-        "bearing_load_mean_N": res[:, iok.S_BEARING_MEAN],
-        "bearing_load_equivalent_N": equivalent,
-        "bearing_static_safety": safety,
-        "bearing_life_L10h": loads.bearing_life_hours(design.dynamic_load_rating, equivalent,
-                                                      design.speed * metrics.RPM, exponent, safety),
         "mount_force_peak_N": res[:, iok.S_MOUNT_PEAK],
         "stroke_amplitude_m": res[:, iok.S_STROKE],
         "mount_dissipation_kW": dissipation / 1e3,

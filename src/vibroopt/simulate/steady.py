@@ -712,26 +712,32 @@ def _steady_metrics(curve, turn, par, kinks, orbit, design):
         res, bearing)
     out = _state_dict(curve, res[:, ok.S_SPEED], res[:, ok.S_POWER], res[:, ok.S_POWER_IN], res[:, ok.S_FORWARD],
                       metrics.STEADY)
-    peak = res[:, ok.S_BEARING_PEAK]
-    exponent = design.bearing_life_exponent
     # ISO 281 weights the load by the bearing's revolutions: d theta_v = rho d theta_m
-    equivalent = loads.equivalent_dynamic_load(bearing, turn.rho * turn.dthm, exponent[:, None])
+    equivalent = loads.equivalent_dynamic_load(bearing, turn.rho * turn.dthm, design.bearing_life_exponent[:, None])
+    out.update(load_metrics(design, res, ok, equivalent))
+    return out
+
+
+def load_metrics(design, res, cols, equivalent):
+    """The peaks, ranges and bearing figures of a steady turn: ``res`` (N, ...) the kernels'
+    per-design results at the columns of ``cols`` (a kernel module's ``S_`` indices),
+    ``equivalent`` the bearing's equivalent dynamic load [N] (ISO 281)."""
+    peak = res[:, cols.S_BEARING_PEAK]
     safety = loads.static_safety(design.static_load_rating, peak)
-    out.update({
-        "hull_accel_peak_m_s2": res[:, ok.S_ACCEL_PEAK],
-        "hull_speed_min_m_s": res[:, ok.S_SPEED_MIN],
-        "hull_speed_max_m_s": res[:, ok.S_SPEED_MAX],
-        "time_outside_data_frac": res[:, ok.S_OUTSIDE],
+    return {
+        "hull_accel_peak_m_s2": res[:, cols.S_ACCEL_PEAK],
+        "hull_speed_min_m_s": res[:, cols.S_SPEED_MIN],
+        "hull_speed_max_m_s": res[:, cols.S_SPEED_MAX],
+        "time_outside_data_frac": res[:, cols.S_OUTSIDE],
         "crank_speed_peak_rpm": design.speed / gear_k(design.eccentricity) * _RPM,
-        "motor_torque_peak_Nm": res[:, ok.S_TORQUE_PEAK],
+        "motor_torque_peak_Nm": res[:, cols.S_TORQUE_PEAK],
         "bearing_load_peak_N": peak,
-        "bearing_load_mean_N": res[:, ok.S_BEARING_MEAN],
+        "bearing_load_mean_N": res[:, cols.S_BEARING_MEAN],
         "bearing_load_equivalent_N": equivalent,
         "bearing_static_safety": safety,
         "bearing_life_L10h": loads.bearing_life_hours(design.dynamic_load_rating, equivalent,
-                                                      design.speed * _RPM, exponent, safety),
-    })
-    return out
+                                                      design.speed * _RPM, design.bearing_life_exponent, safety),
+    }
 
 
 # ----------------------------------------------------------------------------------------
