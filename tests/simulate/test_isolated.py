@@ -426,3 +426,22 @@ def test_stiff_lightly_damped_mounts_get_the_nodes_they_need(monkeypatch):
         fast[name] = converged[name] = old[name] = 0.0
     assert (all_errors(old, converged, d)[steady_names].max(axis=1) > 1e-3).all()
     assert (all_errors(fast, converged, d)[steady_names].max(axis=1) < 1e-3).all()
+
+
+def test_a_mount_ringing_in_power_is_refused():
+    # benchmarks/isolator_accuracy.py's random design 58 (seed 13, the 40 s profile): a stiff,
+    # almost undamped mount (zeta 2.6e-5) whose free vibration left at the window is 1.1e-5 of
+    # the forced one, below RINGING_MAX, but whose input power swings 3.7e5 times its mean:
+    # against the reference its window's P_in was off by 0.94 when it ran
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
+    from isolator_accuracy import random_designs, random_isolators
+
+    d = random_designs(200, 13, ramp_up=10.0, steady=20.0, ramp_down=10.0).take([58])
+    m = random_isolators(200, 13).take([58])
+    r = isolated.evaluate(d, m).iloc[0]
+    assert r["mount_ringing_at_window"] < isolated.RINGING_MAX and r["mount_damping_ratio"] < 1e-4
+    assert r["status"] == isolated.RINGING and np.isnan(r["distance_m"]) and np.isfinite(r["steady_power_mean_kW"])
+    values = {k: np.array([r[k]]) for k in ("motor_torque_peak_Nm", "steady_power_input_mean_kW")}
+    assert isolated.ringing_power(np.array([r["mount_ringing_at_window"]]), values, d)[0] > isolated.RINGING_POWER_MAX

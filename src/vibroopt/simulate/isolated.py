@@ -122,6 +122,12 @@ RINGING = "mount_ringing"
 #: the free vibration's share left at t_a above which a design is RINGING (measured: the
 #: window agrees to ~2e-3 below it, up to 0.75 off above)
 RINGING_MAX = 1e-3
+#: and above which ``ringing_power`` (that share in power: times the peak input power over its
+#: mean) makes it RINGING too. Against the whole run's reference on the shipped profile (50
+#: random designs run): one almost undamped stiff mount (zeta 2.6e-5, share 1.1e-5, 4.1 in
+#: power) had its window's P_in off by 0.94; the others were at most 7.6e-7 in power, within
+#: 5e-6 of the input power. Of the throughput benchmark's 1499 runs of 4096 it refuses 58
+RINGING_POWER_MAX = 1e-3
 #: status of a design whose start-up ramp passes a forced resonance too fast for the
 #: quasi-static run (``_quasi_static``): measured on 10 s ramps, passage 0.02-0.04 gave
 #: distance errors of -39 %, -25 %, +0.4 %; 41 (zeta 0.2, 1 s ramp) 2e-3. Against the whole
@@ -283,7 +289,8 @@ def _evaluate_chunk(design, isolator, transient, tables=None, checked=None):
         status = np.where((status == STATUS_OK) & ~orbit.converged, "diverged", status)
         ringing = ringing_at_window(design, isolator, orbit.slope)
         # the runs the quasi-static transient cannot follow: refused (their steady state holds)
-        refused = np.where(ringing > RINGING_MAX, RINGING,
+        rings = (ringing > RINGING_MAX) | (ringing_power(ringing, values, design) > RINGING_POWER_MAX)
+        refused = np.where(rings, RINGING,
                            np.where(_quasi_static(design, isolator, orbit.slope), STATUS_OK, FAST_PASSAGE))
         refused = np.where(transient & (status == STATUS_OK), refused, STATUS_OK)
         if transient:
@@ -344,6 +351,17 @@ def _quasi_static(design, isolator, drag_slope):
         passage = 2.0 * zeta**2 * wn**2 * design.ramp_up / (n1 * design.speed)
         forcing = np.where(n1 <= 1, 1.0, design.eccentricity ** (n1 - 1.0))
     return (passage >= PASSAGE_MIN) | (forcing < 1e-3) | ~np.isfinite(passage)
+
+
+def ringing_power(ringing, values, design):
+    """The free vibration's share left at the window (``ringing_at_window``) times the steady
+    turn's peak input power over its mean [-]: the size of the power the free vibration
+    exchanges with the forced motion in the window against the mean power the window
+    measures (a stiff mount's input power swings ~10^5 times its mean)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        peak = np.abs(values["motor_torque_peak_Nm"]) * design.speed
+        out = ringing * peak / np.abs(values[metrics.STEADY + "power_input_mean_kW"] * 1e3)
+    return np.where(np.isfinite(out), out, 0.0)
 
 
 def ringing_at_window(design, isolator, drag_slope):
