@@ -629,9 +629,6 @@ def _main(argv: list[str] | None) -> int:
     if "ignore::UserWarning:multiprocessing.resource_tracker" not in sys.warnoptions:
         sys.warnoptions.append("ignore::UserWarning:multiprocessing.resource_tracker")
     INTERRUPTED.clear()
-    search_run = sys.modules.get(f"{__package__}.search.run")  # stopped by an earlier command's interrupt
-    if search_run is not None:
-        search_run.allow_checkpoints()
     note_kept(None)
     handlers = {}
     if threading.current_thread() is threading.main_thread():

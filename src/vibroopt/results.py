@@ -492,13 +492,11 @@ def kept() -> tuple[str | None, list[str] | None]:
 
 def abandon(wait_s: float = 2.0) -> None:
     """Remove every partial run folder and temporary file this process is writing, after
-    the files other threads are writing now are done (up to ``wait_s``: a checkpoint takes
-    milliseconds; an interrupt set before keeps them from beginning new ones)."""
+    the files other threads are writing now are done (up to ``wait_s``: a search thread's
+    checkpoint takes milliseconds; an interrupt set before keeps them from beginning new
+    ones)."""
     with _WRITES:
         _WRITES.wait_for(lambda: _WRITING[0] <= 0, timeout=wait_s)
-    search_run = sys.modules.get(f"{__package__}.search.run")  # a search's checkpoints, if one ran
-    if search_run is not None:
-        search_run.stop_checkpoints(wait_s)
     for p in list(_LIVE):
         p = Path(p)
         if p.is_dir():

@@ -23,8 +23,8 @@ import json
 import os
 import pickle
 import tempfile
-import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable, Optional
@@ -146,52 +146,33 @@ def _frame_pickles(state: SearchState) -> list:
     return cache
 
 
-def save_checkpoint(path, state: SearchState) -> None:
+def save_checkpoint(path, state: SearchState, atomic: Callable | None = None) -> None:
     """Pickle the state to ``path`` atomically (temporary file, fsync, rename): the state
-    without its history, then the history's tables pickled one by one."""
+    without its history, then the history's tables pickled one by one. ``atomic``: how a
+    file is written atomically, ``atomic(path)`` a context yielding the temporary path (a
+    command's ``results.atomic_path``, whose cleanup an interrupt waits for); default
+    ``_atomic_path``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     frames = _frame_pickles(state)
-    with _CHECKPOINTS:
-        if _CHECKPOINTS_STOPPED.is_set():  # the command is stopping (``stop_checkpoints``)
-            return
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        _CHECKPOINT_TEMPS.add(tmp)
-    try:
-        with os.fdopen(fd, "wb") as fh:
+    with (atomic or _atomic_path)(path) as tmp:
+        with open(tmp, "wb") as fh:
             pickle.dump((replace(state, history=[]), frames), fh, protocol=pickle.HIGHEST_PROTOCOL)
             fh.flush()
             os.fsync(fh.fileno())
+
+
+@contextmanager
+def _atomic_path(path: Path):
+    """A temporary file beside ``path``, moved onto it if the block succeeds, else removed."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        yield Path(tmp)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
-        with _CHECKPOINTS:
-            _CHECKPOINT_TEMPS.discard(tmp)
-            _CHECKPOINTS.notify_all()
-
-
-#: checkpoints being written now (their temporary files), and whether new ones may begin: a
-#: search thread (``vibroopt batch``) may be writing one when the command stops
-_CHECKPOINTS = threading.Condition()
-_CHECKPOINT_TEMPS: set = set()
-_CHECKPOINTS_STOPPED = threading.Event()
-
-
-def stop_checkpoints(wait_s: float = 2.0) -> None:
-    """Begin no new checkpoint, wait up to ``wait_s`` for those being written (a few ms
-    each), then remove any temporary file left (the command exits without its threads)."""
-    _CHECKPOINTS_STOPPED.set()
-    with _CHECKPOINTS:
-        _CHECKPOINTS.wait_for(lambda: not _CHECKPOINT_TEMPS, timeout=wait_s)
-        for tmp in list(_CHECKPOINT_TEMPS):
-            Path(tmp).unlink(missing_ok=True)
-            _CHECKPOINT_TEMPS.discard(tmp)
-
-
-def allow_checkpoints() -> None:
-    """Checkpoints may be written again (a new command in this process)."""
-    _CHECKPOINTS_STOPPED.clear()
 
 
 def load_checkpoint(path, digest: str | None = None) -> SearchState:
@@ -270,7 +251,7 @@ def run_search(problem: DesignProblem, cfg: AlgorithmConfig, *, digest: str,
                checkpoint: str | Path | None = None, resume: bool = False,
                evaluate: Callable | None = None,
                on_generation: Callable[[dict], None] | None = None,
-               stop_after: int | None = None) -> SearchState:
+               stop_after: int | None = None, atomic: Callable | None = None) -> SearchState:
     """Run (or resume) a search to its termination; checkpoint after every generation.
 
     Parameters
@@ -291,6 +272,8 @@ def run_search(problem: DesignProblem, cfg: AlgorithmConfig, *, digest: str,
         Called after each generation (and once on resume) with the trace row.
     stop_after : int, optional
         Return after this many generations in total, leaving the run unfinished (tests).
+    atomic : callable(path) -> context of the temporary path, optional
+        How the checkpoint is written atomically (``save_checkpoint``).
     """
     state = None
     if resume and checkpoint is not None and Path(checkpoint).exists():
@@ -305,7 +288,7 @@ def run_search(problem: DesignProblem, cfg: AlgorithmConfig, *, digest: str,
             break
         row = step(state, problem, evaluate)
         if checkpoint is not None:
-            save_checkpoint(checkpoint, state)
+            save_checkpoint(checkpoint, state, atomic)
         if on_generation is not None:
             on_generation(row)
     return state

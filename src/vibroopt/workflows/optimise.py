@@ -14,8 +14,8 @@ import pandas as pd
 
 from ..config.search import constraint_text
 from ..explorer import write_explorer
-from ..results import (BATCH_SUMMARY, PROPULSION_FILES, SEARCH_FILES, default_run_folder, warning_counts_of,
-                       warnings_line, warnings_text)
+from ..results import (BATCH_SUMMARY, PROPULSION_FILES, SEARCH_FILES, atomic_path, default_run_folder,
+                       warning_counts_of, warnings_line, warnings_text)
 
 PARETO = SEARCH_FILES["pareto"]
 HISTORY = SEARCH_FILES["history"]
@@ -276,7 +276,8 @@ def optimise(config_path, out=None, *, resume: bool = False, progress: bool = Tr
                                    ckpt if progress else None)  # batch notes what it keeps itself
     with bar:
         state = run_search(problem, algo, digest=prep.digest, checkpoint=ckpt, resume=resume,
-                           evaluate=evaluate, on_generation=on_generation, stop_after=stop_after)
+                           evaluate=evaluate, on_generation=on_generation, stop_after=stop_after,
+                           atomic=atomic_path)
     if not state.finished:
         return None
     times["search"] = time.perf_counter() - started - times["startup"]
