@@ -169,14 +169,15 @@ def _bodies_motion(curve, turn, par, body, v, omega, alpha=0.0):
                 power_in=loads.input_power(torque, theta_dot), v_d=v + x_dot)
 
 
-def _window_metrics(curve, par, body, kinks, design, drive, p_ab, r_ab, n, orbit):
+def _window_metrics(curve, coef, par, body, kinks, design, drive, p_ab, r_ab, n, orbit):
     """The window state from P and dP/dt at t_a, t_b: the ripples at both ends' speeds.
 
     Time-uniform nodes from t_a, n a turn; y_H' = V(t) + ripple, V the cubic Hermite
     through the RK4 states, the ripple (solved at fixed V at each end, on the turn that
     starts at the window's phase, from the steady orbit's ripple shifted to that phase)
     interpolated linearly in time. Windows of whole turns at constant speed (the usual, in
-    the hold); others are taken at the speed at t_a.
+    the hold); others are taken at the speed at t_a. (``coef``, the kernel's power form of the
+    drag tables, is not read: the numpy formulation evaluates the tables itself.)
     """
     nd = design.n
     t_a, t_b = design.window_start, design.window_end

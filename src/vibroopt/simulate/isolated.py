@@ -299,13 +299,9 @@ def _evaluate_chunk(design, isolator, transient, tables=None, checked=None):
             for g, rows in turn.runs():  # the run per node count
                 one = lambda obj: steady._rows_of(obj, rows, design.n)
                 part = design if rows.size == design.n else design.take(rows)
-                if part.drag is not curve:  # its rows' tables in power form: the block's rows
-                    _POWER_FORMS[id(part.drag)] = (part.drag, coef[rows[0]:rows[-1] + 1])
                 got = _transient_metrics(part.drag, turn.uniform(g, rows), one(par), one(body),
                                          steady._kinks_rows(kinks, rows, design.n), turn.orbit(orbit, g, rows),
-                                         part, g, refused[rows] != STATUS_OK)
-                if part.drag is not curve:
-                    _POWER_FORMS.pop(id(part.drag), None)
+                                         part, g, refused[rows] != STATUS_OK, _coef_rows(coef, rows))
                 for k in RUN_METRICS:
                     run[k][rows] = got[k]
             values.update(run)
@@ -656,9 +652,9 @@ def _metrics_of(curve, par, body, kinks, m, t, speed_mean, periodic, prefix="", 
 # ----------------------------------------------------------------------------------------
 # transient: the turn-averaged momentum equation with the isolated ripple at omega_m(t)
 
-def _transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes, refused):
+def _transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes, refused, coef):
     """``distance_m`` and the window state from the turn-averaged run; NaN for the ``refused`` rows
-    (not run)."""
+    (not run); ``coef`` the rows' drag tables in power form (``_power_form``)."""
     nd = design.n
     if refused.any():
         rows = np.flatnonzero(~refused)
@@ -667,7 +663,7 @@ def _transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes, re
             pick = lambda obj: steady._rows_of(obj, rows, nd)
             part = _transient_metrics(curve.take(rows) if curve.n_curves > 1 else curve, pick(turn), pick(par),
                                       pick(body), steady._kinks_rows(kinks, rows, nd), pick(orbit), design.take(rows),
-                                      n_nodes, np.zeros(rows.size, dtype=bool))
+                                      n_nodes, np.zeros(rows.size, dtype=bool), _coef_rows(coef, rows))
             for name, v in part.items():
                 out[name][rows] = v
         return out
@@ -675,7 +671,7 @@ def _transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes, re
     marks, end = steady.run_marks(design)
     level = steady.step_level(orbit.slope, par.inertia[:, 0])
     steps = _rk_steps(marks, drive, steady.MAX_STEP_S / 2.0**level, np.full(design.n, steady.RAMP_STEPS))
-    at = _run(curve, turn, body, orbit, drive, marks, steps, _resonances(design, body, orbit),
+    at = _run(curve, coef, turn, body, orbit, drive, marks, steps, _resonances(design, body, orbit),
               max(N_TRANSIENT, n_nodes // 2))
     p_at, y_at, r_at = at
 
@@ -688,7 +684,7 @@ def _transient_metrics(curve, turn, par, body, kinks, orbit, design, n_nodes, re
     distance = hull_displacement(y_at[:, 3] - c(body.md) * x_end, th_end, design.gear_phase, c(par.m), c(par.r),
                                  c(par.delta), c(body.mass))
     out = {"distance_m": distance}
-    out.update(_window_metrics(curve, par, body, kinks, design, drive, p_at[:, 4:6], r_at[:, 4:6], n_nodes,
+    out.update(_window_metrics(curve, coef, par, body, kinks, design, drive, p_at[:, 4:6], r_at[:, 4:6], n_nodes,
                                orbit))
     return out
 
@@ -768,7 +764,12 @@ def _power_form(curve):
     return _POWER_FORMS[id(curve)][1]
 
 
-def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances, n=N_TRANSIENT):
+def _coef_rows(coef, rows):
+    """The power forms of ``rows`` (all rows share one when there is one drag table)."""
+    return coef if coef.shape[0] == 1 else np.ascontiguousarray(coef[rows])
+
+
+def _run(curve, coef, turn_fine, body, orbit, drive, marks, steps, resonances, n=N_TRANSIENT):
     """RK4 on dP/dt = -<F>(P, omega_m(t)) and int P dt over the marks' pieces, per row in
     compiled code (``isolated_kernels``), <F> on n nodes a turn: P, int P dt and dP/dt at the
     marks, (3, N, n_marks)."""
@@ -797,7 +798,7 @@ def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances, n=N_TRA
     crossings = max(1, int(np.max(rows[:, ik.I_H_LAST] - rows[:, ik.I_H_FIRST], initial=0.0)) + 1)
     _transient_module().isolated_transient_run(
         rows, table(bp), np.ascontiguousarray(steps, dtype=np.int64), table(q_hat.real), table(q_hat.imag),
-        table(curve.velocity), table(np.atleast_2d(curve.force)), _power_form(curve), float(RESLOPE),
+        table(curve.velocity), table(np.atleast_2d(curve.force)), coef, float(RESLOPE),
         float(RAMP_STEPS_PER_SCALE), float(LINEAR_STEP), np.zeros((2, n // 2, n // 4 + 1)), np.zeros((4, n // 4 + 1)),
         np.zeros(n), np.zeros((2 * RAMP_KEPT + 1, n)), np.zeros(2 * RAMP_KEPT + 1), np.zeros(n, dtype=np.int64),
         np.zeros((2, crossings)), np.zeros(RAMP_KEPT), out)
@@ -805,7 +806,7 @@ def _run(curve, turn_fine, body, orbit, drive, marks, steps, resonances, n=N_TRA
     return np.stack([np.take_along_axis(a, inv, axis=1) for a in out])
 
 
-def _window_metrics(curve, par, body, kinks, design, drive, p_ab, r_ab, n, orbit):
+def _window_metrics(curve, coef, par, body, kinks, design, drive, p_ab, r_ab, n, orbit):
     """The window state from P and dP/dt at t_a, t_b: the ripples at both ends' speeds.
 
     Time-uniform nodes from t_a, n a turn; y_H' = V(t) + ripple, V the cubic Hermite
@@ -835,7 +836,7 @@ def _window_metrics(curve, par, body, kinks, design, drive, p_ab, r_ab, n, orbit
         cells, col(t_a), col(span), col(om_a), col(phase), table(orbit.v - orbit.speed[:, None]), table(p_ab),
         table(r_ab), turn.q1, turn.theta, turn.rho, turn.drho, turn.dq2, _body_rows(body, nd), _curve_rows(curve, nd),
         col(par.m), col(par.r), col(par.delta), col(np.broadcast_to(par.part_mass, (nd, 1))), x, np.atleast_2d(f),
-        _power_form(curve), np.atleast_2d(d), hw, 1e-9, int(MAX_ITER), int(SLOW_CHECK), int(MAX_ITER_SLOW),
+        coef, np.atleast_2d(d), hw, 1e-9, int(MAX_ITER), int(SLOW_CHECK), int(MAX_ITER_SLOW),
         *steady._kink_tables(kinks), *steady._RULES, out)
     # P_av's kinetic term over the window (not periodic): the device's too
     duration = (t_a + span) - t_a
