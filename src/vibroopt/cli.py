@@ -81,6 +81,7 @@ def _data_lines(path: Path) -> int:
     except OSError:
         return 0
 
+
 def _on_mounts(config: Path, designs: Path | None = None) -> bool:
     """Whether the command runs designs on isolators, from a look at the files' text (the
     config's top-level ``isolator:`` key, the designs table's ``isolator.`` columns), for the
