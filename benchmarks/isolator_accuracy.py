@@ -190,6 +190,14 @@ def run_agreement(n_ok, seed, profile, processes, use_cache):
         if e.notna().any():
             print(f"{name:34s} {e.max():9.1e} {e.median():9.1e} {int(rows[int(e.idxmax())]):6d}"
                   + ("  over" if e.max() > 1e-3 else ""))
+    # the numbers the fast path refuses (NaN with a warning) where the reference has one
+    refused = {name: int((both & fast[name].isna().to_numpy() & ref[name].notna().to_numpy()).sum())
+               for name in ISOLATED_METRIC_NAMES}
+    refused = {k: v for k, v in refused.items() if v}
+    if refused:
+        codes = metrics.warning_counts(fast["warnings"][both])
+        print("refused by the fast path (NaN, the reference's number not compared): "
+              + ", ".join(f"{k} {v}" for k, v in refused.items()) + f"; warnings {codes}")
     return 0
 
 

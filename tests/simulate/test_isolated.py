@@ -325,6 +325,27 @@ def test_fast_path_never_says_ok_to_a_run_it_cannot_follow():
     assert set(r["status"]) == {isolated.RINGING, isolated.FAST_PASSAGE, "ok"}
 
 
+def test_window_power_is_refused_where_the_mount_takes_nearly_all_the_input():
+    # a soft, heavily damped mount: the device shakes against the damper, the drag gets a
+    # part in 1e4 or less of <P_in>; the window's P_mav (a residual) and its etas are NaN with
+    # the warning, the rest of the window and the steady state kept; a stiff mount is untouched
+    from vibroopt.physics import metrics
+    m = Isolator(np.array([5e6, 1e10]), np.array([3e5, 2e5]), 500.0)
+    r = isolated.evaluate(design(eccentricity=np.full(2, 0.3)), m)
+    share = (r["steady_power_mean_kW"] / r["steady_power_input_mean_kW"]).to_numpy()
+    assert share[0] < isolated.MOUNT_RESIDUAL_SHARE < share[1]
+    assert isolated.DISSIPATION_DOMINANT in metrics.WARNINGS
+    soft, stiff = r.iloc[0], r.iloc[1]
+    assert isolated.DISSIPATION_DOMINANT in soft["warnings"].split(";")
+    assert isolated.DISSIPATION_DOMINANT not in stiff["warnings"].split(";")
+    window = ["power_mean_kW", "eta_paper", "eta_effective"]
+    assert soft["status"] == "ok" and soft[window].isna().all()
+    assert np.isfinite(soft[["distance_m", "speed_mean_m_s", "power_input_mean_kW"]].to_numpy(dtype=float)).all()
+    assert np.isfinite(soft[["steady_power_mean_kW", "steady_eta_effective", "steady_eta_input"]]
+                       .to_numpy(dtype=float)).all()
+    assert stiff["status"] == "ok" and np.isfinite(stiff[window].to_numpy(dtype=float)).all()
+
+
 def test_eta_input_counts_the_mount_losses():
     # towing power over the exact input power: eta_E P_mav / P_in, and P_in = P_mav + c<x'^2>;
     # on a stiff mount (no dissipation) it is eta_E

@@ -86,6 +86,70 @@ def test_transient_ripple_is_the_numpy_transfer(chunks, harmonics):
             assert np.allclose(w, ref[r], rtol=0, atol=1e-12 * (1.0 + np.abs(ref[r]).max())), (turn.n, r)
 
 
+def test_ramp_ripple_iterated_is_the_fixed_speed_orbit(chunks):
+    # the transient's ripple iterated with the drag's remainder (``nonlinear_ripple``) from the
+    # linear one converges to the orbit at fixed (V, omega_m) (``_solve_orbit(fixed_speed=True)``);
+    # one iteration moves <F> towards it: the linear ripple's <F> error at least halved
+    from vibroopt.simulate import isolated_kernels as ik
+
+    k = isolated._transient_module()
+    rng = np.random.default_rng(5)
+    compared = improved = 0
+    for turn, par, body, curve in chunks:
+        n = turn.n
+        if n > 256:
+            continue
+        tab, work = np.zeros((2, n // 2, n // 4 + 1)), np.zeros((4, n // 4 + 1))
+        k.synthesis_tables(n, tab)
+        nl = (np.zeros((4, n)), np.zeros((6, n // 2 + 1)), np.zeros((2, n // 2)), np.zeros((8, n // 2 + 1)),
+              np.zeros((3, n // 2 + 1)))
+        k.fft_twiddles(n, nl[4])
+        q_hat = np.fft.rfft(turn.q1, axis=1)
+        x, f = curve.velocity, np.atleast_2d(curve.force)
+        coef = isolated._power_form(curve)
+        for r in range(min(8, turn.q1.shape[0])):
+            c = r if f.shape[0] > 1 else 0
+            omega = par.omega[r, 0] * rng.uniform(0.3, 1.0)
+            speed = rng.uniform(0.2, 5.0)
+            one = lambda a: a[r:r + 1]
+            wpar = steady._Params(**{**vars(par), "omega": np.array([[omega]]), "e": one(par.e)})
+            rturn = type(turn)(**{name: one(getattr(turn, name)) if np.ndim(getattr(turn, name)) == 2
+                                  else getattr(turn, name) for name in vars(turn)})
+            rbody = type(body)(**{name: one(getattr(body, name)) for name in vars(body)})
+            with np.errstate(all="ignore"):
+                orbit = isolated._solve_orbit(curve.take([r]) if f.shape[0] > 1 else curve, rturn, wpar, rbody,
+                                              speed=np.array([speed]), fixed_speed=True)
+            if not orbit.converged[0]:
+                continue
+            slope = orbit.slope[0]
+            row = np.zeros(ik.N_IROW)
+            for col, arr in ((ik.I_MASS, body.mass), (ik.I_MD, body.md), (ik.I_MH, body.mh), (ik.I_MU, body.mu),
+                             (ik.I_K, body.k), (ik.I_C, body.c)):
+                row[col] = arr[r, 0]
+            row[ik.I_HARMONICS] = n // 2
+            mean_drag = lambda ripple: np.mean(curve.take([c])(speed + ripple[None, :])[0]) if f.shape[0] > 1 \
+                else np.mean(curve(speed + ripple[None, :])[0])
+            exact = mean_drag(orbit.v[0] - speed)
+            w = np.zeros(n)
+            idx = np.zeros(n, dtype=np.int64)
+            k.turn_ripple(omega, slope, row, q_hat[r].real.copy(), q_hat[r].imag.copy(), tab, work, w)
+            linear = mean_drag(w)
+            row[ik.I_NONLINEAR] = 1
+            k.nonlinear_ripple(speed, omega, row, q_hat[r].real.copy(), q_hat[r].imag.copy(), x, f[c], coef[c],
+                               idx, w, nl)
+            once = mean_drag(w)
+            row[ik.I_NONLINEAR] = 60
+            k.nonlinear_ripple(speed, omega, row, q_hat[r].real.copy(), q_hat[r].imag.copy(), x, f[c], coef[c],
+                               idx, w, nl)
+            scale = 1e-6 * (1.0 + np.abs(orbit.v[0] - speed).max())
+            assert np.allclose(w, orbit.v[0] - speed, rtol=0, atol=scale), (n, r)
+            compared += 1
+            if abs(linear - exact) > 1e-6 * abs(exact):
+                assert abs(once - exact) <= 0.5 * abs(linear - exact), (n, r, linear, once, exact)
+                improved += 1
+    assert compared >= 10 and improved >= 5
+
+
 def close(a, b, scale):
     return np.all(np.abs(a - b) <= RTOL * scale)
 

@@ -113,6 +113,8 @@ WARNINGS = (
                                   # start-up ramp; the fast path's window and distance miss it (status too)
     "mount_fast_passage",         # isolator: the start-up ramp passes a forced resonance faster than the mode
                                   # settles; the fast path's quasi-static run is off (status too)
+    "mount_dissipation_dominant", # isolator: the mount takes all but 1e-4 of the input power (isolated.py);
+                                  # the window's P_mav is a residual of it: it and its two etas NaN
 )
 #: steady mean input power below which the forcing counts as cancelled (Delta -> 180 deg), as a
 #: share of the drive's power scale m r^2 omega_m^3 (1.6e8 W for the paper's drive: 0.16 uW) [-]
@@ -137,8 +139,8 @@ def warning_flags(values, limiting_speed_rpm, dynamic_load_rating, power_scale_w
     ``values`` maps metric names to arrays (the window's may be missing or NaN: then
     ``window_not_steady`` is not raised); the limits are per design or scalars [rpm], [N];
     ``power_scale_w`` is ``power_scale`` of each design [W] (None: the forcing is not judged).
-    ``beyond_validated_range``, ``mount_ringing`` and ``mount_fast_passage`` are the fast
-    simulators' own and False here.
+    ``beyond_validated_range`` and the three ``mount_`` codes are the fast simulators' own and
+    False here.
     """
     get = lambda name: np.asarray(values[name], dtype=float)
     steady_speed = get(STEADY + "speed_mean_m_s")
@@ -156,6 +158,7 @@ def warning_flags(values, limiting_speed_rpm, dynamic_load_rating, power_scale_w
             "beyond_validated_range": np.zeros(steady_speed.shape, dtype=bool),
             "mount_ringing": np.zeros(steady_speed.shape, dtype=bool),
             "mount_fast_passage": np.zeros(steady_speed.shape, dtype=bool),
+            "mount_dissipation_dominant": np.zeros(steady_speed.shape, dtype=bool),
         }
 
 

@@ -25,7 +25,8 @@ their numpy formulation is tests/simulate/isolated_numpy.py.
 Transient (``distance_m`` and the window): as the rigid path, RK4 on the turn-averaged
 dP/dt = -<F>(P, omega_m(t)) per design in compiled code (``isolated_kernels``), with the
 isolated ripple at the frozen omega_m(t) in <F> (linear in q at the steady orbit's drag
-slope, the bias to the full orbit removed as in ``steady._run``), the RK4 steps on a ramp
+slope, iterated once with the drag's remainder where that matters, ``NONLINEAR_SHARE``; the
+bias to the full orbit removed as in ``steady._run``), the RK4 steps on a ramp
 graded around the resonance peaks of <F>(omega_m) passed there (``_resonances``). This
 is quasi-static: a resonance passed on a ramp is taken with its steady amplitude at each
 speed; the free vibration a fast passage leaves is not carried into the window (such
@@ -103,6 +104,18 @@ LINEAR_STEP = 0.15
 #: > 1e-3 32 (32), > 5e-4 47 (48), the worst of the others 9.73e-4; the runs within 1e-5
 #: (1e-4) with the stop ramp's own steps within 6.6e-5 (2.6e-4)
 RAMP_KEPT = 512
+#: the ramps' ripple iterated once with the drag's remainder R where that moves <F> by more than
+#: NONLINEAR_SHARE of F_id(V) at the hold or the first two crossings below it
+#: (``isolated_kernels.nonlinear_share``; the hold's at the orbit's speed, the ramps' at the
+#: momentum where each omega_m is first met). The linear ripple's <F> against the fixed-speed
+#: orbit's on a ramp (row 10 of the seed-13 draw, r 0.48, near harmonic 2 at the hold): off
+#: by 2-8 % of F_id, the hold's bias (3 %) not scaling as omega_m^2; its distance 1.2e-3 off
+#: the reference (7e-4 at 5 s ramps, 1.9e-3 at 20 s), 2.4e-4 iterated. On the 1425 runs of a
+#: block of 4096 random designs and mounts, against all rows iterated: linear, 40 off by more
+#: than 1e-3 (up to 1.5e-2); by the share, none (2.5e-4 at most; 1.7e-4 at 1e-3, 6.5e-3
+#: without the crossings' probes); the transient +15 % CPU (+28 % with all rows iterated)
+NONLINEAR_ITERATIONS = 1
+NONLINEAR_SHARE = 3e-3
 #: harmonics of q below this share of its largest are left out of the transient's ripple
 HARMONIC_FLOOR = 1e-13
 TOL = 1e-7
@@ -137,6 +150,16 @@ RINGING_POWER_MAX = 1e-3
 #: (1.2e-3); 30 and 100 refuse 20 and 28 of them for no better
 FAST_PASSAGE = "mount_fast_passage"
 PASSAGE_MIN = 10.0
+#: warning of a design whose steady P_mav is below MOUNT_RESIDUAL_SHARE of its input power
+#: <P_in> (the mount dissipates the rest): the window's P_mav, the drag power plus the bodies'
+#: kinetic energy change over a window of whole turns, is then a residual of the power the
+#: device swings through the mount, which the quasi-static run gives to ~1e-8..2e-7 of <P_in>
+#: (the 50 designs run of ``benchmarks/isolator_accuracy.py --run-ok 50 --profile 10 20 10``:
+#: 32 below 1e-4, 8 of them with P_mav off by 1.1e-3..1.7e-2 of itself, some of the wrong sign,
+#: all at shares up to 1.15e-5; the 18 above within 1.4e-4). It and its two etas are NaN there
+#: (the steady ones hold: the period's kinetic terms cancel).
+DISSIPATION_DOMINANT = "mount_dissipation_dominant"
+MOUNT_RESIDUAL_SHARE = 1e-4
 #: the metrics of the run (NaN where it is refused)
 RUN_METRICS = ("distance_m",) + metrics.STATE_METRICS
 
@@ -168,7 +191,9 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
     a design's status is ``RINGING``; a start-up ramp that passes a forced resonance faster
     than the mode settles (``_quasi_static``) makes it ``FAST_PASSAGE``. With either the run
     is refused: ``distance_m`` and the window's metrics are NaN, the steady ones (which
-    hold) are kept. ``warnings`` as ``steady.evaluate``'s, plus these two codes.
+    hold) are kept. Where the mount dissipates all but ``MOUNT_RESIDUAL_SHARE`` of the input
+    power, the window's ``power_mean_kW``, ``eta_paper`` and ``eta_effective`` are NaN (warning
+    ``DISSIPATION_DOMINANT``). ``warnings`` as ``steady.evaluate``'s, plus these three codes.
     """
     n = design.n
     isolator = (design.isolator if isolator is None else isolator).broadcast(n)
@@ -200,14 +225,21 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
 
 
 def _warnings(values, design, status, beyond):
-    """The ``warnings`` cells (as ``steady.evaluate``'s, plus RINGING and FAST_PASSAGE; ``beyond``
-    the rows of ``steady.beyond_validated``); in place, the eta metrics NaN under degenerate forcing."""
+    """The ``warnings`` cells (as ``steady.evaluate``'s, plus RINGING, FAST_PASSAGE and
+    DISSIPATION_DOMINANT; ``beyond`` the rows of ``steady.beyond_validated``); in place, the eta
+    metrics NaN under degenerate forcing, the window's P_mav and etas where the mount dominates."""
     flags = metrics.warning_flags(values, design.limiting_speed * metrics.RPM, design.dynamic_load_rating,
                                   metrics.power_scale(design.rotor_mass, design.radius, design.speed))
     for k in metrics.ETA_METRICS + (ETA_INPUT,):  # ratios of round-off, not efficiencies
         values[k] = np.where(flags["degenerate_forcing"], np.nan, values[k])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dominant = (np.abs(values[metrics.STEADY + "power_mean_kW"])
+                    < MOUNT_RESIDUAL_SHARE * np.abs(values[metrics.STEADY + "power_input_mean_kW"]))
+    for k in ("power_mean_kW", "eta_paper", "eta_effective"):  # residuals of <P_in>, not the run's
+        values[k] = np.where(dominant, np.nan, values[k])
     kept = (status == STATUS_OK) | (status == RINGING) | (status == FAST_PASSAGE)  # metrics kept
     flags = {k: f & kept for k, f in flags.items()}
+    flags[DISSIPATION_DOMINANT] = dominant & kept
     flags["beyond_validated_range"] = (status == steady.STATUS_BEYOND) | (kept & beyond)
     flags[RINGING] = status == RINGING
     flags[FAST_PASSAGE] = status == FAST_PASSAGE
@@ -731,16 +763,21 @@ def _rk_steps(marks, drive, max_step, ramp_steps):
 def _transient_module():
     """The compiled transient (``isolated_kernels``), generated and cached as the rigid path's."""
     from . import compiled, isolated_kernels, transient_kernels
+    from . import isolated_orbit_kernels as iok
 
-    roots = (drive_motion, transient_kernels.drive_rate)
+    # the orbit's ripple update for the ramps' drag remainder (``isolated_kernels.nonlinear_ripple``)
+    roots = (drive_motion, transient_kernels.drive_rate, iok.transfer_parts, iok.drag_nodes, iok.ripple_update)
     # the stages' functions inlined into the RK4 loop, without reference counting
     # (``isolated_kernels.JIT_OPTIONS``: each stage's dozen arrays cost a fifth of the transient)
     module = compiled._generated_module("isolated_transient", roots,
                                         isolated_kernels, ("resonance_table", "resonance_scale", "drag_pass",
-                                                           "turn_ripple", "isolated_mean_drag"),
+                                                           "nonlinear_ripple", "nonlinear_share", "turn_ripple",
+                                                           "isolated_mean_drag"),
                                         ("graded_rk4", "isolated_transient_run", "synthesis_tables",
                                          "fft_twiddles", "complex_fft", "rfft_row", "irfft_row"),
-                                        inline_roots=True)
+                                        inline_roots=True,
+                                        header="from vibroopt.simulate.isolated_orbit_kernels import "
+                                               "B_MASS, B_MD, B_MH, B_MU, B_K, B_C\n")
     return module
 
 
@@ -791,6 +828,7 @@ def _run(curve, coef, turn_fine, body, orbit, drive, marks, steps, resonances, n
     size = np.abs(q_hat)
     kept = size > HARMONIC_FLOOR * np.max(size, axis=1, keepdims=True)
     rows[:, ik.I_HARMONICS] = n // 2 + 1 - np.argmax(kept[:, ::-1], axis=1)  # 1 + the last kept
+    rows[:, ik.I_NONLINEAR], rows[:, ik.I_SHARE] = -NONLINEAR_ITERATIONS, NONLINEAR_SHARE  # by the share
     table = lambda a: np.ascontiguousarray(a, dtype=float)
     out = np.zeros((3,) + bp.shape)
     # the kernel's work arrays (it allocates nothing): ripple tables, ripples, the start-up
@@ -800,8 +838,10 @@ def _run(curve, coef, turn_fine, body, orbit, drive, marks, steps, resonances, n
         rows, table(bp), np.ascontiguousarray(steps, dtype=np.int64), table(q_hat.real), table(q_hat.imag),
         table(curve.velocity), table(np.atleast_2d(curve.force)), coef, float(RESLOPE),
         float(RAMP_STEPS_PER_SCALE), float(LINEAR_STEP), np.zeros((2, n // 2, n // 4 + 1)), np.zeros((4, n // 4 + 1)),
-        np.zeros(n), np.zeros((2 * RAMP_KEPT + 1, n)), np.zeros(2 * RAMP_KEPT + 1), np.zeros(n, dtype=np.int64),
-        np.zeros((2, crossings)), np.zeros(RAMP_KEPT), out)
+        np.zeros(n), np.zeros((2 * RAMP_KEPT + 2, n)), np.zeros(2 * RAMP_KEPT + 2), np.zeros(n, dtype=np.int64),
+        np.zeros((2, crossings)), np.zeros(RAMP_KEPT),
+        (np.zeros((4, n)), np.zeros((6, n // 2 + 1)), np.zeros((2, n // 2)), np.zeros((8, n // 2 + 1)),
+         np.zeros((3, n // 2 + 1))), out)
     inv = np.argsort(order, axis=1)
     return np.stack([np.take_along_axis(a, inv, axis=1) for a in out])
 

@@ -15,6 +15,8 @@ reference-counted. Compiled with numba's error_model="numpy" (``JIT_OPTIONS``): 
 division by zero is inf or nan.
 """
 # ruff: noqa: F821  (names resolved in the generated module)
+import math
+
 import numpy as np
 
 #: numba options of these kernels (``compiled._generated_module``): IEEE division, inf or NaN
@@ -30,7 +32,13 @@ I_MASS, I_MD, I_MH, I_MU, I_K, I_C, I_SLOPE, I_ORBIT_SPEED = range(5, 13)
 # the first and last harmonic h of the crossings h omega_m = omega_n (none: first > last)
 # and the harmonics of q summed (the others are round-off)
 I_WN, I_WIDTH, I_H_FIRST, I_H_LAST, I_HARMONICS = range(13, 18)
-N_IROW = 18
+# the drag remainder's iterations on a new omega_m's ripple (``nonlinear_ripple``; 0: the linear ripple)
+I_NONLINEAR = 18
+# on rows given -I_NONLINEAR iterations, the ``nonlinear_share`` above which they are taken
+I_SHARE = 19
+N_IROW = 20
+#: resonance crossings below the hold's speed where ``nonlinear_share`` looks too
+NONLINEAR_PROBES = 2
 
 
 # ------------------------------------------------------------------------------------------
@@ -271,27 +279,85 @@ def drag_pass(v_mean, w, x, f, coef, idx):
     return total, slope
 
 
+def nonlinear_ripple(v_mean, omega, row, qre, qim, x, f, coef, idx, w, nl):
+    """The ripple w at fixed mean speed v_mean iterated ``row[I_NONLINEAR]`` times with the drag's
+    remainder R = F - <F'> y_H' (``isolated_orbit_kernels.ripple_update``, from the linear ripple
+    in w): the periodic orbit at (v_mean, omega_m) as its solve takes it, R being what the
+    linear ripple leaves out (near a resonance of its harmonics, a few % of <F>).
+    nl: (v_nodes (4, n), harmonics (6, n/2 + 1), fft work (2, n/2), transfer parts (8, n/2 + 1),
+    twiddles (3, n/2 + 1)) work arrays."""
+    nodes, harm, fz, parts, tw = nl[0], nl[1], nl[2], nl[3], nl[4]
+    n = w.size
+    m = n // 2
+    transfer_parts(row[I_MASS:I_C + 1], omega, m, parts)
+    for h in range(m + 1):
+        harm[4, h], harm[5, h] = omega * qre[h], omega * qim[h]
+    for _ in range(int(row[I_NONLINEAR])):
+        for j in range(n):
+            nodes[0, j] = v_mean + w[j]
+        ripple_update(nodes[0], nodes[1], nodes[2], nodes[3], harm[4], harm[5], parts, tw, harm[0], harm[1],
+                      harm[2], harm[3], fz[0], fz[1], x, f, coef, idx)
+        for j in range(n):
+            w[j] = nodes[1, j]
+
+
+def nonlinear_share(row, args):
+    """The largest change of <F> that ``nonlinear_ripple`` makes, over |F_id(V)| at the orbit's
+    speed V: at the hold (V, omega) and at the first ``NONLINEAR_PROBES`` resonance crossings
+    omega_n/h below it (at V omega_n/(h omega): the ramp's ripple is amplified there)."""
+    row_, qre, qim, tab, work, x, f, coef, idx, w, store, memo, reslope, nl = args
+    n = w.size
+    omega_s, v_s = row[R_SPEED], row[I_ORBIT_SPEED]
+    for j in range(n):
+        w[j] = 0.0
+    scale = abs(drag_pass(v_s, w, x, f, coef, idx)[0] / n)
+    worst = 0.0
+    h = max(row[I_H_FIRST], 1.0)
+    for probe in range(NONLINEAR_PROBES + 1):
+        omega = omega_s
+        if probe > 0:
+            while h <= row[I_H_LAST] and not row[I_WN] / h < omega_s:
+                h += 1.0
+            if h > row[I_H_LAST]:
+                break
+            omega = row[I_WN] / h
+            h += 1.0
+        v = v_s * omega / omega_s
+        turn_ripple(omega, row[I_SLOPE], row, qre, qim, tab, work, w)
+        linear = drag_pass(v, w, x, f, coef, idx)[0] / n
+        nonlinear_ripple(v, omega, row, qre, qim, x, f, coef, idx, w, nl)
+        worst = max(worst, abs(drag_pass(v, w, x, f, coef, idx)[0] / n - linear))
+    return worst / scale if scale > 0.0 else math.inf
+
+
 def isolated_mean_drag(p, omega, slot, args):
     """(<F> [N], <F'> [N s/m]) over a turn at total momentum p: the ripple at the orbit's drag
     slope, or at its own where that is more than ``reslope`` times larger (a resonance passed
-    on a ramp); <F'> that of the ripple used (the ripple held: d<F>/dP = <F'>/M).
+    on a ramp), or, on rows with ``I_NONLINEAR`` > 0, that ripple iterated with the drag's
+    remainder at the momentum where its omega_m is first met (``nonlinear_ripple``); <F'>
+    that of the ripple used (the ripple held: d<F>/dP = <F'>/M).
 
-    args : (row, qre, qim, tab, work, x, f, coef, idx, w, store, memo, reslope), one tuple
-    (the RK4 stages inline this function). store[slot] holds the ripple at the orbit's slope
-    for the drive speed memo[slot] (solved again where that is not omega: once through the
-    hold; ``graded_rk4`` keeps the start-up ramp's in slots of their own).
+    args : (row, qre, qim, tab, work, x, f, coef, idx, w, store, memo, reslope, nl), one tuple
+    (the RK4 stages inline this function). store[slot] holds the ripple for the drive speed
+    memo[slot] (solved again where that is not omega: once through the hold; ``graded_rk4``
+    keeps the start-up ramp's in slots of their own).
     """
-    row, qre, qim, tab, work, x, f, coef, idx, w, store, memo, reslope = args
+    row, qre, qim, tab, work, x, f, coef, idx, w, store, memo, reslope, nl = args
     n = w.size
     v_mean = p / row[I_MASS]
     slope = row[I_SLOPE]
+    nonlinear = row[I_NONLINEAR] > 0.0
+    if nonlinear and omega == row[R_SPEED]:
+        slot = store.shape[0] - 1  # the hold's: iterated at the orbit's speed (the bias's), held
     w0 = store[slot]
     if memo[slot] != omega:
         turn_ripple(omega, slope, row, qre, qim, tab, work, w0)
         memo[slot] = omega
+        if nonlinear and omega != 0.0:
+            nonlinear_ripple(v_mean, omega, row, qre, qim, x, f, coef, idx, w0, nl)
     total, local = drag_pass(v_mean, w0, x, f, coef, idx)
     local /= n
-    if not local > reslope * slope:
+    if nonlinear or not local > reslope * slope:
         return total / n, local
     turn_ripple(omega, local, row, qre, qim, tab, work, w)
     total, local = drag_pass(v_mean, w, x, f, coef, idx)
@@ -421,7 +487,7 @@ def graded_rk4(row, marks_r, steps_r, bias, out, r, per_scale, linear_step, cros
 
 
 def isolated_transient_run(rows, marks, steps, qre, qim, x, f, coef, reslope, per_scale, linear_step, tab, work,
-                           w, store, memo, idx, cross, kept, out):
+                           w, store, memo, idx, cross, kept, nl, out):
     """RK4 on dP/dt = -(<F>(P, omega_m(t)) - b omega_m^2) and int P dt through the sorted marks.
 
     rows : (N, N_IROW) the drive, the bodies, the mount, the steady orbit's drag slope and
@@ -436,11 +502,13 @@ def isolated_transient_run(rows, marks, steps, qre, qim, x, f, coef, reslope, pe
     start of the piece from each. Work arrays (the kernels allocate nothing, ``JIT_OPTIONS``):
     tab (2, n/2, n/4 + 1), work (4, n/4 + 1), w (n,), store (2 K + 1, n), memo (2 K + 1,),
     idx (n,) int64, cross (2, >= the most crossings of a row, h_last - h_first + 1) and kept
-    (K,): the start-up ramp's steps and ripples kept for the stop ramp (``graded_rk4``).
+    (K,): the start-up ramp's steps and ripples kept for the stop ramp (``graded_rk4``); nl the
+    work arrays of ``nonlinear_ripple``.
     """
     nd = rows.shape[0]
     n = w.size
     synthesis_tables(n, tab)
+    fft_twiddles(n, nl[4])
     per_curve = f.shape[0] > 1
     k0 = x.size
     start = 0
@@ -454,6 +522,10 @@ def isolated_transient_run(rows, marks, steps, qre, qim, x, f, coef, reslope, pe
         omega_s = row[R_SPEED]
         idx[:] = start
         memo[:] = -1.0  # a new design: no ripple solved yet
-        args = (row, qr, qi, tab, work, x, fr, cr, idx, w, store, memo, reslope)
+        args = (row, qr, qi, tab, work, x, fr, cr, idx, w, store, memo, reslope, nl)
+        if row[I_NONLINEAR] < 0.0:  # by the drag remainder's effect (``nonlinear_share``)
+            row[I_NONLINEAR] = -row[I_NONLINEAR]
+            if not nonlinear_share(row, args) > row[I_SHARE]:
+                row[I_NONLINEAR] = 0.0
         bias = isolated_mean_drag(row[I_ORBIT_SPEED] * row[I_MASS], omega_s, 0, args)[0] / (omega_s * omega_s)
         graded_rk4(row, marks[r], steps[r], bias, out, r, per_scale, linear_step, cross, kept, args)
