@@ -114,16 +114,22 @@ def main(argv=None):
 
     # the steady state and loads on all designs (reference: shooting from rest)
     ref = reference_table(design, mounts, args.processes, not args.no_cache, steady_only=True)
-    ok = ((ref["status"] == "ok") & (fast["status"] == "ok")).to_numpy()
+    # the steady state holds where the run is refused too (its status says why)
+    kept = fast["status"].isin(["ok", isolated.RINGING, isolated.FAST_PASSAGE])
+    ok = ((ref["status"] == "ok") & kept).to_numpy()
     err = all_errors(fast, ref, design)
     print(f"{args.n} designs (seed {args.seed}); steady reference ok {int((ref['status'] == 'ok').sum())}, "
-          f"fast ok {int((fast['status'] == 'ok').sum())}; fast {t_fast:.2f} s with the run")
-    print(f"{'metric':34s} {'worst':>9s} {'median':>9s} {'design':>6s}")
+          f"fast steady state kept {int(kept.sum())} (run ok {int((fast['status'] == 'ok').sum())}); "
+          f"fast {t_fast:.2f} s with the run")
+    print(f"{'metric':34s} {'worst':>9s} {'median':>9s} {'design':>6s} {'compared':>8s}")
     for name in ISOLATED_METRIC_NAMES:
         if name in run_metrics:
             continue
-        e = err[name][ok]
-        print(f"{name:34s} {e.max():9.1e} {e.median():9.1e} {int(e.idxmax()):6d}")
+        e = err[name][ok].dropna()
+        if e.empty:
+            print(f"{name:34s} {'-':>9s} {'-':>9s} {'-':>6s} {0:8d}")
+            continue
+        print(f"{name:34s} {e.max():9.1e} {e.median():9.1e} {int(e.idxmax()):6d} {e.size:8d}")
 
     # the run (distance and window) on the first n_run designs, by the free vibration left
     nr = min(args.n_run, args.n)
