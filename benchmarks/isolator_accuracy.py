@@ -90,6 +90,19 @@ def all_errors(fast, ref, design):
     return err
 
 
+def print_worst(err, mask, names, design_ids, bar=1e-3):
+    """The worst and median error of each metric over the rows of ``mask``, the design of the
+    worst (``design_ids`` by row), how many were compared, and "over" past ``bar``."""
+    print(f"{'metric':34s} {'worst':>9s} {'median':>9s} {'design':>6s} {'compared':>8s}  (the bar {bar:g})")
+    for name in names:
+        e = err[name][mask].dropna()
+        if e.empty:
+            print(f"{name:34s} {'-':>9s} {'-':>9s} {'-':>6s} {0:8d}")
+            continue
+        print(f"{name:34s} {e.max():9.1e} {e.median():9.1e} {int(design_ids[int(e.idxmax())]):6d} {e.size:8d}"
+              + ("  over" if e.max() > bar else ""))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=50)
@@ -121,15 +134,7 @@ def main(argv=None):
     print(f"{args.n} designs (seed {args.seed}); steady reference ok {int((ref['status'] == 'ok').sum())}, "
           f"fast steady state kept {int(kept.sum())} (run ok {int((fast['status'] == 'ok').sum())}); "
           f"fast {t_fast:.2f} s with the run")
-    print(f"{'metric':34s} {'worst':>9s} {'median':>9s} {'design':>6s} {'compared':>8s}")
-    for name in ISOLATED_METRIC_NAMES:
-        if name in run_metrics:
-            continue
-        e = err[name][ok].dropna()
-        if e.empty:
-            print(f"{name:34s} {'-':>9s} {'-':>9s} {'-':>6s} {0:8d}")
-            continue
-        print(f"{name:34s} {e.max():9.1e} {e.median():9.1e} {int(e.idxmax()):6d} {e.size:8d}")
+    print_worst(err, ok, [name for name in ISOLATED_METRIC_NAMES if name not in run_metrics], np.arange(args.n))
 
     # the run (distance and window) on the first n_run designs, by the free vibration left
     nr = min(args.n_run, args.n)
@@ -190,12 +195,7 @@ def run_agreement(n_ok, seed, profile, processes, use_cache):
     print(f"run ({up:g}/{hold:g}/{down:g} s, seed {seed}): the first {rows.size} of {rows[-1] + 1} random designs "
           f"the fast path runs ({counts}); reference ok {int(both.sum())}, {ref['wall_time_s'].sum():.0f} s summed; "
           f"worst run energy residual {np.nanmax(np.abs(ref['energy_residual'])):.1e} of the input work")
-    print(f"{'metric':34s} {'worst':>9s} {'median':>9s} {'design':>6s}  (the bar 1e-3)")
-    for name in ISOLATED_METRIC_NAMES:
-        e = err[name][both]
-        if e.notna().any():
-            print(f"{name:34s} {e.max():9.1e} {e.median():9.1e} {int(rows[int(e.idxmax())]):6d}"
-                  + ("  over" if e.max() > 1e-3 else ""))
+    print_worst(err, both, ISOLATED_METRIC_NAMES, rows)
     # the numbers the fast path refuses (NaN with a warning) where the reference has one
     refused = {name: int((both & fast[name].isna().to_numpy() & ref[name].notna().to_numpy()).sum())
                for name in ISOLATED_METRIC_NAMES}

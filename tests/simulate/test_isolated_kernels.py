@@ -109,16 +109,16 @@ def test_ramp_ripple_iterated_is_the_fixed_speed_orbit(chunks):
         coef = isolated._power_form(curve)
         for r in range(min(8, turn.q1.shape[0])):
             c = r if f.shape[0] > 1 else 0
+            curve_r = curve.take([r]) if f.shape[0] > 1 else curve
             omega = par.omega[r, 0] * rng.uniform(0.3, 1.0)
             speed = rng.uniform(0.2, 5.0)
             one = lambda a: a[r:r + 1]
-            wpar = steady._Params(**{**vars(par), "omega": np.array([[omega]]), "e": one(par.e)})
+            wpar = steady._Params(**{**vars(par), "omega": np.array([[omega]])})
             rturn = type(turn)(**{name: one(getattr(turn, name)) if np.ndim(getattr(turn, name)) == 2
                                   else getattr(turn, name) for name in vars(turn)})
             rbody = type(body)(**{name: one(getattr(body, name)) for name in vars(body)})
             with np.errstate(all="ignore"):
-                orbit = isolated._solve_orbit(curve.take([r]) if f.shape[0] > 1 else curve, rturn, wpar, rbody,
-                                              speed=np.array([speed]), fixed_speed=True)
+                orbit = isolated._solve_orbit(curve_r, rturn, wpar, rbody, speed=np.array([speed]), fixed_speed=True)
             if not orbit.converged[0]:
                 continue
             slope = orbit.slope[0]
@@ -127,8 +127,7 @@ def test_ramp_ripple_iterated_is_the_fixed_speed_orbit(chunks):
                              (ik.I_K, body.k), (ik.I_C, body.c)):
                 row[col] = arr[r, 0]
             row[ik.I_HARMONICS] = n // 2
-            mean_drag = lambda ripple: np.mean(curve.take([c])(speed + ripple[None, :])[0]) if f.shape[0] > 1 \
-                else np.mean(curve(speed + ripple[None, :])[0])
+            mean_drag = lambda ripple: np.mean(curve_r(speed + ripple[None, :])[0])
             exact = mean_drag(orbit.v[0] - speed)
             w = np.zeros(n)
             idx = np.zeros(n, dtype=np.int64)

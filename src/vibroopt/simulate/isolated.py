@@ -828,7 +828,7 @@ def _run(curve, coef, turn_fine, body, orbit, drive, marks, steps, resonances, n
     size = np.abs(q_hat)
     kept = size > HARMONIC_FLOOR * np.max(size, axis=1, keepdims=True)
     rows[:, ik.I_HARMONICS] = n // 2 + 1 - np.argmax(kept[:, ::-1], axis=1)  # 1 + the last kept
-    rows[:, ik.I_NONLINEAR], rows[:, ik.I_SHARE] = -NONLINEAR_ITERATIONS, NONLINEAR_SHARE  # by the share
+    rows[:, ik.I_NONLINEAR], rows[:, ik.I_SHARE] = NONLINEAR_ITERATIONS, NONLINEAR_SHARE
     table = lambda a: np.ascontiguousarray(a, dtype=float)
     out = np.zeros((3,) + bp.shape)
     # the kernel's work arrays (it allocates nothing): ripple tables, ripples, the start-up

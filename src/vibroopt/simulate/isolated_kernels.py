@@ -34,7 +34,8 @@ I_MASS, I_MD, I_MH, I_MU, I_K, I_C, I_SLOPE, I_ORBIT_SPEED = range(5, 13)
 I_WN, I_WIDTH, I_H_FIRST, I_H_LAST, I_HARMONICS = range(13, 18)
 # the drag remainder's iterations on a new omega_m's ripple (``nonlinear_ripple``; 0: the linear ripple)
 I_NONLINEAR = 18
-# on rows given -I_NONLINEAR iterations, the ``nonlinear_share`` above which they are taken
+# the ``nonlinear_share`` above which a row takes them (``isolated_transient_run`` zeroes
+# I_NONLINEAR of the others)
 I_SHARE = 19
 N_IROW = 20
 #: resonance crossings below the hold's speed where ``nonlinear_share`` looks too
@@ -305,7 +306,7 @@ def nonlinear_share(row, args):
     """The largest change of <F> that ``nonlinear_ripple`` makes, over |F_id(V)| at the orbit's
     speed V: at the hold (V, omega) and at the first ``NONLINEAR_PROBES`` resonance crossings
     omega_n/h below it (at V omega_n/(h omega): the ramp's ripple is amplified there)."""
-    row_, qre, qim, tab, work, x, f, coef, idx, w, store, memo, reslope, nl = args
+    _, qre, qim, tab, work, x, f, coef, idx, w, _, _, _, nl = args
     n = w.size
     omega_s, v_s = row[R_SPEED], row[I_ORBIT_SPEED]
     for j in range(n):
@@ -500,7 +501,8 @@ def isolated_transient_run(rows, marks, steps, qre, qim, x, f, coef, reslope, pe
     pieces in power form (C = 1 or N). The bias b makes <F>
     vanish at the steady orbit. out : (3, N, M) P, int P dt at each mark and dP/dt at the
     start of the piece from each. Work arrays (the kernels allocate nothing, ``JIT_OPTIONS``):
-    tab (2, n/2, n/4 + 1), work (4, n/4 + 1), w (n,), store (2 K + 1, n), memo (2 K + 1,),
+    tab (2, n/2, n/4 + 1), work (4, n/4 + 1), w (n,), store (2 K + 2, n), memo (2 K + 2,) (the last
+    slot the hold's on rows with ``I_NONLINEAR``),
     idx (n,) int64, cross (2, >= the most crossings of a row, h_last - h_first + 1) and kept
     (K,): the start-up ramp's steps and ripples kept for the stop ramp (``graded_rk4``); nl the
     work arrays of ``nonlinear_ripple``.
@@ -523,9 +525,7 @@ def isolated_transient_run(rows, marks, steps, qre, qim, x, f, coef, reslope, pe
         idx[:] = start
         memo[:] = -1.0  # a new design: no ripple solved yet
         args = (row, qr, qi, tab, work, x, fr, cr, idx, w, store, memo, reslope, nl)
-        if row[I_NONLINEAR] < 0.0:  # by the drag remainder's effect (``nonlinear_share``)
-            row[I_NONLINEAR] = -row[I_NONLINEAR]
-            if not nonlinear_share(row, args) > row[I_SHARE]:
-                row[I_NONLINEAR] = 0.0
+        if row[I_NONLINEAR] > 0.0 and not nonlinear_share(row, args) > row[I_SHARE]:
+            row[I_NONLINEAR] = 0.0  # the linear ripple: the remainder moves <F> too little
         bias = isolated_mean_drag(row[I_ORBIT_SPEED] * row[I_MASS], omega_s, 0, args)[0] / (omega_s * omega_s)
         graded_rk4(row, marks[r], steps[r], bias, out, r, per_scale, linear_step, cross, kept, args)

@@ -215,8 +215,8 @@ def _periodic_state(model, engine, s_guess, max_iter=20):
 
 
 def _load_metrics(model, sol, per_period=20000):
-    """Machine loads, ranges and the mount's figures over the steady period (and, as
-    ``_power_input_mean_W``, the mean input power on its samples)."""
+    """(machine loads, ranges and the mount's figures over the steady period; the mean input
+    power on its samples [W])."""
     t = np.linspace(0.0, model.period, per_period, endpoint=False)
     fr = model.frame(t, sol(t), steady=True, full=True)
     v = fr["hull_speed_m_s"].to_numpy()
@@ -224,13 +224,13 @@ def _load_metrics(model, sol, per_period=20000):
     peak = float(max(loads_1.max(), loads_2.max()))
     mean = float(max(loads_1.mean(), loads_2.mean()))
     x = fr["stroke_m"].to_numpy()
-    return {
+    values = {
         **motion_metrics(model, fr, v, np.stack([loads_1, loads_2]), fr["crank_speed_rad_s"].to_numpy(),
                          model.d, peak, mean),
         "mount_force_peak_N": float(np.abs(fr["mount_force_N"]).max()),
         "stroke_amplitude_m": 0.5 * float(x.max() - x.min()),
-        "_power_input_mean_W": math.fsum(fr["power_input_W"].to_numpy()) / per_period,  # exact sum: the swing
     }
+    return values, math.fsum(fr["power_input_W"].to_numpy()) / per_period  # an exact sum: the swing
 
 
 def _run(model, engine, out, info, progress, samples_per_period, window_samples_per_period):
@@ -319,12 +319,13 @@ def simulate_isolated_reference(design: Design, isolator: Isolator, progress=Non
         info["steady_mean_drag_N"] = float(-(s_end[0] + s_end[1] - s0[0] - s0[1]) * model.mass / model.period)
         w_drag, w_in, w_diss = model.mass * s_end[_WORK]
         info.update(steady_input_work_J=w_in, steady_drag_work_J=w_drag, steady_dissipated_work_J=w_diss)
-        out.update(_load_metrics(model, sol_s))
+        load_values, power_input = _load_metrics(model, sol_s)
+        out.update(load_values)
         # <P_in> as the mean of crank torque x speed on the period's uniform samples (the
         # trapezoid rule of a periodic integrand: spectral): the integrated work state holds it
         # to its tolerance times the input power's swing, which on a fully isolating mount is
         # ~4e11 times the mean (its balance off by 15 % there, the samples' within 1e-5)
-        out[metrics.STEADY + "power_input_mean_kW"] = out.pop("_power_input_mean_W") / 1e3
+        out[metrics.STEADY + "power_input_mean_kW"] = power_input / 1e3
         out["mount_dissipation_kW"] = w_diss / model.period / 1e3
         out["mount_dissipation_share"] = out["mount_dissipation_kW"] / out["steady_power_mean_kW"]
         speed = out["steady_speed_mean_m_s"]
