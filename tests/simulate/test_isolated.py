@@ -415,7 +415,7 @@ def test_rk4_stages_taken_along_the_drag_slope_keep_the_run(monkeypatch):
     assert not np.array_equal(linear["distance_m"], solved["distance_m"])  # the rule was in force
 
 
-def test_stiff_lightly_damped_mounts_get_the_nodes_they_need(monkeypatch):
+def test_stiff_lightly_damped_mounts_get_the_nodes_they_need():
     # rows of benchmarks/isolator_accuracy.py's random designs (seed 13) on stiff mounts
     # (omega_n/omega_m 2.6..3.0, zeta 2.9e-3..1.7e-2), e 0.2..0.27: on the 64 nodes of e alone
     # the harmonics near omega_n/omega_m alias (eta_paper 1.4e-2, time outside 1.3e-2, the
@@ -436,17 +436,24 @@ def test_stiff_lightly_damped_mounts_get_the_nodes_they_need(monkeypatch):
     assert (nodes > by_e).all()
     steady_names = [k for k in ISOLATED_METRIC_NAMES if k not in isolated.RUN_METRICS]
     fast = isolated.evaluate(d, m, transient=False)
-    with monkeypatch.context() as patch:
-        patch.setattr(isolated, "node_count", lambda design, isolator: np.full(design.n, 1024))
-        converged = isolated.evaluate(d, m, transient=False)
-        patch.setattr(isolated, "node_count", lambda design, isolator: isolated._by_eccentricity(
-            design.eccentricity, isolated.N_NODES))
-        old = isolated.evaluate(d, m, transient=False)
+    converged = isolated.evaluate(d, m, transient=False, nodes=1024)
+    old = isolated.evaluate(d, m, transient=False, nodes=by_e)
     assert (fast["status"] == "ok").all() and (converged["status"] == "ok").all()
     for name in isolated.RUN_METRICS:  # all_errors' scales want every metric
         fast[name] = converged[name] = old[name] = 0.0
     assert (all_errors(old, converged, d)[steady_names].max(axis=1) > 1e-3).all()
     assert (all_errors(fast, converged, d)[steady_names].max(axis=1) < 1e-3).all()
+
+
+def test_nodes_other_than_powers_of_two_are_refused():
+    d = design(eccentricity=np.array([0.5, 0.2]))
+    m = Isolator(2e8, 2e4, 500.0).broadcast(d.n)
+    for bad in (24, 8, 8192, 64.0, [64, 64, 64]):
+        with pytest.raises(ValueError, match="nodes must be"):
+            isolated.evaluate(d, m, transient=False, nodes=bad)
+    mixed = isolated.evaluate(d, m, transient=False, nodes=[128, 64])
+    one = [isolated.evaluate(d.take([i]), m.take([i]), transient=False, nodes=n) for i, n in ((0, 128), (1, 64))]
+    assert mixed["steady_speed_mean_m_s"].tolist() == [r["steady_speed_mean_m_s"].iloc[0] for r in one]
 
 
 def test_a_mount_ringing_in_power_is_refused():

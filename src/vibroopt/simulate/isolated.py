@@ -165,7 +165,7 @@ RUN_METRICS = ("distance_m",) + metrics.STATE_METRICS
 
 
 def evaluate(design: Design, isolator: Isolator | None = None, *, transient: bool = True, chunk_size: int = 2048,
-             progress=None) -> pd.DataFrame:
+             progress=None, nodes=None) -> pd.DataFrame:
     """Metrics of N designs on their isolators: the columns of ``ISOLATED_METRIC_NAMES`` + status.
 
     Parameters
@@ -180,6 +180,9 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
         Most designs per vectorised block (results do not depend on it).
     progress : callable(int), optional
         Called after each block with the number of designs it held.
+    nodes : int or array of int, optional
+        Time-uniform nodes a turn of each design's steady state, powers of two from 16 to
+        4096 (the default ``node_count``'s: a convergence study's knob).
 
     Returns
     -------
@@ -202,7 +205,8 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
     ringing = np.full(n, np.nan)
     beyond = np.zeros(n, dtype=bool)
     # blocks of rows by node count (each block's node counts in runs: ``_evaluate_chunk``)
-    order = np.argsort(node_count(design, isolator), kind="stable")
+    nodes = node_count(design, isolator) if nodes is None else _checked_nodes(nodes, n)
+    order = np.argsort(nodes, kind="stable")
     step = max(int(chunk_size), 1)
     blocks = [order[i:i + step] for i in range(0, n, step)]
     tables = {}  # one drag table's kinks serve every block
@@ -210,7 +214,7 @@ def evaluate(design: Design, isolator: Isolator | None = None, *, transient: boo
     for rows in blocks:
         same = rows.size == n and np.array_equal(rows, np.arange(n))
         part, mounts = (design, isolator) if same else (design.take(rows), isolator.take(rows))
-        values, st = _evaluate_chunk(part, mounts, transient, tables, checked[rows])
+        values, st = _evaluate_chunk(part, mounts, transient, tables, checked[rows], nodes[rows])
         ringing[rows] = values.pop("_ringing")
         beyond[rows] = values.pop("_beyond")
         for name, v in values.items():
@@ -277,6 +281,18 @@ def node_count(design, isolator):
                     _by_eccentricity(e, N_NODES))
 
 
+def _checked_nodes(nodes, n):
+    """``evaluate``'s ``nodes`` as (n,) int, or ValueError."""
+    nodes = np.asarray(nodes)
+    if nodes.size not in (1, n):
+        raise ValueError(f"nodes must be one count or one for each of the {n} designs, not {nodes.size}")
+    nodes = np.broadcast_to(nodes.reshape(-1), (n,))
+    if (nodes.dtype.kind not in "iu" or np.any(nodes < 16) or np.any(nodes > 4096)
+            or np.any(nodes & (nodes - 1))):
+        raise ValueError("nodes must be powers of two from 16 to 4096")
+    return nodes.astype(np.int64)
+
+
 def _by_eccentricity(e, table):
     """The nodes of a (largest e, nodes) table for each e."""
     out = np.full(e.shape, table[-1][1])
@@ -292,16 +308,17 @@ def _checked(design, isolator):
     return status
 
 
-def _evaluate_chunk(design, isolator, transient, tables=None, checked=None):
+def _evaluate_chunk(design, isolator, transient, tables=None, checked=None, nodes=None):
     """(metric arrays, status array) of a block of rows (any node counts; rows sorted by node
     count take one pass: each count's rows a run); ``tables``: the kinks of the drag tables
-    met so far (a dict by table, filled here); ``checked``: the rows' ``_checked`` status
-    (computed when not given)."""
+    met so far (a dict by table, filled here); ``checked``: the rows' ``_checked`` status,
+    ``nodes`` their ``node_count`` (each computed when not given)."""
     status = _checked(design, isolator) if checked is None else np.array(checked, dtype=object)
-    nodes = node_count(design, isolator)
-    order = np.argsort(nodes, kind="stable")
+    nodes = node_count(design, isolator) if nodes is None else np.asarray(nodes)
     if np.any(np.diff(nodes) < 0):  # sorted, then back in the caller's order
-        values, st = _evaluate_chunk(design.take(order), isolator.take(order), transient, tables, status[order])
+        order = np.argsort(nodes, kind="stable")
+        values, st = _evaluate_chunk(design.take(order), isolator.take(order), transient, tables, status[order],
+                                     nodes[order])
         back = np.argsort(order)
         return {k: v[back] for k, v in values.items()}, st[back]
     bad = status != STATUS_OK
