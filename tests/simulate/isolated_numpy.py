@@ -5,10 +5,12 @@
 vectorised (N, n) numpy versions it replaced (``_solve_orbit`` with its transfer and ripple
 update, ``_kink_step``, ``_bodies_motion``, ``_steady_metrics`` and, of them per node count,
 ``_steady_state``, ``_window_metrics``), kept for ``test_isolated_kernels.py``. The names are
-isolated.py's (or its kernels' steps); they call its helpers.
+isolated.py's kernels' steps (``_solve_orbit`` and ``_bodies_motion`` compiled are
+isolated_rows.py's ``solve_orbit`` and ``bodies_motion``); they call isolated.py's helpers.
 """
 from dataclasses import dataclass
 
+import isolated_rows
 import numpy as np
 
 from vibroopt.physics import isolator as iso, loads, metrics
@@ -200,9 +202,9 @@ def _window_metrics(curve, coef, par, body, kinks, design, drive, p_ab, r_ab, n,
     shift = np.exp(1j * np.arange(n // 2 + 1)[None, :] * np.mod(th_a, 2.0 * np.pi)[:, None])
     ripple = np.fft.irfft(np.fft.rfft(orbit.v - orbit.speed[:, None], axis=1) * shift, n=n, axis=1)
     for p_end, weight in ((p_a, 1.0 - frac), (p_b, frac)):
-        orb = isolated._solve_orbit(curve, turn, wpar, body, speed=p_end / mass[:, 0], fixed_speed=True, tol=1e-9,
+        orb = isolated_rows.solve_orbit(curve, turn, wpar, body, speed=p_end / mass[:, 0], fixed_speed=True, tol=1e-9,
                            ripple=np.where(np.isfinite(ripple), ripple, 0.0))
-        mo = isolated._bodies_motion(curve, turn, wpar, body, orb.v, omega)
+        mo = isolated_rows.bodies_motion(curve, turn, wpar, body, orb.v, omega)
         mo["ripple"] = orb.v - orb.speed[:, None]
         ripple = mo["ripple"]  # the start at t_b
         for key in ("ripple", "x_dot", "acc_h", "acc_d"):  # the last three have zero turn means

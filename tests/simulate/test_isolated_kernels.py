@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import isolated_numpy
+import isolated_rows
 from vibroopt.simulate import isolated, steady
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
@@ -88,7 +89,7 @@ def test_transient_ripple_is_the_numpy_transfer(chunks, harmonics):
 
 def test_ramp_ripple_iterated_is_the_fixed_speed_orbit(chunks):
     # the transient's ripple iterated with the drag's remainder (``nonlinear_ripple``) from the
-    # linear one converges to the orbit at fixed (V, omega_m) (``_solve_orbit(fixed_speed=True)``);
+    # linear one converges to the orbit at fixed (V, omega_m) (``isolated_rows.solve_orbit(fixed_speed=True)``);
     # one iteration moves <F> towards it: the linear ripple's <F> error at least halved
     from vibroopt.simulate import isolated_kernels as ik
 
@@ -118,7 +119,7 @@ def test_ramp_ripple_iterated_is_the_fixed_speed_orbit(chunks):
                                   else getattr(turn, name) for name in vars(turn)})
             rbody = type(body)(**{name: one(getattr(body, name)) for name in vars(body)})
             with np.errstate(all="ignore"):
-                orbit = isolated._solve_orbit(curve_r, rturn, wpar, rbody, speed=np.array([speed]), fixed_speed=True)
+                orbit = isolated_rows.solve_orbit(curve_r, rturn, wpar, rbody, speed=np.array([speed]), fixed_speed=True)
             if not orbit.converged[0]:
                 continue
             slope = orbit.slope[0]
@@ -157,7 +158,7 @@ def test_orbit_kernel_is_the_numpy_orbit(chunks):
     rows = 0
     for turn, par, body, curve in chunks:
         with np.errstate(all="ignore"):
-            got = isolated._solve_orbit(curve, turn, par, body)
+            got = isolated_rows.solve_orbit(curve, turn, par, body)
             ref = isolated_numpy._solve_orbit(curve, turn, par, body)
         assert (got.converged == ref.converged).all()
         ok = ref.converged
@@ -173,10 +174,10 @@ def test_fixed_speed_kernel_is_the_numpy_solve(chunks):
     # the window's solves: the mean speed held (off the orbit's), from the orbit's ripple
     for turn, par, body, curve in chunks:
         with np.errstate(all="ignore"):
-            orbit = isolated._solve_orbit(curve, turn, par, body)
+            orbit = isolated_rows.solve_orbit(curve, turn, par, body)
             start = np.nan_to_num(orbit.v - orbit.speed[:, None])
             speed = 0.97 * orbit.speed
-            got = isolated._solve_orbit(curve, turn, par, body, speed=speed, fixed_speed=True, tol=1e-9,
+            got = isolated_rows.solve_orbit(curve, turn, par, body, speed=speed, fixed_speed=True, tol=1e-9,
                                         ripple=start)
             ref = isolated_numpy._solve_orbit(curve, turn, par, body, speed=speed, fixed_speed=True, tol=1e-9,
                                               ripple=start)
@@ -190,9 +191,9 @@ def test_fixed_speed_kernel_is_the_numpy_solve(chunks):
 def test_motion_kernel_is_the_numpy_motion(chunks):
     for turn, par, body, curve in chunks:
         with np.errstate(all="ignore"):
-            orbit = isolated._solve_orbit(curve, turn, par, body)
+            orbit = isolated_rows.solve_orbit(curve, turn, par, body)
             ok = orbit.converged
-            got = isolated._bodies_motion(curve, turn, par, body, orbit.v, par.omega, level=2)
+            got = isolated_rows.bodies_motion(curve, turn, par, body, orbit.v, par.omega, level=2)
             ref = isolated_numpy._bodies_motion(curve, turn, par, body, orbit.v, par.omega)
         bearings = [isolated.iso.bearing_load_on_device(turn.theta + phase, ref["theta_dot"], ref["theta_ddot"],
                                                         ref["acc_d"], par.part_mass, par.r)

@@ -446,34 +446,6 @@ class _Orbit:
     iterations: int
 
 
-def _solve_orbit(curve, turn, par, body, speed=None, tol=TOL, fixed_speed=False, ripple=None):
-    """The periodic orbit at constant omega_m: <F> = 0 jointly with the ripple.
-
-    With ``fixed_speed`` the mean speed stays at ``speed`` (the ripple of a state that
-    is not periodic: the window's ends in the transient). Without a start, a coarse solve
-    on every k-th node (``N_COARSE`` a turn, to ``COARSE_TOL``) gives it. Per harmonic the
-    transfer of the module's docstring (R iterated at the turn-mean slope s, safeguarded
-    Newton steps on the mean speed, ``steady._bracketed_newton``), each row until its own
-    convergence (past ``MAX_ITER`` while it still contracts, up to ``MAX_ITER_SLOW``), row by
-    row in compiled code (``isolated_orbit_kernels.orbit_rows``).
-    """
-    nd, n = turn.q1.shape
-    stride = n // N_COARSE if speed is None and not fixed_speed and n > N_COARSE and n % N_COARSE == 0 else 0
-    w = -(par.omega * turn.q1) / body.mass if ripple is None else ripple
-    w = np.array(np.broadcast_to(w, (nd, n)), dtype=float)
-    v_mean = np.zeros(nd) if speed is None else np.array(np.broadcast_to(speed, (nd,)), dtype=float)
-    bodies, which = _body_rows(body, nd), _curve_rows(curve, nd)
-    slope, iterations = np.empty(nd), np.zeros(nd, dtype=np.int64)
-    converged = np.zeros(nd, dtype=bool)
-    table = lambda a: np.ascontiguousarray(a, dtype=float)
-    _orbit_module().orbit_rows(
-        table(turn.q1), steady._column(par.omega), bodies, np.ascontiguousarray(which, dtype=np.int64),
-        table(curve.velocity), table(np.atleast_2d(curve.force)), _power_form(curve), stride, bool(fixed_speed),
-        float(tol), float(COARSE_TOL), int(MAX_ITER), int(SLOW_CHECK), int(MAX_ITER_SLOW),
-        v_mean, w, slope, converged, iterations)
-    return _Orbit(v_mean, v_mean[:, None] + w, slope, converged, int(iterations.max(initial=0)))
-
-
 def _orbit_module():
     """The compiled orbit (``isolated_orbit_kernels``), generated and cached as the rigid path's."""
     from . import compiled
@@ -497,7 +469,7 @@ def _orbit_module():
     return compiled._generated_module("isolated_orbit", roots, isolated_orbit_kernels,
                                       ("nan_max", "nan_min", "transfer_parts", "drag_nodes", "ripple_update",
                                        "table_start", "twiddle_level"),
-                                      ("fixed_point", "orbit_row", "orbit_rows", "motion_row", "motion_rows",
+                                      ("fixed_point", "orbit_row", "motion_row",
                                        "steady_row", "kink_row", "trigonometric_extremum", "steady_turn_rows",
                                        "window_state_rows", "uniform_turn_rows"),
                                       inline_roots=False)
@@ -558,10 +530,10 @@ class _FlatTurn:
 
 def _steady_state(curve, turn, par, body, kinks, design, isolator):
     """(orbit, steady metrics) of a block's rows on their turns (``_FlatTurn``), row by row in
-    compiled code (``isolated_orbit_kernels.steady_turn_rows``): the orbit as ``_solve_orbit``
-    (from the coarse start), one Newton step on the kink-corrected <F> (the drag table's
+    compiled code (``isolated_orbit_kernels.steady_turn_rows``): the orbit (``orbit_row``,
+    from the coarse start), one Newton step on the kink-corrected <F> (the drag table's
     nodes, its v|v| ends; y_H'' at the nodes the derivative of the ripple's harmonics), the
-    motion on the converged period (``_bodies_motion`` with the bearings), its state metrics
+    motion on the converged period (``motion_row`` with the bearings), its state metrics
     (``steady._state_metrics``' integrals on the closed turn, the hull's M_H: the input power
     has no kink) and the loads, peaks and ranges (``quad.periodic_peak``,
     ``periodic_peak_hermite``, ``positive_fraction``); ISO 281's bearing figures and the mount's.
@@ -618,45 +590,7 @@ def _steady_figures(curve, design, isolator, out, res, equivalent, speed):
 
 
 # ----------------------------------------------------------------------------------------
-# the motion of both bodies on the nodes and its metrics
-
-def _bodies_motion(curve, turn, par, body, v, omega, level=1):
-    """Drag, stroke, mount force, accelerations on periodic nodes at constant omega (the
-    stroke X of the module's docstring: the hull's momentum balance), from ``level`` 1 on
-    also theta', theta'', the torque and the input power, at 2 the two cranks' bearing loads
-    on the device: a dict of (N, n) arrays."""
-    from . import isolated_orbit_kernels as iok
-
-    out = _motion_rows(curve, turn, par, body, v, omega, level)
-    v = np.ascontiguousarray(v, dtype=float)
-    mo = dict(v=v, force=out[iok.M_FORCE], x=out[iok.M_X], x_dot=out[iok.M_X_DOT], mount=out[iok.M_MOUNT],
-              acc_h=out[iok.M_ACC_H], acc_d=out[iok.M_ACC_D], v_d=v + out[iok.M_X_DOT])
-    if level >= 1:
-        mo.update(theta_dot=out[iok.M_THETA_DOT], theta_ddot=out[iok.M_THETA_DDOT], torque=out[iok.M_TORQUE],
-                  power_in=out[iok.M_POWER_IN])
-    if level >= 2:
-        mo["bearings"] = (out[iok.M_BEARING_1], out[iok.M_BEARING_2])
-    return mo
-
-
-def _motion_rows(curve, turn, par, body, v, omega, level=1):
-    """``_bodies_motion`` as the (N_MOTION, N, n) array of ``isolated_orbit_kernels.motion_rows``
-    (row by row in compiled code; the rows above ``level`` not filled)."""
-    from . import isolated_orbit_kernels as iok
-
-    v = np.ascontiguousarray(v, dtype=float)
-    nd, n = v.shape
-    out = np.empty((iok.N_MOTION, nd, n))
-    col = steady._column
-    node = lambda a: np.ascontiguousarray(np.broadcast_to(a, (nd, n)), dtype=float)
-    table = lambda a: np.ascontiguousarray(a, dtype=float)
-    _orbit_module().motion_rows(
-        node(turn.theta), node(turn.rho), node(turn.drho), node(turn.dq2), col(np.broadcast_to(omega, (nd, 1))),
-        _body_rows(body, nd), _curve_rows(curve, nd), col(par.m), col(par.r), col(par.delta),
-        col(np.broadcast_to(par.part_mass, (nd, 1))), table(curve.velocity), table(np.atleast_2d(curve.force)),
-        _power_form(curve), v, int(level), out)
-    return out
-
+# the kernels' arrays and the state metrics
 
 def _body_rows(body, nd):
     """The bodies as the kernels' (N, N_BODY) array."""

@@ -113,7 +113,7 @@ def ripple_update(v, w_new, slope_nodes, force, q_re, q_im, parts, tw, r_re, r_i
 
 def fixed_point(v_mean, w, q_re, q_im, parts, tw, work, x, f, coef, idx, v, w_new, slope_nodes, force,
                 fixed_speed, tol, max_iter, slow_check, max_iter_slow):
-    """``isolated._solve_orbit``'s iteration for one row from V = v_mean and the ripple w (in
+    """The orbit's iteration for one row from V = v_mean and the ripple w (in
     place, its mean removed): (V, <F'>, converged, iterations). work (6, >= n/2 + 1): on return
     rows 2, 3 the harmonics of the last ripple."""
     n = w.size
@@ -167,7 +167,7 @@ def fixed_point(v_mean, w, q_re, q_im, parts, tw, work, x, f, coef, idx, v, w_ne
 def orbit_row(q1, om, body, x, fr, cr, start, stride, fixed_speed, tol, coarse_tol, max_iter, slow_check,
               max_iter_slow, v0, w, tw, tw_c, parts, parts_c, work, work_c, q_re, q_im, qc_re, qc_im, v, w_new,
               slope_nodes, force, wc, qc, idx):
-    """``orbit_rows`` of one row on its n = q1.size nodes (the work arrays at least as long: v,
+    """The periodic orbit of one row on its n = q1.size nodes (the work arrays at least as long: v,
     w_new, slope_nodes, force, idx n; parts, work, q_re, q_im n/2 + 1 columns; tw this n's
     ``fft_twiddles``, tw_c the coarse turn's, its work arrays (mc = n/stride)). w (n) the
     start's ripple, overwritten by the orbit's; on return work[2], work[3] hold the ripple's
@@ -222,38 +222,6 @@ def table_start(x):
     return start
 
 
-def orbit_rows(q1, omega, bodies, which, x, f, coef, stride, fixed_speed, tol, coarse_tol, max_iter, slow_check,
-               max_iter_slow, speed, ripple, slope, converged, iterations):
-    """``isolated._solve_orbit`` row by row: with ``stride`` > 0 a coarse solve on every
-    stride-th node (from V = 0 and w = -omega q/M, to ``coarse_tol``) resampled to all
-    nodes as the start, else the start is speed (N,) and ripple (N, n); the solve on all nodes.
-
-    q1 (N, n) q at unit drive speed on time-uniform nodes (n = 2^k); omega (N,); bodies
-    (N, N_BODY); which (N,) the drag table of each row in f (C, K) and coef (C, K - 1, 4),
-    its forces and its pieces in power form; x the tables' grid. Outputs: speed (N,), ripple
-    (N, n) the ripple w = y_H' - V, slope (N,) <F'>, converged (N,) bool, iterations (N,) int.
-    """
-    nd, n = q1.shape
-    m = n // 2
-    mc = n // stride if stride > 0 else 2
-    tw, tw_c = np.empty((3, m + 1)), np.empty((3, mc // 2 + 1))
-    fft_twiddles(n, tw)
-    fft_twiddles(mc, tw_c)
-    parts, parts_c = np.empty((8, m + 1)), np.empty((8, mc // 2 + 1))
-    work, work_c = np.empty((6, m + 1)), np.empty((6, mc // 2 + 1))
-    q_re, q_im, qc_re, qc_im = np.empty(m + 1), np.empty(m + 1), np.empty(mc // 2 + 1), np.empty(mc // 2 + 1)
-    v, w_new, slope_nodes, force = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    wc, qc = np.empty(mc), np.empty(mc)
-    idx = np.empty(n, dtype=np.int64)
-    start = table_start(x)
-    for r in range(nd):
-        vm, s, done, it = orbit_row(q1[r], omega[r], bodies[r], x, f[which[r]], coef[which[r]], start, stride,
-                                    fixed_speed, tol, coarse_tol, max_iter, slow_check, max_iter_slow, speed[r],
-                                    ripple[r], tw, tw_c, parts, parts_c, work, work_c, q_re, q_im, qc_re, qc_im,
-                                    v, w_new, slope_nodes, force, wc, qc, idx)
-        speed[r], slope[r], converged[r], iterations[r] = vm, s, done, it
-
-
 # ------------------------------------------------------------------------------------------
 # the turn's node kinematics on time-uniform nodes
 
@@ -289,7 +257,7 @@ def uniform_turn_rows(e, psi, m, r, delta, theta_m, dthm, weight, theta, rho, dr
 # ------------------------------------------------------------------------------------------
 # the motion of both bodies on the nodes
 
-# rows of ``motion_rows``' output
+# rows of ``motion_row``'s output
 (M_FORCE, M_X, M_X_DOT, M_MOUNT, M_ACC_H, M_ACC_D, M_THETA_DOT, M_THETA_DDOT, M_TORQUE, M_POWER_IN,
  M_BEARING_1, M_BEARING_2) = range(12)
 N_MOTION = 12
@@ -297,7 +265,7 @@ N_MOTION = 12
 
 def motion_row(crank, rho, drho, dq2, om, body, rotor_mass, radius, delta, part_mass, x, fr, cr, v, level, out,
                tw, work, idx, slope, v_hat):
-    """``motion_rows`` of one row on its n = v.size nodes: into out (N_MOTION, >= n) from the
+    """The motion of both bodies of one row on its n = v.size nodes: into out (N_MOTION, >= n) from the
     nodes' cos theta and sin theta (crank (2, >= n), read from ``level`` 1 on), rho, drho, dq2 (>= n); tw this n's ``fft_twiddles``, work (10, >= n/2 + 1),
     idx and slope (>= n) work; with ``v_hat`` work[0], work[1] hold v's harmonics 1..n/2
     (a solve's ripple: v's transform is not taken again)."""
@@ -347,28 +315,6 @@ def motion_row(crank, rho, drho, dq2, om, body, rotor_mass, radius, delta, part_
                                                                    part_mass, radius, XP)
             out[M_BEARING_2, i] = bearing_load_on_device_of_sincos(cos_2, sin_2, theta_dot, theta_ddot, acc_d,
                                                                    part_mass, radius, XP)
-
-
-def motion_rows(theta, rho, drho, dq2, omega, bodies, which, rotor_mass, radius, delta, part_mass, x, f, coef,
-                v, level, out):
-    """``isolated._bodies_motion`` row by row: from y_H' = v (N, n) on time-uniform nodes at
-    constant omega (N,), the drag, the stroke X = (i W M_H V + F)/(k + i W c) and its rate (the
-    mean of V and the Nyquist harmonic of X left out), the mount force and both accelerations
-    into out (N_MOTION, N, n); from ``level`` 1 on also theta', theta'', the crank torque and
-    the input power, at 2 the two cranks' bearing loads on the device (at theta and theta + Delta).
-    """
-    nd, n = v.shape
-    m = n // 2
-    tw = np.empty((3, m + 1))
-    fft_twiddles(n, tw)
-    work = np.empty((10, m + 1))
-    idx, slope = np.empty(n, dtype=np.int64), np.empty(n)
-    crank = np.empty((2, n))
-    for r in range(nd):
-        for j in range(n):
-            crank[0, j], crank[1, j] = math.cos(theta[r, j]), math.sin(theta[r, j])
-        motion_row(crank, rho[r], drho[r], dq2[r], omega[r], bodies[r], rotor_mass[r], radius[r], delta[r],
-                   part_mass[r], x, f[which[r]], coef[which[r]], v[r], level, out[:, r], tw, work, idx, slope, False)
 
 
 # ------------------------------------------------------------------------------------------
