@@ -16,14 +16,17 @@ from vibroopt.simulate import isolated, steady
 from vibroopt.simulate import isolated_orbit_kernels as iok
 
 _COMPILED = {}
+# the generated module's functions the row loops call, bound by ``_loops``
+orbit_row = motion_row = fft_twiddles = table_start = None
 
 
 def _loops():
     """The jitted row loops (``orbit_rows``, ``motion_rows``), over the generated module's row functions."""
+    global orbit_row, motion_row, fft_twiddles, table_start
     if not _COMPILED:
         module = isolated._orbit_module()
-        for name in ("orbit_row", "motion_row", "fft_twiddles", "table_start"):
-            globals()[name] = getattr(module, name)
+        orbit_row, motion_row = module.orbit_row, module.motion_row
+        fft_twiddles, table_start = module.fft_twiddles, module.table_start
         for fn in (orbit_rows, motion_rows):
             _COMPILED[fn.__name__] = numba.njit(**iok.JIT_OPTIONS)(fn)
     return SimpleNamespace(**_COMPILED)
