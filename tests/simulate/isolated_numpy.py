@@ -3,12 +3,13 @@
 
 ``isolated.py`` solves the orbit in compiled code, one design a loop pass; these are the
 vectorised (N, n) numpy versions it replaced (``_solve_orbit`` with its transfer and ripple
-update, ``_kink_step``, ``_bodies_motion``, ``_steady_metrics`` and, of them per node count,
+update, ``_kink_step``, ``_bodies_motion``, ``_steady_metrics``, ``_metrics_of`` and, of them per node count,
 ``_steady_state``, ``_window_metrics``), kept for ``test_isolated_kernels.py``. The names are
 isolated.py's kernels' steps (``_solve_orbit`` and ``_bodies_motion`` compiled are
 isolated_rows.py's ``solve_orbit`` and ``bodies_motion``); they call isolated.py's helpers.
 """
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import isolated_rows
 import numpy as np
@@ -218,7 +219,7 @@ def _window_metrics(curve, coef, par, body, kinks, design, drive, p_ab, r_ab, n,
     closed = dict(v=v, force=_drag(curve, v)[0], acc_h=blend["acc_h"] + accel_mean, v_d=v + blend["x_dot"],
                   power_in=loads.input_power(torque, turn.rho[rows, j] * omega),
                   u=idx * (2.0 * np.pi / n) * np.ones((nd, 1)), dt_du=np.broadcast_to(1.0 / omega, v.shape))
-    return isolated._metrics_of(curve, par, body, kinks, closed, t, _mean_over(v, cells), False, last=cells,
+    return _metrics_of(curve, par, body, kinks, closed, t, _mean_over(v, cells), False, last=cells,
                        wrap=np.ones(nd, dtype=bool))
 
 
@@ -241,7 +242,7 @@ def _steady_metrics(curve, turn, par, body, kinks, orbit, design, isolator):
     closed["dt_du"] = np.broadcast_to(1.0 / omega, closed["v"].shape)
     t_closed = np.concatenate([t, t[:, :1] + 2.0 * np.pi / omega], axis=1)
     closed["acc_h"] = c(mo["acc_h"])
-    out = isolated._metrics_of(curve, par, body, kinks, closed, t_closed, orbit.speed, True, metrics.STEADY)
+    out = _metrics_of(curve, par, body, kinks, closed, t_closed, orbit.speed, True, metrics.STEADY)
 
     # loads and ranges over the period; the bearings ride on the device
     h = np.full((design.n, n), 2.0 * np.pi / n)
@@ -346,3 +347,28 @@ def _steady_state(curve, turn, par, body, kinks, design, isolator):
         speed[rows], slope[rows], converged[rows] = orbit.speed, orbit.slope, orbit.converged
         turn.rows_of(v, g, rows)[...] = orbit.v
     return _Orbit(speed, v, slope, converged, 0), out
+
+
+def _metrics_of(curve, par, body, kinks, m, t, speed_mean, periodic, prefix="", last=None, wrap=True):
+    """STATE_METRICS from closed node arrays m (dict of (N, m + 1)) over [t_0, t_last] (the
+    integrals ``steady_turn_rows`` and ``window_state_rows`` take with ``orbit_kernels.state_row``).
+
+    ``steady._state_metrics`` with the hull's M_H; P_av's kinetic term gets the device's too.
+    The input power has no kink (it does not involve F): its kink correction is off.
+    """
+    h = np.diff(m["u"], axis=1)
+    d = m["dt_du"]
+    mot = steady._Motion(m["v"], m["acc_h"], m["force"], m["power_in"], np.zeros_like(m["v"]),
+                         t, d, h, last, wrap)
+    out = steady._state_metrics(curve, SimpleNamespace(inertia=body.mh), kinks, mot, speed_mean, periodic, prefix)
+    if not periodic:
+        rows = np.arange(t.shape[0])
+        end = last if last is not None else np.full(t.shape[0], t.shape[1] - 1)
+        span = t[rows, end] - t[:, 0]
+        extra = 0.5 * body.md[:, 0] * (m["v_d"][rows, end] ** 2 - m["v_d"][:, 0] ** 2) / span
+        p_mean = out[prefix + "power_mean_kW"] * 1e3 + extra
+        p_fwd = out[prefix + "power_forward_kW"] * 1e3
+        out[prefix + "power_mean_kW"] = p_mean / 1e3
+        out[prefix + "eta_paper"] = metrics.eta_paper(p_fwd, p_mean)
+        out[prefix + "eta_effective"] = metrics.eta_effective(curve(speed_mean), speed_mean, p_mean)
+    return out

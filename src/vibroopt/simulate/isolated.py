@@ -35,7 +35,6 @@ designs get the status ``mount_ringing`` or ``mount_fast_passage``, docs/isolato
 from __future__ import annotations
 
 from dataclasses import dataclass
-from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
@@ -462,8 +461,8 @@ def _orbit_module():
              loads.crank_torque, loads.crank_torque_of_sum,
              loads.input_power, loads.motor_torque, orbit_kernels.turn_peak, orbit_kernels.turn_peak_hermite,
              orbit_kernels.positive_time, orbit_kernels.positive_share, transient_kernels.bisect, quad._bernoulli4,
-             _drag._hermite, transient_kernels.table_drag, orbit_kernels.knot_count, orbit_kernels.kink_term, orbit_kernels.wrap_index,
-             orbit_kernels.cell_whole, orbit_kernels.partial_energy, orbit_kernels.piece_mean, orbit_kernels.state_row,
+             _drag._hermite, transient_kernels.table_drag, orbit_kernels.knot_count, orbit_kernels.kink_term,
+             orbit_kernels.wrap_index, orbit_kernels.cell_whole, orbit_kernels.partial_energy, orbit_kernels.piece_mean, orbit_kernels.state_row,
              crank_angle_of_half, gear_ratio_of_cos, crank_half_angle, crank_sincos, crank_kinematics_of_half,
              rotor_shift, rotor_sums_of_crank, relative_momentum_of_sums, relative_momentum_rate_of_sums, gear_k)
     return compiled._generated_module("isolated_orbit", roots, isolated_orbit_kernels,
@@ -488,7 +487,8 @@ class _FlatTurn:
 
     @classmethod
     def of(cls, par, nodes):
-        """The turns of rows with ``nodes`` (non-decreasing), run by run (``steady._turn``'s kernel)."""
+        """The turns of rows with ``nodes`` (non-decreasing), run by run
+        (``isolated_orbit_kernels.uniform_turn_rows``)."""
         nodes = np.asarray(nodes, dtype=np.int64)
         offset = np.concatenate([[0], np.cumsum(nodes)[:-1]]).astype(np.int64)
         turn = cls(nodes, offset, np.empty((8, int(nodes.sum()))))
@@ -496,12 +496,8 @@ class _FlatTurn:
         for g, rows in turn.runs():
             sl, span = slice(rows[0], rows[-1] + 1), turn._span(rows)
             fields = [turn.fields[k, span].reshape(rows.size, g) for k in range(8)]
-            if np.any(par.e_node[sl] != 0.0):  # not uniform in time
-                steady.orbit_module().turn_rows(np.zeros(rows.size), True, *(col(getattr(par, a)[sl]) for a in (
-                    "e_node", "e", "psi", "m", "r", "delta")), *fields)
-            else:
-                _orbit_module().uniform_turn_rows(*(col(getattr(par, a)[sl]) for a in ("e", "psi", "m", "r", "delta")),
-                                                  *fields)
+            _orbit_module().uniform_turn_rows(*(col(getattr(par, a)[sl]) for a in ("e", "psi", "m", "r", "delta")),
+                                              *fields)
         return turn
 
     def runs(self):
@@ -590,7 +586,7 @@ def _steady_figures(curve, design, isolator, out, res, equivalent, speed):
 
 
 # ----------------------------------------------------------------------------------------
-# the kernels' arrays and the state metrics
+# the kernels' arrays
 
 def _body_rows(body, nd):
     """The bodies as the kernels' (N, N_BODY) array."""
@@ -606,30 +602,6 @@ def _body_rows(body, nd):
 def _curve_rows(curve, nd):
     """The drag table of each row (its index in the curve's tables)."""
     return np.arange(nd, dtype=np.int64) if curve.n_curves > 1 else np.zeros(nd, dtype=np.int64)
-
-
-def _metrics_of(curve, par, body, kinks, m, t, speed_mean, periodic, prefix="", last=None, wrap=True):
-    """STATE_METRICS from closed node arrays m (dict of (N, m + 1)) over [t_0, t_last].
-
-    ``steady._state_metrics`` with the hull's M_H; P_av's kinetic term gets the device's too.
-    The input power has no kink (it does not involve F): its kink correction is off.
-    """
-    h = np.diff(m["u"], axis=1)
-    d = m["dt_du"]
-    mot = steady._Motion(m["v"], m["acc_h"], m["force"], m["power_in"], np.zeros_like(m["v"]),
-                         t, d, h, last, wrap)
-    out = steady._state_metrics(curve, SimpleNamespace(inertia=body.mh), kinks, mot, speed_mean, periodic, prefix)
-    if not periodic:
-        rows = np.arange(t.shape[0])
-        end = last if last is not None else np.full(t.shape[0], t.shape[1] - 1)
-        span = t[rows, end] - t[:, 0]
-        extra = 0.5 * body.md[:, 0] * (m["v_d"][rows, end] ** 2 - m["v_d"][:, 0] ** 2) / span
-        p_mean = out[prefix + "power_mean_kW"] * 1e3 + extra
-        p_fwd = out[prefix + "power_forward_kW"] * 1e3
-        out[prefix + "power_mean_kW"] = p_mean / 1e3
-        out[prefix + "eta_paper"] = metrics.eta_paper(p_fwd, p_mean)
-        out[prefix + "eta_effective"] = metrics.eta_effective(curve(speed_mean), speed_mean, p_mean)
-    return out
 
 
 # ----------------------------------------------------------------------------------------
